@@ -1,0 +1,119 @@
+"""Helpers shared by every node: parameter declaration, the main loop, message conversions."""
+
+import math
+import signal
+import sys
+
+from geometry_msgs.msg import Quaternion
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from p3dx_kinematics.errors import InputError
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+
+
+def declare_parameter(node, name, default, description, *, value_range=None, read_only=False,
+                      dynamic_typing=False):
+    """Declare a parameter with a description and, for numbers, an inclusive range; return its value.
+
+    ``value_range`` is ``(low, high)``; it is shown by ``ros2 param describe`` and enforced
+    by rclpy on every later set.
+    """
+    descriptor = ParameterDescriptor(description=description, read_only=read_only,
+                                     dynamic_typing=dynamic_typing)
+    if value_range is not None:
+        low, high = value_range
+        descriptor.floating_point_range = [
+            FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+    return node.declare_parameter(name, default, descriptor).value
+
+
+def yaw_to_quaternion(yaw_rad):
+    """Return the geometry_msgs Quaternion of a rotation by ``yaw_rad`` about z."""
+    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw_rad / 2.0), w=math.cos(yaw_rad / 2.0))
+
+
+def quaternion_to_yaw(quaternion):
+    """Return the yaw [rad] in (-pi, pi] of a geometry_msgs Quaternion (planar motion)."""
+    q = quaternion
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def pose_from_odometry(msg):
+    """Return ``(x [m], y [m], theta [rad])`` of a nav_msgs Odometry message."""
+    position = msg.pose.pose.position
+    return position.x, position.y, quaternion_to_yaw(msg.pose.pose.orientation)
+
+
+def stamp_to_seconds(stamp):
+    """Return a builtin_interfaces Time as float seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def make_odometry(stamp, pose, linear_m_s=0.0, angular_rad_s=0.0, *, frame_id='odom',
+                  child_frame_id='base_link'):
+    """Build an Odometry message for ``pose`` [x, y, theta] in ``frame_id``.
+
+    The twist is in the child (robot) frame, as REP-105 says for nav_msgs/Odometry.
+    """
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = float(pose[0])
+    msg.pose.pose.position.y = float(pose[1])
+    msg.pose.pose.orientation = yaw_to_quaternion(float(pose[2]))
+    msg.twist.twist.linear.x = float(linear_m_s)
+    msg.twist.twist.angular.z = float(angular_rad_s)
+    return msg
+
+
+def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
+    """Run one node the ROS 2 way and return the process exit code.
+
+    ``node_factory(args)`` builds the node (after ``rclpy.init``). A node with a
+    ``finished`` attribute (an rclpy Future) is spun until that future is done and the
+    process exits with the node's ``exit_code``; other nodes spin until Ctrl-C.
+
+    An ``InputError`` raised while building or spinning the node is a user mistake: one
+    error line, exit code 2, no traceback. Ctrl-C and SIGTERM end it quietly; the node's
+    ``shutdown()`` method, if it has one, runs before the node is destroyed (to stop the
+    robot, save results, ...).
+    """
+    rclpy.init(args=args)
+    signal.signal(signal.SIGTERM, lambda *_: _raise_keyboard_interrupt())
+    node = None
+    code = EXIT_OK
+    try:
+        node = node_factory(args)
+        executor = executor_factory()
+        executor.add_node(node)
+        finished = getattr(node, 'finished', None)
+        if finished is None:
+            executor.spin()
+        else:
+            executor.spin_until_future_complete(finished)
+    except InputError as error:
+        print(f'error: {error}', file=sys.stderr)
+        code = EXIT_USAGE
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            shutdown = getattr(node, 'shutdown', None)
+            if callable(shutdown):
+                shutdown()
+            code = getattr(node, 'exit_code', code) if code == EXIT_OK else code
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code
+
+
+def _raise_keyboard_interrupt():
+    raise KeyboardInterrupt

@@ -1,0 +1,40 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>p3dx_kinematics</name>
+  <version>0.1.0</version>
+  <description>
+    Mobile-robot kinematics of the Pioneer P3-DX on ROS 2 Jazzy: exact SE(2) pose
+    calculation, keyboard teleoperation with a Qt speed GUI, wheel-speed profile
+    following, polar-coordinate go-to-pose control, live path plots, and a pymunk
+    physics simulator that stands in for V-REP.
+  </description>
+  <maintainer email="maintainers@p3dx-kinematics.invalid">p3dx_kinematics maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pyqt5</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- pymunk (the simulator's physics engine) has no rosdep key that we could
+       verify, so it is not declared here: install it with pip (see README). -->
+
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

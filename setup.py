@@ -1,0 +1,38 @@
+"""Build script of the p3dx_kinematics ament_python package."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'p3dx_kinematics'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        ('share/' + package_name + '/resources', glob('resources/*')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='p3dx_kinematics maintainers',
+    maintainer_email='maintainers@p3dx-kinematics.invalid',
+    description='Pioneer P3-DX kinematics, control and pymunk simulation on ROS 2 Jazzy.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'simulator = p3dx_sim.simulator_node:main',
+            'teleop_keyboard = p3dx_kinematics.nodes.teleop_keyboard:main',
+            'speed_gui = p3dx_kinematics.nodes.speed_gui:main',
+            'profile_follower = p3dx_kinematics.nodes.profile_follower:main',
+            'go_to_pose = p3dx_kinematics.nodes.go_to_pose:main',
+            'path_plotter = p3dx_kinematics.nodes.path_plotter:main',
+            'pose_calculator = p3dx_kinematics.pose_calculator:main',
+            'p3dx_demo = p3dx_kinematics.nodes.demo:main',
+        ],
+    },
+)

@@ -1,0 +1,32 @@
+"""Helpers for tests that run nodes in-process through an rclpy executor."""
+
+import time
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+
+def sim_time_override():
+    """Return the parameter override that puts a node on simulation time."""
+    return Parameter('use_sim_time', Parameter.Type.BOOL, True)
+
+
+def make_executor(context, *nodes):
+    """Return a SingleThreadedExecutor on ``context`` with ``nodes`` added."""
+    executor = SingleThreadedExecutor(context=context)
+    for node in nodes:
+        executor.add_node(node)
+    return executor
+
+
+def spin_until(executor, predicate, timeout_s=10.0):
+    """Spin ``executor`` until ``predicate()`` is true; return whether it became true.
+
+    ``timeout_s`` is wall-clock time, a safety net against a hung test, not a measurement.
+    """
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.01)
+    return True
