@@ -8,7 +8,8 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_angle(angle_rad):
-    """Wrap an angle [rad] (a float or a numpy array) into (-pi, pi].
+    """
+    Wrap an angle [rad] (a float or a numpy array) into (-pi, pi].
 
     pi stays pi and -pi becomes pi, so a heading has exactly one representation.
     """

@@ -1,4 +1,5 @@
-"""The exact pose of the kinematic model under a piecewise-constant command sequence.
+"""
+The exact pose of the kinematic model under a piecewise-constant command sequence.
 
 This is the "exact" robot of the scenarios (the seed's "posicion exacta"). Every command
 holds from its start time until the next one; the pose at any time t is computed in closed
@@ -15,7 +16,8 @@ from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 
 
 class CommandHistory:
-    """Piecewise-constant robot-frame velocity commands, with the exact pose at any time.
+    """
+    Piecewise-constant robot-frame velocity commands, with the exact pose at any time.
 
     Before the first command the robot rests at ``initial_pose``. Commands must come in
     non-decreasing time order; a command at the same time as the previous one replaces it.
@@ -68,14 +70,16 @@ class CommandHistory:
         return self._velocities[self._segment_index(time_s)].copy()
 
     def pose_at(self, time_s):
-        """Return the exact pose [x, y, theta] at ``time_s`` (theta wrapped to (-pi, pi]).
+        """
+        Return the exact pose [x, y, theta] at ``time_s`` (theta wrapped to (-pi, pi]).
 
         Times before the start give the initial pose; times after the last command extend
         its segment.
         """
         index = self._segment_index(time_s)
         elapsed = max(0.0, float(time_s) - self._start_times[index])
-        return pose_after_constant_twist(self._start_poses[index], self._velocities[index], elapsed)
+        return pose_after_constant_twist(self._start_poses[index], self._velocities[index],
+                                         elapsed)
 
     def _segment_index(self, time_s):
         return max(0, bisect.bisect_right(self._start_times, float(time_s)) - 1)

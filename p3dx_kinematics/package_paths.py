@@ -1,11 +1,12 @@
-"""Where the package's input files (``resources/``) and outputs (``results/``) live.
+"""
+Where the package's input files (``resources/``) and outputs (``results/``) live.
 
 Works from a source checkout (including ``pip install -e .``) and from an installed package
 (colcon install space or a venv), where the resources sit in ``share/p3dx_kinematics``.
 """
 
-import sys
 from pathlib import Path
+import sys
 
 PACKAGE_NAME = 'p3dx_kinematics'
 _SOURCE_ROOT = Path(__file__).resolve().parent.parent
@@ -49,7 +50,8 @@ def default_results_directory():
 
 
 def find_resource(name_or_path):
-    """Resolve a bare file name in ``resources/``; anything with a directory part is a path.
+    """
+    Resolve a bare file name in ``resources/``; anything with a directory part is a path.
 
     Returns a Path that may not exist; callers report a missing file themselves.
     """

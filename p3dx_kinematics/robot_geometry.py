@@ -1,7 +1,7 @@
 """Geometry and limits of a differential-drive robot; defaults are the Pioneer P3-DX."""
 
-import math
 from dataclasses import dataclass
+import math
 
 from p3dx_kinematics.errors import InputError
 
@@ -12,7 +12,8 @@ P3DX_MAX_WHEEL_SPEED_RAD_S = 12.3
 
 @dataclass(frozen=True)
 class DifferentialDriveGeometry:
-    """Wheel radius r [m], wheel separation 2*l [m] and the motor speed limit [rad/s].
+    """
+    Wheel radius r [m], wheel separation 2*l [m] and the motor speed limit [rad/s].
 
     The defaults are the P3-DX of the CoppeliaSim/Webots model (r = 0.0975 m,
     2l = 0.33 m, 12.3 rad/s, about 1.2 m/s at the wheel). The seed used l = 0.17275 m

@@ -1,4 +1,5 @@
-"""Siegwart's fixed-standard-wheel model of the P3-DX: forward and inverse kinematics.
+"""
+Siegwart's fixed-standard-wheel model of the P3-DX: forward and inverse kinematics.
 
 Each fixed standard wheel is placed by (alpha, beta, l): alpha is the angle of the line from
 P to the wheel, measured from x_R; beta is the angle of the wheel plane relative to that line;
@@ -15,8 +16,8 @@ completes the square system
     xi_dot_I = R(theta)^-1 [J_1; C_1]^-1 [r phi_dot_right, r phi_dot_left, 0]^T.
 """
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from p3dx_kinematics.se2 import inverse_rotation_matrix, rotation_matrix
 
 @dataclass(frozen=True)
 class FixedStandardWheel:
-    """A fixed standard wheel at polar position (alpha [rad], l [m]) with plane angle beta [rad]."""
+    """A fixed standard wheel at polar position (alpha [rad], l [m]), plane angle beta [rad]."""
 
     alpha_rad: float
     beta_rad: float
@@ -46,7 +47,8 @@ class FixedStandardWheel:
 
 
 class DifferentialDriveKinematics:
-    """Forward and inverse kinematics of a two-wheel differential drive (right, left).
+    """
+    Forward and inverse kinematics of a two-wheel differential drive (right, left).
 
     Wheel speeds are in rad/s, positive when the wheel drives the robot forward. Body
     velocities are ``[x_dot_R, y_dot_R, theta_dot]`` in the robot frame [m/s, m/s, rad/s];
@@ -82,7 +84,8 @@ class DifferentialDriveKinematics:
         return inverse_rotation_matrix(theta_rad) @ self.body_velocity(right_rad_s, left_rad_s)
 
     def wheel_speeds_for_body_velocity(self, body_velocity):
-        """Return ``(right, left)`` [rad/s] that realise ``body_velocity`` (its y_dot_R ignored).
+        """
+        Return ``(right, left)`` [rad/s] that realise ``body_velocity`` (its y_dot_R ignored).
 
         phi_dot = J_1 xi_dot_R / r; a lateral velocity cannot be produced by this robot.
         """
@@ -101,6 +104,10 @@ class DifferentialDriveKinematics:
         return r * (right_rad_s + left_rad_s) / 2.0, r * (right_rad_s - left_rad_s) / (2.0 * half)
 
     def wheel_speeds_from_twist(self, linear_m_s, angular_rad_s):
-        """Return ``(right, left)`` [rad/s]: r phi_dot_right = v + l omega, r phi_dot_left = v - l omega."""
+        """
+        Return ``(right, left)`` [rad/s] for a twist (v [m/s], omega [rad/s]).
+
+        r phi_dot_right = v + l omega and r phi_dot_left = v - l omega.
+        """
         r, half = self.geometry.wheel_radius_m, self.geometry.half_separation_m
         return (linear_m_s + half * angular_rad_s) / r, (linear_m_s - half * angular_rad_s) / r

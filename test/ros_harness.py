@@ -20,7 +20,8 @@ def make_executor(context, *nodes):
 
 
 def spin_until(executor, predicate, timeout_s=10.0):
-    """Spin ``executor`` until ``predicate()`` is true; return whether it became true.
+    """
+    Spin ``executor`` until ``predicate()`` is true; return whether it became true.
 
     ``timeout_s`` is wall-clock time, a safety net against a hung test, not a measurement.
     """

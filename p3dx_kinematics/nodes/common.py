@@ -6,11 +6,10 @@ import sys
 
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
+from p3dx_kinematics.errors import InputError
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-
-from p3dx_kinematics.errors import InputError
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -19,7 +18,10 @@ EXIT_USAGE = 2
 
 def declare_parameter(node, name, default, description, *, value_range=None, read_only=False,
                       dynamic_typing=False):
-    """Declare a parameter with a description and, for numbers, an inclusive range; return its value.
+    """
+    Declare a parameter with a description and, for numbers, an inclusive range.
+
+    Returns the parameter's value.
 
     ``value_range`` is ``(low, high)``; it is shown by ``ros2 param describe`` and enforced
     by rclpy on every later set.
@@ -57,7 +59,8 @@ def stamp_to_seconds(stamp):
 
 def make_odometry(stamp, pose, linear_m_s=0.0, angular_rad_s=0.0, *, frame_id='odom',
                   child_frame_id='base_link'):
-    """Build an Odometry message for ``pose`` [x, y, theta] in ``frame_id``.
+    """
+    Build an Odometry message for ``pose`` [x, y, theta] in ``frame_id``.
 
     The twist is in the child (robot) frame, as REP-105 says for nav_msgs/Odometry.
     """
@@ -74,7 +77,8 @@ def make_odometry(stamp, pose, linear_m_s=0.0, angular_rad_s=0.0, *, frame_id='o
 
 
 def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
-    """Run one node the ROS 2 way and return the process exit code.
+    """
+    Run one node the ROS 2 way and return the process exit code.
 
     ``node_factory(args)`` builds the node (after ``rclpy.init``). A node with a
     ``finished`` attribute (an rclpy Future) is spun until that future is done and the

@@ -1,0 +1,155 @@
+"""The kinematics core against independent calculations: R(theta), arcs, the wheel model."""
+
+import math
+
+import numpy as np
+from p3dx_kinematics.angles import wrap_angle
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.se2 import (inverse_rotation_matrix, pose_after_constant_global_velocity,
+                                 pose_after_constant_twist, rotation_matrix)
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+import pytest
+
+
+def integrate_rk4(pose, body_velocity, duration_s, steps=20000):
+    """Integrate xi_dot_I = R(theta)^-1 xi_dot_R numerically (fourth-order Runge-Kutta)."""
+    def derivative(state):
+        c, s = math.cos(state[2]), math.sin(state[2])
+        vx, vy, w = body_velocity
+        return np.array([c * vx - s * vy, s * vx + c * vy, w])
+    state = np.asarray(pose, dtype=float)
+    h = duration_s / steps
+    for _ in range(steps):
+        k1 = derivative(state)
+        k2 = derivative(state + h / 2 * k1)
+        k3 = derivative(state + h / 2 * k2)
+        k4 = derivative(state + h * k3)
+        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return state
+
+
+def assert_pose_close(actual, expected, tolerance=1e-9):
+    assert actual[0] == pytest.approx(expected[0], abs=tolerance)
+    assert actual[1] == pytest.approx(expected[1], abs=tolerance)
+    assert wrap_angle(actual[2] - expected[2]) == pytest.approx(0.0, abs=tolerance)
+
+
+@pytest.mark.parametrize('angle, expected', [
+    (0.0, 0.0), (math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi, math.pi),
+    (-9 * math.pi / 8, 7 * math.pi / 8), (2 * math.pi + 0.25, 0.25), (-0.5, -0.5)])
+def test_wrap_angle_maps_into_half_open_interval(angle, expected):
+    assert wrap_angle(angle) == pytest.approx(expected, abs=1e-12)
+
+
+def test_wrap_angle_on_arrays_matches_scalar_version():
+    angles = np.linspace(-20.0, 20.0, 401)
+    wrapped = wrap_angle(angles)
+    assert np.all(wrapped > -math.pi) and np.all(wrapped <= math.pi)
+    assert wrapped == pytest.approx([wrap_angle(a) for a in angles], abs=1e-12)
+
+
+def test_rotation_matrix_maps_global_to_robot_frame():
+    # A robot heading +90 deg sees the global x axis on its right (-y_R).
+    assert rotation_matrix(math.pi / 2) @ [1.0, 0.0, 0.0] == pytest.approx([0.0, -1.0, 0.0])
+    theta = 0.7
+    assert inverse_rotation_matrix(theta) @ rotation_matrix(theta) == pytest.approx(np.eye(3))
+
+
+@pytest.mark.parametrize('pose, velocity, duration', [
+    ((1.0, -2.0, -math.pi), (-0.5, 1.5, math.pi / 4), 1.5),
+    ((0.0, 0.0, 0.0), (1.0, 0.0, 0.5), 4.0),
+    ((3.0, 1.0, 2.0), (0.3, -0.2, -2.5), 3.3),
+    ((0.0, 0.0, 1.0), (1.0, 0.0, 1e-7), 10.0),
+])
+def test_constant_twist_matches_fine_numerical_integration(pose, velocity, duration):
+    assert_pose_close(pose_after_constant_twist(pose, velocity, duration),
+                      integrate_rk4(pose, velocity, duration))
+
+
+@pytest.mark.parametrize('pieces', [2, 7, 100])
+def test_splitting_a_motion_into_pieces_gives_the_same_pose(pieces):
+    pose0, velocity, duration = (0.5, -1.0, 0.3), (0.8, 0.1, 1.3), 5.0
+    pose = pose0
+    for _ in range(pieces):
+        pose = pose_after_constant_twist(pose, velocity, duration / pieces)
+    assert_pose_close(pose, pose_after_constant_twist(pose0, velocity, duration))
+
+
+def test_zero_turn_rate_moves_along_a_straight_line():
+    pose = pose_after_constant_twist((1.0, 2.0, math.pi / 6), (2.0, 0.0, 0.0), 3.0)
+    assert_pose_close(pose, (1.0 + 6.0 * math.cos(math.pi / 6),
+                             2.0 + 6.0 * math.sin(math.pi / 6), math.pi / 6))
+
+
+def test_tiny_turn_rate_loses_no_precision_against_the_straight_line_limit():
+    # Both sides of the small-angle switch agree with the arc to rounding level.
+    # 1 - cos(d) is written 2 sin^2(d/2): the naive form cancels to 0 for tiny d.
+    for omega in (1e-12, 0.99e-5, 1.01e-5, 1e-3):
+        pose = pose_after_constant_twist((0.0, 0.0, 0.0), (1.0, 0.0, omega), 10.0)
+        d = omega * 10.0
+        expected = (math.sin(d) / omega, 2.0 * math.sin(d / 2.0) ** 2 / omega, d)
+        assert_pose_close(pose, expected, tolerance=1e-12)
+
+
+def test_full_circle_returns_to_the_start():
+    omega = 0.4
+    pose = pose_after_constant_twist((2.0, -1.0, 0.3), (0.9, 0.0, omega), 2 * math.pi / omega)
+    assert_pose_close(pose, (2.0, -1.0, 0.3), tolerance=1e-12)
+
+
+def test_global_velocity_moves_linearly_whatever_the_heading():
+    pose = pose_after_constant_global_velocity((5.0, 1.0, -math.pi / 8), (2.0, 2.0, 1.0), 3.0)
+    assert_pose_close(pose, (11.0, 7.0, -math.pi / 8 + 3.0))
+
+
+def test_wheel_model_equals_closed_form_differential_drive():
+    model = DifferentialDriveKinematics()
+    r, half = 0.0975, 0.165
+    for right, left in ((7.0, 0.0), (2.0, 1.0), (-4.0, -2.0), (3.0, -3.0)):
+        vx, vy, w = model.body_velocity(right, left)
+        assert vx == pytest.approx(r * (right + left) / 2)
+        assert vy == pytest.approx(0.0, abs=1e-15)
+        assert w == pytest.approx(r * (right - left) / (2 * half))
+        assert model.twist_from_wheel_speeds(right, left) == pytest.approx((vx, w))
+
+
+def test_wheel_rows_follow_siegwart_for_the_p3dx_placement():
+    model = DifferentialDriveKinematics()
+    half = 0.165
+    # right wheel (alpha=-pi/2, beta=pi): r phi_dot = x_dot_R + l theta_dot
+    assert model.right_wheel.rolling_row() == pytest.approx([1.0, 0.0, half])
+    # left wheel (alpha=pi/2, beta=0): r phi_dot = x_dot_R - l theta_dot
+    assert model.left_wheel.rolling_row() == pytest.approx([1.0, 0.0, -half])
+    for wheel in (model.right_wheel, model.left_wheel):
+        assert wheel.sliding_row() == pytest.approx([0.0, 1.0, 0.0], abs=1e-15)
+
+
+def test_inverse_after_forward_kinematics_is_the_identity():
+    model = DifferentialDriveKinematics()
+    for theta in (-3.0, -0.4, 0.0, 1.2, math.pi):
+        for right, left in ((7.0, 0.0), (-4.0, -2.0), (1.5, 6.0)):
+            global_velocity = model.global_velocity(theta, right, left)
+            assert model.wheel_speeds_for_global_velocity(theta, global_velocity) == \
+                pytest.approx((right, left))
+    assert model.wheel_speeds_from_twist(*model.twist_from_wheel_speeds(2.0, 1.0)) == \
+        pytest.approx((2.0, 1.0))
+
+
+def test_global_velocity_rotates_body_velocity_by_the_heading():
+    model = DifferentialDriveKinematics()
+    v = 0.0975 * 5.0
+    assert model.global_velocity(math.pi / 2, 5.0, 5.0) == pytest.approx([0.0, v, 0.0],
+                                                                         abs=1e-15)
+
+
+@pytest.mark.parametrize('field', ['wheel_radius_m', 'wheel_separation_m',
+                                   'max_wheel_speed_rad_s'])
+@pytest.mark.parametrize('value', [0.0, -1.0, float('nan'), float('inf')])
+def test_geometry_refuses_non_positive_or_non_finite_values(field, value):
+    with pytest.raises(InputError, match=field):
+        DifferentialDriveGeometry(**{field: value})
+
+
+def test_p3dx_top_speed_is_about_1_2_m_s():
+    assert DifferentialDriveGeometry().max_linear_speed_m_s == pytest.approx(1.2, abs=0.005)
