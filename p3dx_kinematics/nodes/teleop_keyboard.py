@@ -1,0 +1,384 @@
+"""
+Drive the P3-DX from the keyboard: the ``teleop_keyboard`` node (assignment point 2).
+
+Keys (see ``teleop_commands.HELP_TEXT``) become ``cmd_vel`` twists at the general speed
+``speed`` [m/s]; the turning rate is ``speed / turn_radius``. A motion lasts while its
+key repeats and ends ``key_timeout`` seconds (node clock: simulation time) after the last
+press. The terminal reader (``TerminalKeySource``) is separate from the node, so tests
+and in-process demos give the node any object with a non-blocking ``poll()``.
+"""
+
+import json
+import os
+import select
+import sys
+import termios
+import time
+
+from geometry_msgs.msg import Twist
+from p3dx_kinematics import teleop_keys
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE, run_node
+from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.teleop_commands import (
+    binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HELP_TEXT, HoldToDrive, Motion,
+    stepped_speed, top_speed_m_s, turning_rate, twist_for_motion)
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+
+NODE_NAME = 'teleop_keyboard'
+NO_TTY_MESSAGE = (
+    'teleop_keyboard needs an interactive terminal (stdin is not a TTY): run '
+    '`ros2 run p3dx_kinematics teleop_keyboard` in its own terminal, '
+    "or launch it with prefix:='xterm -e'")
+KEY_POLL_PERIOD_S = 0.02
+"""Wall-clock period of the keyboard poll: keys must work even while sim time stands still."""
+SCENARIO_INFO_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class TerminalKeySource:
+    """
+    The keyboard of the controlling terminal, read without blocking.
+
+    Use it as a context manager: entering puts the terminal in raw mode (no echo, no
+    line buffering, Ctrl-C arrives as a key instead of a signal), leaving restores the
+    saved settings whatever happens in between. Raises ``termios.error`` if the stream
+    is not a terminal.
+    """
+
+    def __init__(self, stream=None, esc_timeout_s=teleop_keys.DEFAULT_ESC_TIMEOUT_S):
+        """Read from ``stream`` (default ``sys.stdin``)."""
+        self._stream = stream if stream is not None else sys.stdin
+        self._fd = None
+        self._saved_attributes = None
+        self._decoder = teleop_keys.KeyDecoder(esc_timeout_s)
+
+    def __enter__(self):
+        """Save the terminal settings and switch to raw input; return self."""
+        self._fd = self._stream.fileno()
+        self._saved_attributes = termios.tcgetattr(self._fd)
+        raw = termios.tcgetattr(self._fd)
+        raw[0] &= ~(termios.IXON | termios.ICRNL | termios.INLCR | termios.IGNCR)
+        raw[3] &= ~(termios.ICANON | termios.ECHO | termios.ISIG | termios.IEXTEN)
+        raw[6][termios.VMIN] = 0
+        raw[6][termios.VTIME] = 0
+        # Output processing stays on: '\n' still returns the cursor to column 0.
+        termios.tcsetattr(self._fd, termios.TCSADRAIN, raw)
+        return self
+
+    def __exit__(self, *exc_info):
+        """Restore the saved terminal settings."""
+        self.restore()
+        return False
+
+    def restore(self):
+        """Put the terminal back as it was (safe to call more than once)."""
+        if self._saved_attributes is not None:
+            termios.tcsetattr(self._fd, termios.TCSADRAIN, self._saved_attributes)
+            self._saved_attributes = None
+
+    def poll(self):
+        """Return the key names typed since the last call; never blocks."""
+        keys = []
+        while select.select([self._fd], [], [], 0.0)[0]:
+            data = os.read(self._fd, 1024)
+            if not data:  # readable but empty: the terminal hung up
+                keys.append(teleop_keys.KEY_EOF)
+                break
+            keys.extend(self._decoder.feed(data, time.monotonic()))
+        keys.extend(self._decoder.flush(time.monotonic()))
+        return keys
+
+
+class TeleopKeyboardNode(Node):
+    """
+    Turn key presses from ``key_source`` into ``cmd_vel`` twists.
+
+    Publishes ``cmd_vel`` (geometry_msgs/Twist) at ``publish_rate`` while a motion is in
+    force and one zero twist when it ends, and ``scenario_info`` (JSON, transient-local)
+    with the current speed. Serves ``~/stop`` (std_srvs/Trigger): stop now, as Space does.
+    ``finished`` completes when the user quits (Ctrl-C).
+    """
+
+    def __init__(self, key_source=None, status_stream=None, geometry=None, **kwargs):
+        """
+        Declare and check the parameters, then start polling ``key_source``.
+
+        ``key_source``: an object whose ``poll()`` returns key names (teleop_keys), or
+        None for no keyboard (speed changes still work). ``status_stream``: a text
+        stream for the one-line status display and the help, or None.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._geometry = geometry or DifferentialDriveGeometry()
+        self.top_speed_m_s = top_speed_m_s(self._geometry)
+        self._key_source = key_source
+        self._status_stream = status_stream
+        self._status_shown = False
+        self._declare_parameters()
+        self._speed_m_s = self.get_parameter('speed').value
+        self._turn_radius_m = self.get_parameter('turn_radius').value
+        self._hold = HoldToDrive(self.get_parameter('key_timeout').value)
+        self._speeds_used = [self._speed_m_s]
+        self.finished = Future()
+        self.exit_code = EXIT_OK
+        self._shut_down = False
+        self.add_on_set_parameters_callback(self._check_new_parameters)
+        self.add_post_set_parameters_callback(self._apply_new_parameters)
+
+        self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
+        self._scenario_publisher = self.create_publisher(String, 'scenario_info',
+                                                         SCENARIO_INFO_QOS)
+        self._publish_scenario_info()
+        # The speed GUI's emergency stop calls this, so a held or latched key cannot
+        # override its zero twist a moment later.
+        self.create_service(Trigger, '~/stop', self._on_stop_service)
+        period_s = 1.0 / self.get_parameter('publish_rate').value
+        self._publish_timer = self.create_timer(period_s, self._on_publish_timer)
+        self._key_timer = self.create_timer(KEY_POLL_PERIOD_S, self._poll_keys,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'speed {self._speed_m_s:.2f} m/s, turning rate '
+            f'{turning_rate(self._speed_m_s, self._turn_radius_m):.2f} rad/s, key_timeout '
+            f'{self._hold.key_timeout_s:.2f} s; press h for help')
+        self._show_status()
+
+    # ---- parameters -------------------------------------------------------------------
+
+    def _declare_parameters(self):
+        top = self.top_speed_m_s
+        declarations = [
+            ('speed', 0.5, 'general speed [m/s], 0 < speed <= the robot top speed '
+             f'({top:.2f} m/s = wheel_radius * max_wheel_speed); changeable at runtime',
+             (0.0, top), False),
+            ('key_timeout', 0.6, 'hold to drive: a motion ends this long [s, node clock] '
+             'after the last key press; 0 latches it until another key', (0.0, 10.0), False),
+            ('turn_radius', DEFAULT_TURN_RADIUS_M, 'turning rate = speed / turn_radius '
+             '[m]; the forward arcs are circles of this radius', (0.05, 10.0), False),
+            ('publish_rate', 10.0, 'cmd_vel rate [Hz, node clock] while a motion is in force',
+             (1.0, 100.0), True),
+        ]
+        for name, default, description, value_range, read_only in declarations:
+            try:
+                declare_parameter(self, name, default, description, value_range=value_range,
+                                  read_only=read_only)
+            except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+                raise InputError(f'parameter {name}: {error}; expected {description}') \
+                    from None
+            problem = self._parameter_problem(name, self.get_parameter(name).value)
+            if problem:
+                raise InputError(problem)
+
+    def _parameter_problem(self, name, value):
+        """Return why ``value`` is not acceptable for parameter ``name``, or None."""
+        if name not in ('speed', 'key_timeout', 'turn_radius', 'publish_rate'):
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return f'{name} must be a number, got {value!r}'
+        if name == 'speed' and not 0.0 < value <= self.top_speed_m_s:
+            return (f'speed must be 0 < speed <= {self.top_speed_m_s:.2f} m/s (the robot top '
+                    f'speed), got {value!r}; use space to stop')
+        if name == 'key_timeout' and not value >= 0.0:
+            return f'key_timeout must be >= 0 s (0 latches), got {value!r}'
+        if name in ('turn_radius', 'publish_rate') and not value > 0.0:
+            return f'{name} must be > 0, got {value!r}'
+        return None
+
+    def _check_new_parameters(self, parameters):
+        for parameter in parameters:
+            problem = self._parameter_problem(parameter.name, parameter.value)
+            if problem:
+                return SetParametersResult(successful=False, reason=problem)
+        return SetParametersResult(successful=True)
+
+    def _apply_new_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == 'speed':
+                self._speed_m_s = float(parameter.value)
+                self._speeds_used.append(self._speed_m_s)
+                self._publish_scenario_info()
+            elif parameter.name == 'turn_radius':
+                self._turn_radius_m = float(parameter.value)
+            elif parameter.name == 'key_timeout':
+                self._hold.key_timeout_s = float(parameter.value)
+        if self._hold.moving:
+            self._publish_current_twist()
+        self._show_status()
+
+    # ---- public state (tests, demo) ---------------------------------------------------
+
+    @property
+    def speed_m_s(self):
+        """Return the general speed [m/s] in force."""
+        return self._speed_m_s
+
+    @property
+    def motion(self):
+        """Return the Motion in force."""
+        return self._hold.motion
+
+    def current_twist(self):
+        """Return ``(v [m/s], omega [rad/s])`` of the motion in force."""
+        return twist_for_motion(self._hold.motion, self._speed_m_s, self._turn_radius_m,
+                                self._geometry)
+
+    def handle_key(self, key):
+        """Act on one key name, as if it had been typed."""
+        binding = binding_for_key(key)
+        if isinstance(binding, Motion):
+            changed = self._hold.press(binding, self._now_s())
+            if changed or binding is Motion.STOP:
+                self._publish_current_twist()
+                self._show_status()
+        elif binding in (Command.SPEED_UP, Command.SPEED_DOWN):
+            new_speed = stepped_speed(self._speed_m_s, binding, self.top_speed_m_s)
+            result = self.set_parameters([Parameter('speed', Parameter.Type.DOUBLE,
+                                                    new_speed)])[0]
+            if not result.successful:
+                self.get_logger().warning(f'speed not changed: {result.reason}')
+        elif binding is Command.HELP:
+            self._write_lines(HELP_TEXT)
+        elif binding is Command.QUIT:
+            self.stop_and_finish()
+
+    def stop_and_finish(self):
+        """Stop the robot (one zero twist) and complete ``finished``."""
+        self._hold.stop()
+        self._publish_twist(0.0, 0.0)
+        self._show_status()
+        if not self.finished.done():
+            self.finished.set_result(self.exit_code)
+
+    def _on_stop_service(self, _request, response):
+        self._hold.stop()
+        self._publish_twist(0.0, 0.0)
+        self._show_status()
+        response.success = True
+        response.message = 'stopped; the next motion key drives again'
+        return response
+
+    def shutdown(self):
+        """Send a last zero twist and end the status line; run_node calls this on exit."""
+        if self._shut_down:
+            return
+        self._shut_down = True
+        self._hold.stop()
+        try:
+            self._publish_twist(0.0, 0.0)
+        except Exception:  # noqa: B902 -- the context may already be gone (SIGINT)
+            pass
+        if self._status_shown:
+            self._write('\n')
+            self._status_shown = False
+
+    # ---- timers -----------------------------------------------------------------------
+
+    def _poll_keys(self):
+        keys = self._key_source.poll() if self._key_source is not None else []
+        for key in keys:
+            self.handle_key(key)
+            if self.finished.done():
+                return
+        # Also checked here, not only in the sim-time rate timer: that timer does not fire
+        # when sim time jumps back (a reset), and this keeps the stop within ~20 ms.
+        self._stop_if_expired()
+
+    def _on_publish_timer(self):
+        if not self._stop_if_expired() and self._hold.moving:
+            self._publish_current_twist()
+
+    def _stop_if_expired(self):
+        if self._hold.expire(self._now_s()):
+            self._publish_twist(0.0, 0.0)
+            self._show_status()
+            return True
+        return False
+
+    # ---- output -----------------------------------------------------------------------
+
+    def _now_s(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _publish_current_twist(self):
+        self._publish_twist(*self.current_twist())
+
+    def _publish_twist(self, linear_m_s, angular_rad_s):
+        msg = Twist()
+        msg.linear.x = float(linear_m_s)
+        msg.angular.z = float(angular_rad_s)
+        self._cmd_vel_publisher.publish(msg)
+
+    def _publish_scenario_info(self):
+        low, high = min(self._speeds_used), max(self._speeds_used)
+        speeds = f'{high:.2f}' if high - low < 0.005 else f'{low:.2f}-{high:.2f}'
+        info = {
+            'scenario': 'teleop',
+            'title': f'teleop, speed {speeds} m/s',
+            'metrics': {'speed_m_s': self._speed_m_s, 'min_speed_m_s': low,
+                        'max_speed_m_s': high, 'key_timeout_s': self._hold.key_timeout_s},
+        }
+        self._scenario_publisher.publish(String(data=json.dumps(info)))
+
+    def status_text(self):
+        """Return the status line: speed, motion, twist."""
+        linear, angular = self.current_twist()
+        return (f'speed {self._speed_m_s:.2f} m/s | {self._hold.motion.label:<17} '
+                f'v {linear:+.2f} m/s  w {angular:+.2f} rad/s | h help, Ctrl-C quit')
+
+    def _show_status(self):
+        if self._status_stream is not None:
+            self._write('\r' + self.status_text() + '\x1b[K')
+            self._status_shown = True
+
+    def _write_lines(self, text):
+        if self._status_stream is not None:
+            self._write('\r\x1b[K' + text + '\n')
+            self._show_status()
+
+    def _write(self, text):
+        try:
+            self._status_stream.write(text)
+            self._status_stream.flush()
+        except (OSError, ValueError):
+            self._status_stream = None
+
+
+def with_sim_time_default(args):
+    """
+    Return ``args`` (default ``sys.argv``) with ``use_sim_time:=true`` unless they set it.
+
+    teleop_keyboard belongs to the simulated robot, so ``ros2 run`` needs no extra
+    argument; ``-p use_sim_time:=false`` still selects the wall clock.
+    """
+    args = list(sys.argv if args is None else args)
+    if not any('use_sim_time' in arg for arg in args):
+        args += ['--ros-args', '-p', 'use_sim_time:=true']
+    return args
+
+
+def main(args=None):
+    """Run teleop_keyboard on this terminal; return the exit code (2 without a terminal)."""
+    if not sys.stdin.isatty():
+        print(NO_TTY_MESSAGE, file=sys.stderr)
+        return EXIT_USAGE
+    args = with_sim_time_default(args)
+    try:
+        terminal = TerminalKeySource(sys.stdin)
+        with terminal:
+            return run_node(lambda _args: TeleopKeyboardNode(key_source=terminal,
+                                                             status_stream=sys.stdout), args)
+    except termios.error as error:
+        print(f'{NO_TTY_MESSAGE} ({error})', file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == '__main__':
+    sys.exit(main())
