@@ -1,0 +1,278 @@
+"""Specification of the path_plotter node, driven by synthetic streams through an executor."""
+
+import csv
+import json
+import math
+import threading
+import time
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped
+import matplotlib.image
+from nav_msgs.msg import Odometry
+import numpy as np
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import make_odometry, yaw_to_quaternion
+from p3dx_kinematics.nodes.path_plotter import _LiveWindowExecutor, LATCHED_QOS, main, \
+    PathPlotterNode
+from p3dx_kinematics.run_recording import CSV_COLUMNS
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_harness import make_executor, sim_time_override, spin_until
+from std_msgs.msg import String
+
+GOAL = (2.0, 1.5, math.pi / 2)
+STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def exact_pose(t):
+    """Return the synthetic exact pose at t: a straight line and a steady turn."""
+    return (0.3 * t, 0.05 * t, math.remainder(1.0 * t, 2 * math.pi))
+
+
+def sim_pose(t):
+    """Return the synthetic simulated pose: the exact one, drifting off by 0.02 m/s in x."""
+    x, y, theta = exact_pose(t)
+    return (x + 0.02 * t, y, math.remainder(theta + 0.01, 2 * math.pi))
+
+
+def stamp(t):
+    return Time(sec=int(math.floor(t)), nanosec=int(round((t - math.floor(t)) * 1e9)))
+
+
+class FakeScenario(Node):
+    """Publish what the simulator and a scenario node would: odom, ideal_odom, state, ..."""
+
+    def __init__(self, context):
+        super().__init__('fake_scenario', context=context)
+        self.odom = self.create_publisher(Odometry, 'odom', STREAM_QOS)
+        self.ideal = self.create_publisher(Odometry, 'ideal_odom', STREAM_QOS)
+        self.state = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
+        self.info = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
+        self.goal = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
+
+    def publishers_matched(self):
+        return all(p.get_subscription_count() > 0
+                   for p in (self.odom, self.ideal, self.state, self.info, self.goal))
+
+    def publish_state(self, value):
+        self.state.publish(String(data=value))
+
+    def publish_info(self, title, metrics):
+        self.info.publish(String(data=json.dumps(
+            {'scenario': 'go_to_pose', 'title': title, 'metrics': metrics})))
+
+    def publish_goal(self):
+        msg = PoseStamped()
+        msg.header.frame_id = 'odom'
+        msg.pose.position.x, msg.pose.position.y = GOAL[0], GOAL[1]
+        msg.pose.orientation = yaw_to_quaternion(GOAL[2])
+        self.goal.publish(msg)
+
+
+def make_plotter(context, results_dir, scenario='go_to_pose'):
+    return PathPlotterNode(context=context, parameter_overrides=[
+        sim_time_override(),
+        Parameter('scenario', Parameter.Type.STRING, scenario),
+        Parameter('results_dir', Parameter.Type.STRING, str(results_dir)),
+        Parameter('show', Parameter.Type.BOOL, False),
+    ])
+
+
+def publish_run(executor, fake, sim_times, exact_times):
+    """Publish both streams interleaved in stamp order, as they would arrive."""
+    events = [(t, 'odom') for t in sim_times] + [(t, 'ideal') for t in exact_times]
+    for t, kind in sorted(events):
+        if kind == 'odom':
+            fake.odom.publish(make_odometry(stamp(t), sim_pose(t)))
+        else:
+            fake.ideal.publish(make_odometry(stamp(t), exact_pose(t)))
+        executor.spin_once(timeout_sec=0.0)
+
+
+@pytest.fixture
+def rig(ros_context, tmp_path):
+    """Yield (executor, fake scenario, factory of plotter nodes added to the executor)."""
+    fake = FakeScenario(ros_context)
+    executor = make_executor(ros_context, fake)
+    nodes = []
+
+    def add_plotter(results_dir=tmp_path / 'results', scenario='go_to_pose'):
+        plotter = make_plotter(ros_context, results_dir, scenario)
+        executor.add_node(plotter)
+        nodes.append(plotter)
+        assert spin_until(executor, fake.publishers_matched, 5.0)
+        return plotter
+
+    yield executor, fake, add_plotter
+    for node in nodes + [fake]:
+        executor.remove_node(node)
+        node.destroy_node()
+
+
+def received(plotter, sim_count, exact_count):
+    snapshot = plotter.recording_snapshot()
+    return len(snapshot.sim) == sim_count and len(snapshot.exact) == exact_count
+
+
+@pytest.mark.e2e
+def test_stopped_saves_files_whose_figures_equal_an_independent_computation(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter()
+    fake.publish_goal()
+    fake.publish_info('goal [2.0, 1.5, 90 deg], k_rho=0.3', {'time_to_goal_s': 7.5})
+    fake.publish_state('running')
+    sim_times = np.round(np.arange(0.01, 8.0, 0.04), 6)  # 25 Hz, 0.01 s offset
+    exact_times = np.round(np.arange(0.0, 7.61, 0.1), 6)  # 10 Hz, ends before odom does
+    publish_run(executor, fake, sim_times, exact_times)
+    assert spin_until(executor, lambda: received(plotter, len(sim_times), len(exact_times)))
+    assert spin_until(executor, lambda: plotter.recording_snapshot().goal is not None)
+    fake.publish_state('stopped')
+    assert spin_until(executor, lambda: len(plotter.saved_runs) == 1, 10.0)
+
+    results = tmp_path / 'results'
+    assert sorted(p.name for p in results.iterdir()) == [
+        'go_to_pose_error.png', 'go_to_pose_metrics.json', 'go_to_pose_trajectory.csv',
+        'go_to_pose_trajectory.png']
+    for name in ('go_to_pose_error.png', 'go_to_pose_trajectory.png'):
+        assert matplotlib.image.imread(results / name).shape[:2] == (780, 1040)
+
+    # Independent calculation: the exact pose is known in closed form at every odom stamp.
+    inside = sim_times <= exact_times[-1]
+    sim = np.array([sim_pose(t) for t in sim_times])
+    truth = np.array([exact_pose(t) for t in sim_times])
+    error = np.hypot(sim[:, 0] - truth[:, 0], sim[:, 1] - truth[:, 1])[inside]
+    heading = np.remainder(sim[:, 2] - truth[:, 2] + math.pi, 2 * math.pi) - math.pi
+
+    metrics = json.loads((results / 'go_to_pose_metrics.json').read_text())
+    assert metrics == plotter.saved_runs[0].metrics
+    assert metrics['scenario'] == 'go_to_pose'
+    assert metrics['title'] == 'goal [2.0, 1.5, 90 deg], k_rho=0.3'
+    assert metrics['time_to_goal_s'] == 7.5
+    assert metrics['samples'] == len(sim_times)
+    assert metrics['error_samples'] == int(inside.sum())
+    assert metrics['sim_duration_s'] == pytest.approx(sim_times[-1] - sim_times[0])
+    assert metrics['final_position_error_m'] == pytest.approx(error[-1], abs=1e-7)
+    assert metrics['max_position_error_m'] == pytest.approx(error.max(), abs=1e-7)
+    assert metrics['rms_position_error_m'] == pytest.approx(np.sqrt(np.mean(error ** 2)),
+                                                            abs=1e-7)
+    assert metrics['final_heading_error_rad'] == pytest.approx(heading[inside][-1], abs=1e-6)
+    assert metrics['final_heading_error_deg'] == pytest.approx(0.01 * 180 / math.pi, abs=1e-4)
+    assert metrics['path_length_sim_m'] == pytest.approx(
+        np.sum(np.hypot(np.diff(sim[:, 0]), np.diff(sim[:, 1]))), rel=1e-9)
+    assert metrics['path_length_exact_m'] == pytest.approx(
+        math.hypot(0.3, 0.05) * exact_times[-1], rel=1e-9)
+    assert metrics['goal'] == pytest.approx(list(GOAL))
+    assert metrics['final_distance_to_goal_m'] == pytest.approx(
+        math.hypot(sim[-1, 0] - GOAL[0], sim[-1, 1] - GOAL[1]), abs=1e-9)
+
+    with open(results / 'go_to_pose_trajectory.csv', newline='') as stream:
+        rows = list(csv.reader(stream))
+    assert tuple(rows[0]) == CSV_COLUMNS
+    table = np.array(rows[1:], dtype=float)
+    assert table.shape == (len(sim_times), len(CSV_COLUMNS))
+    np.testing.assert_allclose(table[:, 0], sim_times, atol=1e-9)
+    np.testing.assert_allclose(table[inside, 4:6], truth[inside, :2], atol=1e-9)
+    np.testing.assert_allclose(table[inside, 7], error, atol=1e-7)
+    assert np.all(np.isnan(table[~inside, 7]))
+    np.testing.assert_allclose(table[:, 9], np.hypot(sim[:, 0] - GOAL[0], sim[:, 1] - GOAL[1]),
+                               atol=1e-9)
+
+    # Nothing new since: neither a repeated stopped nor the shutdown writes again.
+    fake.publish_state('stopped')
+    spin_until(executor, lambda: False, 0.4)
+    plotter.shutdown()
+    assert len(plotter.saved_runs) == 1
+
+
+@pytest.mark.e2e
+def test_second_stopped_after_a_reset_writes_the_new_run(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter()
+    fake.publish_state('running')
+    first = np.round(np.arange(0.0, 3.0, 0.05), 6)
+    publish_run(executor, fake, first, first)
+    assert spin_until(executor, lambda: received(plotter, len(first), len(first)))
+    fake.publish_state('stopped')
+    assert spin_until(executor, lambda: len(plotter.saved_runs) == 1, 10.0)
+
+    # Reset: time starts again from zero; a shorter second run.
+    fake.publish_state('running')
+    second = np.round(np.arange(0.0, 1.0, 0.05), 6)
+    publish_run(executor, fake, second, second)
+    assert spin_until(executor, lambda: received(plotter, len(second), len(second)))
+    assert plotter.run_index == 1
+    fake.publish_state('stopped')
+    assert spin_until(executor, lambda: len(plotter.saved_runs) == 2, 10.0)
+
+    saved = plotter.saved_runs[1]
+    assert saved.run_index == 1 and saved.reason == 'stopped'
+    metrics = json.loads((tmp_path / 'results' / 'go_to_pose_metrics.json').read_text())
+    assert metrics['samples'] == len(second)
+    assert metrics['sim_duration_s'] == pytest.approx(second[-1])
+
+
+@pytest.mark.e2e
+def test_unwritable_results_dir_is_reported_and_nothing_crashes(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('not a folder')
+    plotter = add_plotter(results_dir=blocker / 'results')
+    times = np.round(np.arange(0.0, 1.0, 0.1), 6)
+    publish_run(executor, fake, times, times)
+    assert spin_until(executor, lambda: received(plotter, len(times), len(times)))
+    fake.publish_state('stopped')
+    assert spin_until(executor, lambda: len(plotter.failed_saves) == 1, 10.0)
+    assert str(blocker / 'results') in plotter.failed_saves[0]
+    assert plotter.saved_runs == []
+    # Still recording, and the shutdown retries (and reports) without raising.
+    fake.odom.publish(make_odometry(stamp(5.0), sim_pose(5.0)))
+    assert spin_until(executor, lambda: len(plotter.recording_snapshot().sim) == len(times) + 1)
+    plotter.shutdown()
+    assert len(plotter.failed_saves) == 2
+
+
+def test_shutdown_saves_unsaved_teleop_data_without_error_plot(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter(scenario='teleop')
+    times = np.round(np.arange(0.0, 0.5, 0.05), 6)
+    publish_run(executor, fake, times, [])
+    assert spin_until(executor, lambda: received(plotter, len(times), 0))
+    plotter.shutdown()
+    assert [run.reason for run in plotter.saved_runs] == ['shutdown']
+    assert sorted(p.name for p in (tmp_path / 'results').iterdir()) == [
+        'teleop_metrics.json', 'teleop_trajectory.csv', 'teleop_trajectory.png']
+    assert plotter.saved_runs[0].metrics['final_position_error_m'] is None
+
+
+def test_unknown_scenario_is_an_input_error(ros_context, tmp_path):
+    with pytest.raises(InputError, match='scenario'):
+        make_plotter(ros_context, tmp_path, scenario='race')
+
+
+def test_main_exits_with_usage_code_on_a_bad_parameter(tmp_path):
+    code = main(['path_plotter', '--ros-args', '-p', 'scenario:=race',
+                 '-p', f'results_dir:={tmp_path}', '-p', 'show:=false'])
+    assert code == 2
+
+
+def test_live_mode_runs_the_window_in_this_thread_until_ros_shuts_down(ros_context, tmp_path):
+    plotter = PathPlotterNode(context=ros_context, parameter_overrides=[
+        sim_time_override(),
+        Parameter('scenario', Parameter.Type.STRING, 'teleop'),
+        Parameter('results_dir', Parameter.Type.STRING, str(tmp_path)),
+        Parameter('show', Parameter.Type.BOOL, True),
+    ])
+    executor = _LiveWindowExecutor(context=ros_context)
+    executor.add_node(plotter)
+    stopper = threading.Timer(1.0, lambda: ros_context.shutdown())
+    stopper.start()
+    start = time.monotonic()
+    executor.spin()  # returns once the context is shut down
+    stopper.join()
+    assert time.monotonic() - start < 8.0
+    plotter.shutdown()
+    assert plotter.saved_runs == []  # no data, nothing written
+    plotter.destroy_node()

@@ -1,0 +1,152 @@
+"""Specification of the figures: artists follow the recording, PNGs have the report size."""
+
+import math
+import time
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+import matplotlib.image
+import numpy as np
+from p3dx_kinematics import plotting
+from p3dx_kinematics.results_writer import ResultsWriter
+from p3dx_kinematics.run_recording import RunRecording
+
+EXPECTED_PNG_SHAPE = (780, 1040)  # 8 x 6 in at 130 dpi
+
+
+def make_recording(scenario='go_to_pose', samples=200, with_goal=True):
+    recording = RunRecording(scenario, title='goal [2.0, 1.0, 90 deg], k_rho=0.3')
+    for t in np.linspace(0.0, 10.0, samples):
+        recording.add_sim_pose(t, [0.2 * t, 0.1 * t + 0.01, 0.5 * t])
+        recording.add_exact_pose(t, [0.2 * t, 0.1 * t, 0.5 * t])
+    if with_goal:
+        recording.set_goal([2.0, 1.0, math.pi / 2])
+    return recording
+
+
+def test_trajectory_plot_shows_both_paths_current_poses_start_and_goal():
+    recording = make_recording()
+    plot = plotting.TrajectoryPlot()
+    plot.update(recording)
+    np.testing.assert_allclose(plot.sim_line.get_xdata(), recording.sim.poses[:, 0])
+    np.testing.assert_allclose(plot.exact_line.get_ydata(), recording.exact.poses[:, 1])
+    assert plot.sim_line.get_linestyle() == '-'
+    assert plot.exact_line.get_linestyle() == '--'
+    assert plot.sim_line.get_color() != plot.exact_line.get_color()
+    np.testing.assert_allclose(plot.sim_pose.get_xydata(), [recording.sim.poses[-1, :2]])
+    np.testing.assert_allclose(plot.start_marker.get_xydata(), [recording.sim.poses[0, :2]])
+    np.testing.assert_allclose(plot.goal_marker.get_xydata(), [[2.0, 1.0]])
+    assert plot.sim_arrow.get_visible() and plot.goal_arrow.get_visible()
+    np.testing.assert_allclose(plot.sim_arrow.U, [math.cos(recording.sim.poses[-1, 2])])
+    assert plot.axes.get_xlabel() == 'x [m]' and plot.axes.get_ylabel() == 'y [m]'
+    assert plot.axes.get_aspect() == 1.0
+    assert 'Go to pose' in plot.axes.get_title() and 'k_rho=0.3' in plot.axes.get_title()
+    labels = [text.get_text() for text in plot.figure.legends[0].get_texts()]
+    assert len(labels) == 4 and 'goal' in labels
+    x_low, x_high = plot.axes.get_xlim()
+    assert x_low < 0.0 and x_high > 2.0
+
+
+def test_update_reuses_the_same_artists():
+    recording = make_recording(samples=10)
+    plot = plotting.TrajectoryPlot()
+    plot.update(recording)
+    lines = list(plot.axes.lines)
+    recording.add_sim_pose(20.0, [5.0, 5.0, 0.0])
+    plot.update(recording)
+    assert list(plot.axes.lines) == lines
+    assert plot.sim_line.get_xdata()[-1] == 5.0
+
+
+def test_error_plot_has_a_goal_panel_only_with_a_goal():
+    with_goal = plotting.ErrorPlot(with_goal=True)
+    with_goal.update(make_recording())
+    assert [ax.get_ylabel() for ax in with_goal.axes] == [
+        'position error [m]', 'heading error [deg]', 'distance to goal [m]']
+    assert with_goal.axes[-1].get_xlabel() == 'simulation time [s]'
+    np.testing.assert_allclose(with_goal.position_line.get_ydata(), 0.01, atol=1e-12)
+    assert 'final 0.010 m' in with_goal.summary.get_text()
+    without = plotting.ErrorPlot()
+    without.update(make_recording(scenario='profile', with_goal=False))
+    assert len(without.axes) == 2
+
+
+def test_empty_recording_plots_without_errors():
+    recording = RunRecording('teleop')
+    plotting.TrajectoryPlot().update(recording)
+    plotting.ErrorPlot().update(recording)
+
+
+def test_pngs_are_valid_images_of_the_report_size(tmp_path):
+    recording = make_recording()
+    writer = ResultsWriter(tmp_path)
+    paths = writer.write_run(recording)
+    assert set(paths) == {'trajectory_png', 'error_png', 'trajectory_csv', 'metrics_json'}
+    for key in ('trajectory_png', 'error_png'):
+        image = matplotlib.image.imread(paths[key])
+        assert image.shape[:2] == EXPECTED_PNG_SHAPE
+        assert image.std() > 0.01  # not blank
+    assert 'error_png' not in ResultsWriter(tmp_path / 't').write_run(
+        make_recording('teleop', with_goal=False), error_plot=False)
+
+
+def test_view_grows_only_when_data_leaves_it():
+    recording = make_recording(samples=50)
+    for plot in (plotting.TrajectoryPlot(), plotting.ErrorPlot(with_goal=True)):
+        plot.update(recording)
+        assert not plot.data_outside_view()
+        bigger = recording.copy()
+        bigger.add_sim_pose(30.0, [40.0, -40.0, 0.0])
+        bigger.add_exact_pose(30.0, [40.0, -40.0, 0.0])
+        plot.update(bigger, rescale=False)
+        assert plot.data_outside_view()
+        plot.rescale(headroom=0.3)
+        assert not plot.data_outside_view()
+
+
+def test_live_window_blits_offscreen_and_quits():
+    recording = make_recording(samples=2000)
+    ticks = []
+
+    def snapshot():
+        ticks.append(1)
+        return recording if len(ticks) < 4 else None
+
+    window = plotting.LiveWindow(snapshot, lambda: len(ticks) >= 5, with_error=True,
+                                 with_goal=True, redraw_rate_hz=50.0)
+    start = time.monotonic()
+    window.run()
+    assert window.redraw_count == 3
+    assert window.full_redraw_count == 1  # then only the dynamic artists, blitted
+    assert time.monotonic() - start < 10.0
+    np.testing.assert_allclose(window.plots[0].sim_line.get_xdata()[-1], 2.0)
+
+
+def test_live_window_keeps_the_users_view_until_home():
+    recording = make_recording(samples=100)
+    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=False)
+    window._redraw(recording, time.monotonic())
+    assert window.full_redraw_count == 1
+    trajectory = window.plots[0]
+    window.toolbars[0].back()  # any toolbar navigation: the user takes over the view
+    assert window.following == [False]
+    limits = trajectory.axes.get_xlim()
+    far = recording.copy()
+    far.add_sim_pose(50.0, [100.0, 100.0, 0.0])
+    window._redraw(far, time.monotonic())
+    assert window.full_redraw_count == 1 and trajectory.axes.get_xlim() == limits
+    window.toolbars[0].home()  # follow the data again
+    window._redraw(far, time.monotonic())
+    assert window.full_redraw_count == 2 and trajectory.axes.get_xlim()[1] > 100.0
+
+
+def test_repeated_rescale_and_draw_keeps_the_view_stable():
+    # The heading arrows have a fixed size in inches: they must not feed the data limits.
+    plot = plotting.TrajectoryPlot()
+    canvas = FigureCanvasAgg(plot.figure)
+    plot.update(make_recording(samples=50), rescale=False)
+    views = []
+    for _ in range(4):
+        plot.rescale(headroom=0.3)
+        canvas.draw()
+        views.append(plot.axes.get_xlim() + plot.axes.get_ylim())
+    np.testing.assert_allclose(views[-1], views[1], rtol=1e-9)
