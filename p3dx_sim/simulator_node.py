@@ -1,0 +1,465 @@
+"""
+The ``p3dx_sim`` node: runs ``P3dxPhysics`` and speaks ROS 2 (the V-REP stand-in).
+
+Publishes ``/clock`` at every physics step and ``odom``, ``joint_states`` (and, with
+``vrep_compat``, ``/pioneerPosition`` and ``/simulationTime``) at ``publish_rate`` in
+simulation time; subscribes ``cmd_vel``, ``wheel_cmd`` [left, right] (and ``/motorsVel``).
+Services ``p3dx_sim/start|pause|stop|reset`` drive the state published on the
+transient-local ``p3dx_sim/state`` topic:
+
+- ``start``: paused -> running; stopped -> a new run from ``initial_pose`` at time 0
+  (as V-REP does); running -> no change.
+- ``pause``: running -> paused (time frozen, commands kept).
+- ``stop``: -> stopped: the wheels' set points are zeroed and time freezes; the pose stays
+  where the run ended, so plots can be saved.
+- ``reset``: the robot at rest at ``initial_pose``, time 0, set points zero; the state
+  (running, paused, stopped) is kept.
+
+``autostart`` true starts running at once; false waits in ``paused`` for ``start``.
+The stepping runs on a steady (wall-clock) timer, never on simulation time.
+"""
+
+import json
+import math
+import time
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import declare_parameter, make_odometry, run_node
+from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysicalParameters, P3dxPhysics
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
+from std_srvs.srv import Trigger
+
+try:
+    from rclpy.experimental import EventsExecutor
+except ImportError:  # pragma: no cover - older rclpy
+    EventsExecutor = None
+
+RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
+STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
+# With real_time_factor > 0 the stepping timer fires this often [s of wall time].
+PACED_TIMER_PERIOD_S = 0.001
+# Paced runs that fall further behind than this [s of wall time] drop the backlog.
+MAX_BACKLOG_S = 1.0
+WARNING_THROTTLE_S = 2.0
+
+
+class SimulatorNode(Node):
+    """The P3-DX physics simulation as a ROS 2 node named ``p3dx_sim``."""
+
+    def __init__(self, **kwargs):
+        """Declare and validate the parameters, build the physics, start (or wait)."""
+        super().__init__('p3dx_sim', **kwargs)
+        self._declare_parameters()
+        self.kinematics = DifferentialDriveKinematics(self.geometry)
+        self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
+                                   self.physical_parameters)
+        self._step_ns = int(round(self.step_size_s * 1e9))
+        self._last_command_time_s = 0.0
+
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+        self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
+        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
+        self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
+        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
+        self._vrep_pose_pub = self._vrep_time_pub = None
+        if self.vrep_compat:
+            self._vrep_pose_pub = self.create_publisher(Twist, '/pioneerPosition', 10)
+            self._vrep_time_pub = self.create_publisher(Float32, '/simulationTime', 10)
+            self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel, 10)
+        self.create_service(Trigger, 'p3dx_sim/start', self._on_start)
+        self.create_service(Trigger, 'p3dx_sim/pause', self._on_pause)
+        self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
+        self.create_service(Trigger, 'p3dx_sim/reset', self._on_reset)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._build_messages()
+        self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self._timer = None
+        self._step_pending = False
+        self._step_guard = None
+        self.state = None
+        self._set_state(RUNNING if self.autostart else PAUSED)
+        self._publish_clock()
+        self._publish_state_topics()
+        self.get_logger().info(
+            f'P3-DX simulator {self.state}: step {self.step_size_s * 1e3:g} ms, publish '
+            f'{self.publish_rate_hz:g} Hz, real_time_factor {self.real_time_factor:g}, '
+            f'initial_pose {list(self.initial_pose)}, '
+            f'parameters {json.dumps(self.physical_parameters.__dict__)}')
+
+    # ------------------------------------------------------------------ parameters
+    def _declare(self, name, default, description, value_range=None):
+        try:
+            return declare_parameter(self, name, default, description, value_range=value_range)
+        except (InvalidParameterValueException, InvalidParameterTypeException) as error:
+            raise InputError(f'parameter {name}: {error}') from None
+
+    def _declare_parameters(self):
+        defaults = DifferentialDriveGeometry()
+        body = P3dxPhysicalParameters()
+        radius = self._declare('wheel_radius', defaults.wheel_radius_m,
+                               'Wheel radius r [m]', (1e-3, 1.0))
+        separation = self._declare('wheel_separation', defaults.wheel_separation_m,
+                                   'Distance 2l between the wheel contact points [m]',
+                                   (1e-3, 5.0))
+        max_speed = self._declare('max_wheel_speed', defaults.max_wheel_speed_rad_s,
+                                  'Motor speed limit [rad/s]', (1e-3, 1000.0))
+        pose = self._declare('initial_pose', [0.0, 0.0, 0.0],
+                             'Pose [x m, y m, theta rad] in odom at start and after reset')
+        self.step_size_s = self._declare('step_size', DEFAULT_STEP_SIZE_S,
+                                         'Physics step [s of sim time]', (1e-4, 0.05))
+        self.publish_rate_hz = self._declare('publish_rate', 50.0,
+                                             'odom/joint_states rate [Hz of sim time]',
+                                             (0.1, 1000.0))
+        self.real_time_factor = self._declare(
+            'real_time_factor', 1.0, 'Sim seconds per wall second; 0 = as fast as possible',
+            (0.0, 1000.0))
+        self.cmd_timeout_s = self._declare(
+            'cmd_timeout', 0.5, 'Zero the wheels after this long without a command '
+            '[s of sim time]; 0 disables', (0.0, 3600.0))
+        self.autostart = self._declare('autostart', True,
+                                       'Start running at once (else wait paused for start)')
+        self.vrep_compat = self._declare(
+            'vrep_compat', False,
+            'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
+        mass = self._declare('mass', body.mass_kg, 'Robot mass [kg]', (0.1, 1000.0))
+        acceleration = self._declare('max_acceleration', body.max_acceleration_m_s2,
+                                     'Acceleration at the motor torque limit [m/s^2]',
+                                     (0.01, 100.0))
+        mu = self._declare('friction_coefficient', body.friction_coefficient,
+                           'Tyre-floor friction coefficient mu', (0.01, 5.0))
+        rolling = self._declare('rolling_resistance', body.rolling_resistance,
+                                'Rolling resistance coefficient of the tyres', (0.0, 1.0))
+        self.geometry = DifferentialDriveGeometry(float(radius), float(separation),
+                                                  float(max_speed))
+        if len(pose) != 3 or not all(math.isfinite(value) for value in pose):
+            raise InputError(f'parameter initial_pose must be three finite numbers '
+                             f'[x, y, theta], got {list(pose)!r}')
+        self.initial_pose = [float(value) for value in pose]
+        steps = round(1.0 / (self.publish_rate_hz * self.step_size_s))
+        if steps < 1 or abs(steps * self.step_size_s * self.publish_rate_hz - 1.0) > 1e-6:
+            raise InputError(
+                f'parameter publish_rate: 1/publish_rate must be a whole number of steps of '
+                f'step_size {self.step_size_s} s, got publish_rate {self.publish_rate_hz} Hz')
+        self.steps_per_publish = int(steps)
+        self.physical_parameters = P3dxPhysicalParameters(
+            mass_kg=float(mass), max_acceleration_m_s2=float(acceleration),
+            friction_coefficient=float(mu), rolling_resistance=float(rolling))
+
+    def _on_set_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == 'use_sim_time':
+                continue
+            if parameter.name not in LIVE_PARAMETERS:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'{parameter.name} cannot change while the simulator runs; '
+                           f'only {", ".join(LIVE_PARAMETERS)} can (restart the node)')
+            value = parameter.value
+            if not isinstance(value, (int, float)) or isinstance(value, bool) \
+                    or not math.isfinite(value) or value < 0.0:
+                return SetParametersResult(successful=False,
+                                           reason=f'{parameter.name} must be a number >= 0')
+            if parameter.name == 'real_time_factor' and value > 0.0 \
+                    and self.executor is not None and not isinstance(self.executor, Executor):
+                return SetParametersResult(
+                    successful=False,
+                    reason='started with real_time_factor 0 (events executor): restart the '
+                           'node to run paced')
+        for parameter in parameters:
+            if parameter.name == 'real_time_factor':
+                self.real_time_factor = float(parameter.value)
+                self._restart_stepping()
+            elif parameter.name == 'cmd_timeout':
+                self.cmd_timeout_s = float(parameter.value)
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def sim_time_s(self):
+        """Return the simulation time [s]."""
+        return self.physics.time_s
+
+    def _restart_stepping(self):
+        """
+        (Re)start the stepping for the current state and real_time_factor.
+
+        Paced runs (real_time_factor > 0) step on a 1 ms steady timer and anchor the pacing
+        at now. Unpaced runs (0) step on a zero-period timer under the events executor
+        (which serves callbacks in arrival order). Under a wait-set executor (single- or
+        multi-threaded) they step from a guard condition that re-triggers itself after each
+        chunk instead: rclpy serves a node's subscriptions before its guard conditions but
+        after its timers, so a command sent in reply to an odom message is applied one
+        publish period earlier than with an always-ready timer.
+        """
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        if self.state != RUNNING:
+            return
+        self._anchor_wall_s = time.monotonic()
+        self._anchor_steps = self.physics.step_count
+        if self.real_time_factor > 0.0:
+            self._timer = self.create_timer(PACED_TIMER_PERIOD_S, self._on_step_timer,
+                                            clock=self._steady_clock)
+        elif self._step_guard is not None:
+            self._trigger_unpaced_step()
+        else:
+            self._timer = self.create_timer(0.0, self._on_unpaced_timer,
+                                            clock=self._steady_clock)
+
+    def _on_unpaced_timer(self):
+        try:
+            if not isinstance(self.executor, Executor):
+                # The events executor (not an rclpy.executors.Executor): arrival order.
+                self._on_step_timer()
+                return
+        except KeyboardInterrupt:
+            self._shutdown_context()
+            return
+        # A wait-set executor: switch to the guard-condition chain (the events executor
+        # refuses guard conditions, so the node creates it only now that it knows).
+        self.destroy_timer(self._timer)
+        self._timer = None
+        self._step_guard = self.create_guard_condition(self._on_step_guard)
+        self._trigger_unpaced_step()
+
+    def _trigger_unpaced_step(self):
+        if not self._step_pending:
+            self._step_pending = True
+            self._step_guard.trigger()
+
+    def _on_step_guard(self):
+        self._step_pending = False
+        if self.state == RUNNING and self.real_time_factor == 0.0:
+            self._on_step_timer()
+            self._trigger_unpaced_step()
+
+    def _on_step_timer(self):
+        """
+        Advance one chunk; end quietly on SIGTERM/Ctrl-C arriving mid-chunk.
+
+        run_node turns SIGTERM into KeyboardInterrupt, which the events executor would log
+        as a fatal callback error; Ctrl-C shuts the context down under a running publish.
+        """
+        if not self.context.ok():
+            return
+        try:
+            self._advance_chunk()
+        except KeyboardInterrupt:
+            self._shutdown_context()
+        except Exception:  # noqa: B902 - only when the context went away mid-publish
+            if self.context.ok():
+                raise
+
+    def _shutdown_context(self):
+        try:
+            self.context.try_shutdown()
+        except Exception:  # noqa: B902 - rclpy's own handler got there first
+            pass
+
+    def _advance_chunk(self):
+        physics = self.physics
+        # Step to the next publish instant, never further in one callback.
+        steps = self.steps_per_publish - physics.step_count % self.steps_per_publish
+        if self.real_time_factor > 0.0:
+            elapsed = time.monotonic() - self._anchor_wall_s
+            target = self._anchor_steps + int(
+                elapsed * self.real_time_factor / self.step_size_s + 1e-9)
+            behind = target - physics.step_count
+            if behind * self.step_size_s > MAX_BACKLOG_S * self.real_time_factor:
+                self.get_logger().warning(
+                    'cannot keep up with real_time_factor '
+                    f'{self.real_time_factor:g}; dropping the backlog',
+                    throttle_duration_sec=WARNING_THROTTLE_S)
+                self._anchor_wall_s = time.monotonic()
+                self._anchor_steps = physics.step_count
+                behind = 0
+            steps = min(steps, behind)
+        for _ in range(steps):
+            self._check_command_timeout()
+            physics.step()
+            self._publish_clock()
+            if physics.step_count % self.steps_per_publish == 0:
+                self._publish_state_topics()
+
+    def _check_command_timeout(self):
+        if self.cmd_timeout_s <= 0.0 or self.physics.wheel_targets == (0.0, 0.0):
+            return
+        if self.sim_time_s - self._last_command_time_s > self.cmd_timeout_s + 1e-9:
+            self.physics.set_wheel_targets(0.0, 0.0)
+            self.get_logger().info(
+                f'no command for {self.cmd_timeout_s:g} s of sim time: wheels stopped',
+                throttle_duration_sec=WARNING_THROTTLE_S)
+
+    # ------------------------------------------------------------------ publishing
+    def _build_messages(self):
+        """Build the messages once; publishing refills them (message construction is slow)."""
+        self._clock_msg = ClockMsg()
+        self._odom_msg = make_odometry(Time(), self.physics.pose)
+        self._joint_msg = JointState()
+        self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
+        self._vrep_pose_msg = Twist()
+        self._vrep_time_msg = Float32()
+
+    def _fill_stamp(self, stamp):
+        nanoseconds = self.physics.step_count * self._step_ns
+        stamp.sec, stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
+
+    def _publish_clock(self):
+        self._fill_stamp(self._clock_msg.clock)
+        self._clock_pub.publish(self._clock_msg)
+
+    def _publish_state_topics(self):
+        physics = self.physics
+        x, y, theta, forward, lateral, yaw_rate = physics.state()
+        odom = self._odom_msg
+        self._fill_stamp(odom.header.stamp)
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        odom.pose.pose.orientation.z = math.sin(theta / 2.0)
+        odom.pose.pose.orientation.w = math.cos(theta / 2.0)
+        odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
+        odom.twist.twist.angular.z = yaw_rate
+        self._odom_pub.publish(odom)
+        joints = self._joint_msg
+        joints.header.stamp = odom.header.stamp
+        joints.position = list(physics.wheel_angles)
+        joints.velocity = list(physics.wheel_speeds)
+        self._joint_pub.publish(joints)
+        if self._vrep_pose_pub is not None:
+            position = self._vrep_pose_msg
+            position.linear.x, position.linear.y, position.angular.z = x, y, theta
+            self._vrep_pose_pub.publish(position)
+            self._vrep_time_msg.data = float(self.sim_time_s)
+            self._vrep_time_pub.publish(self._vrep_time_msg)
+
+    def _set_state(self, state):
+        self.state = state
+        self._state_pub.publish(String(data=state))
+        self._restart_stepping()
+
+    # ------------------------------------------------------------------ commands
+    def _apply_wheel_command(self, left, right, source):
+        try:
+            self.physics.set_wheel_targets(left, right)
+        except (TypeError, ValueError):
+            self.get_logger().warning(
+                f'dropped a {source} command with non-finite values: left={left!r}, '
+                f'right={right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        self._last_command_time_s = self.sim_time_s
+
+    def _on_cmd_vel(self, msg):
+        linear, angular = msg.linear.x, msg.angular.z
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            self.get_logger().warning(
+                f'dropped a cmd_vel with non-finite values: linear.x={linear!r}, '
+                f'angular.z={angular!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        right, left = self.kinematics.wheel_speeds_from_twist(linear, angular)
+        self._apply_wheel_command(left, right, 'cmd_vel')
+
+    def _wheel_pair(self, msg, topic):
+        if len(msg.data) != 2:
+            self.get_logger().warning(
+                f'dropped a {topic} command of length {len(msg.data)}: expected 2 values '
+                '[left, right] in rad/s', throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        self._apply_wheel_command(msg.data[0], msg.data[1], topic)
+
+    def _on_wheel_cmd(self, msg):
+        self._wheel_pair(msg, 'wheel_cmd')
+
+    def _on_motors_vel(self, msg):
+        self._wheel_pair(msg, '/motorsVel')
+
+    # ------------------------------------------------------------------ services
+    def _on_start(self, request, response):
+        response.success = True
+        if self.state == RUNNING:
+            response.message = 'already running'
+        elif self.state == PAUSED:
+            self._set_state(RUNNING)
+            response.message = 'resumed'
+        else:
+            self._reset_run()
+            self._set_state(RUNNING)
+            response.message = 'new run from initial_pose at time 0'
+        return response
+
+    def _on_pause(self, request, response):
+        if self.state == STOPPED:
+            response.success, response.message = False, 'stopped: call start for a new run'
+            return response
+        response.success = True
+        response.message = 'already paused' if self.state == PAUSED else 'paused'
+        if self.state == RUNNING:
+            self._set_state(PAUSED)
+        return response
+
+    def _on_stop(self, request, response):
+        self.physics.set_wheel_targets(0.0, 0.0)
+        response.success = True
+        response.message = 'already stopped' if self.state == STOPPED else 'stopped'
+        if self.state != STOPPED:
+            self._set_state(STOPPED)
+        return response
+
+    def _on_reset(self, request, response):
+        self._reset_run()
+        self._restart_stepping()
+        response.success, response.message = True, f'reset to {self.initial_pose} at time 0'
+        return response
+
+    def _reset_run(self):
+        self.physics.reset()
+        self._last_command_time_s = 0.0
+        self._publish_clock()
+        self._publish_state_topics()
+
+    def shutdown(self):
+        """Zero the wheel set points (called by run_node before the node is destroyed)."""
+        self.physics.set_wheel_targets(0.0, 0.0)
+
+
+def main(args=None):
+    """
+    Run the simulator node; return the process exit code.
+
+    With real_time_factor 0 the node is spun by rclpy's events executor, which dispatches
+    a callback in ~15 us against ~200 us for the single-threaded one: that is what makes
+    100x real time reachable. Paced runs use the single-threaded executor, because the
+    events executor of rclpy 7.1 does not fire timers with a non-zero period in spin().
+    """
+    created = []
+
+    def make_node(_args):
+        created.append(SimulatorNode())
+        return created[0]
+
+    def make_executor():
+        if EventsExecutor is not None and created and created[0].real_time_factor == 0.0:
+            return EventsExecutor()
+        return SingleThreadedExecutor()
+
+    return run_node(make_node, args, executor_factory=make_executor)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
