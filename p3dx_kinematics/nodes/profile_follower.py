@@ -1,0 +1,337 @@
+"""
+The ``profile_follower`` node: drive a wheel-speed profile file on simulation time (point 3).
+
+It reads the profile at start-up (a bad file ends the node with exit code 2 before anything
+moves), waits until the simulator reports ``running`` and its clock has advanced, and then
+plays the profile from that simulation time t0. Segment ``i`` starts at exactly
+``t0 + d_0 + ... + d_(i-1)`` in simulation time: the switch is checked on every odom message
+and on every tick of a sim-time timer, never against the wall clock or a callback count.
+
+Alongside, it publishes ``ideal_odom``: the exact pose of the kinematic model driven by the
+same profile, in closed form at the stamp of every simulator odom message
+(:class:`~p3dx_kinematics.command_history.CommandHistory`; the whole profile is known in
+advance, so each segment is fed in at its nominal switch time). It cannot drift, whatever
+the callback rate: this is the seed's "posicion exacta".
+
+After the last segment it commands zero, waits ``settle_time`` [s] of simulation time,
+publishes the final ``scenario_info`` and calls ``p3dx_sim/stop`` (``stop_sim_when_done``),
+which makes path_plotter save the results.
+
+Usage: ``profile_follower [profile] [--ros-args -p command_rate:=50.0 ...]``; a positional
+file name (as the seed passed it) overrides the ``profile`` parameter.
+"""
+
+import json
+import sys
+
+from nav_msgs.msg import Odometry
+from p3dx_kinematics.command_history import CommandHistory
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import declare_parameter, EXIT_FAILURE, EXIT_OK, \
+    make_odometry, pose_from_odometry, run_node, stamp_to_seconds
+from p3dx_kinematics.profiles import load_profile
+from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
+    P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from rclpy.utilities import remove_ros_args
+from std_msgs.msg import Float64MultiArray, String
+from std_srvs.srv import Trigger
+
+NODE_NAME = 'profile_follower'
+SCENARIO = 'profile'
+# If p3dx_sim/stop does not answer within this wall-clock time, finish anyway: the service
+# call is bookkeeping, not control, so it may not keep the process alive forever.
+STOP_RESPONSE_TIMEOUT_S = 5.0
+# Simulation time has a resolution of 1 ns; a switch time less than that ahead of the clock
+# (a rounding artefact of t0 + d_0 + ... in floating point) is due now, not one tick later.
+CLOCK_RESOLUTION_S = 1e-9
+
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# Best effort matches a reliable and a sensor-style (best-effort) odom publisher alike.
+ODOM_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
+COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+WAITING, RUNNING, SETTLING, STOPPING, DONE = 'waiting', 'running', 'settling', 'stopping', 'done'
+
+
+class ProfileFollowerNode(Node):
+    """
+    Play a wheel-speed profile on the simulator and publish the exact model beside it.
+
+    Public state for tests and the in-process demo: ``profile`` (the WheelSpeedProfile),
+    ``phase`` (waiting, running, settling, stopping, done), ``start_time_s`` (t0, None
+    until started), ``history`` (the exact model, None until started), ``segment_starts``
+    (a list of ``(index, nominal_time_s, actual_time_s)``), ``finished`` (a Future) and
+    ``exit_code``.
+    """
+
+    def __init__(self, profile_override=None, **kwargs):
+        """
+        Declare and validate the parameters, read the profile, set up the ROS interfaces.
+
+        ``profile_override`` (a file name or path, e.g. from the command line) replaces
+        the ``profile`` parameter.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._use_simulation_time()
+        profile_name = self._declare(
+            'profile', 'taller2_profile.txt',
+            'wheel-speed profile: a file name in the package resources/, or a path')
+        self.command_rate_hz = self._declare(
+            'command_rate', 20.0,
+            'rate [Hz, simulation time] at which wheel_cmd is republished; keep it above '
+            '1/cmd_timeout of the simulator', value_range=(1.0, 1000.0))
+        self.settle_time_s = self._declare(
+            'settle_time', 1.0,
+            'simulation time [s] to wait at zero command after the last segment before '
+            'stopping the simulation', value_range=(0.0, 3600.0))
+        self.stop_sim_when_done = self._declare(
+            'stop_sim_when_done', True,
+            'call p3dx_sim/stop when the profile is over (path_plotter then saves results)')
+        wheel_radius = self._declare(
+            'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]', value_range=(1e-3, 10.0))
+        wheel_separation = self._declare(
+            'wheel_separation', P3DX_WHEEL_SEPARATION_M,
+            'distance 2l between the wheel contact points [m]', value_range=(1e-3, 10.0))
+        max_wheel_speed = self._declare(
+            'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
+            'wheel speed limit [rad/s]; profile values beyond it are refused',
+            value_range=(1e-3, 1000.0))
+        if profile_override is not None:
+            profile_name = str(profile_override)
+            self.set_parameters([Parameter('profile', Parameter.Type.STRING, profile_name)])
+        if not isinstance(profile_name, str) or not profile_name.strip():
+            raise InputError(
+                f'parameter profile must be a file name or path, got {profile_name!r}')
+        self.geometry = DifferentialDriveGeometry(wheel_radius, wheel_separation, max_wheel_speed)
+        self.kinematics = DifferentialDriveKinematics(self.geometry)
+        self.profile = load_profile(profile_name.strip(), self.geometry.max_wheel_speed_rad_s)
+
+        self.phase = WAITING
+        self.sim_state = None
+        self.start_time_s = None
+        self.history = None
+        self.segment_starts = []
+        self.finished = Future()
+        self.exit_code = EXIT_OK
+        self._switch_times = []
+        self._segment_index = None
+        self._now_s = 0.0
+        self._metrics = {'profile_file': self.profile.name, 'profile_path': self.profile.source,
+                         'segments': len(self.profile),
+                         'profile_duration_s': self.profile.total_duration_s}
+
+        self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
+        self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', COMMAND_QOS)
+        self._info_publisher = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
+        self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
+        self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
+        self._command_timer = self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
+        self._stop_timeout_timer = None
+        self._publish_scenario_info()
+        self.get_logger().info(
+            f'profile {self.profile.source}: {len(self.profile)} segment(s), '
+            f'{self.profile.total_duration_s:g} s; waiting for the simulator to run')
+
+    # ---- parameters -------------------------------------------------------------------
+
+    def _use_simulation_time(self):
+        # Everything here is timed on simulation time; on the wall clock it would be wrong.
+        if not self.get_parameter('use_sim_time').value:
+            self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, True)])
+            self.get_logger().info('use_sim_time set to true: the profile runs on /clock')
+
+    def _declare(self, name, default, description, value_range=None):
+        try:
+            value = declare_parameter(self, name, default, description, value_range=value_range)
+        except InvalidParameterTypeException as error:
+            raise InputError(
+                f'parameter {name}: wrong type ({error}); expected a '
+                f'{type(default).__name__} such as {default!r}') from None
+        except InvalidParameterValueException as error:
+            raise InputError(f'parameter {name}: {error}') from None
+        return value
+
+    # ---- callbacks --------------------------------------------------------------------
+
+    def _on_state(self, msg):
+        self.sim_state = msg.data
+        if msg.data == 'stopped' and self.phase in (RUNNING, SETTLING):
+            self.get_logger().error(
+                f'the simulation stopped at t={self._now_s:.3f} s, before the profile ended')
+            self._metrics['profile_completed'] = False
+            self._publish_scenario_info()
+            self._complete(EXIT_FAILURE)
+
+    def _on_odom(self, msg):
+        stamp_s = stamp_to_seconds(msg.header.stamp)
+        if self.phase == WAITING:
+            if self.sim_state != 'running' or stamp_s <= 0.0:
+                return
+            self._start(stamp_s, pose_from_odometry(msg))
+        else:
+            self._tick(stamp_s)
+        pose = self.history.pose_at(stamp_s)
+        vx, _, omega = self.history.body_velocity_at(stamp_s)
+        self._ideal_publisher.publish(make_odometry(msg.header.stamp, pose, vx, omega))
+
+    def _on_timer(self):
+        if self.phase == WAITING or self.phase == DONE:
+            return
+        self._tick(self.get_clock().now().nanoseconds * 1e-9)
+        self._publish_command()
+
+    def _on_stop_response(self, future):
+        try:
+            response = future.result()
+        except Exception as error:  # noqa: B902 - a failed call must not keep us running
+            response = Trigger.Response(success=False, message=str(error))
+        if response is None or not response.success:
+            message = 'no response' if response is None else response.message
+            self.get_logger().warning(f'p3dx_sim/stop refused: {message}')
+        else:
+            self.get_logger().info('simulation stopped')
+        self._complete(self.exit_code)
+
+    def _on_stop_timeout(self):
+        self.get_logger().warning(
+            f'p3dx_sim/stop did not answer within {STOP_RESPONSE_TIMEOUT_S:g} s; finishing')
+        self._complete(self.exit_code)
+
+    # ---- the profile ------------------------------------------------------------------
+
+    def _start(self, time_s, pose):
+        self.start_time_s = time_s
+        self._now_s = time_s
+        self._switch_times = self.profile.switch_times(time_s)
+        self.history = self.profile.schedule_on(
+            CommandHistory(pose, time_s, self.kinematics), time_s)
+        self._metrics['profile_start_time_s'] = time_s
+        self._metrics['profile_end_time_s'] = self._switch_times[-1]
+        self.phase = RUNNING
+        self.get_logger().info(
+            f'simulator running: profile starts at t0={time_s:.3f} s from pose '
+            f'[{pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f}]')
+        self._tick(time_s)
+
+    def _tick(self, time_s):
+        """Advance the profile to simulation time ``time_s`` [s] (never backwards)."""
+        if time_s < self._now_s:
+            time_s = self._now_s
+        self._now_s = time_s
+        if self.phase == RUNNING:
+            index = self.profile.segment_index_at(time_s + CLOCK_RESOLUTION_S, self.start_time_s)
+            last = len(self.profile) - 1 if index is None else index
+            if self._segment_index is None or last > self._segment_index:
+                first = 0 if self._segment_index is None else self._segment_index + 1
+                for skipped in range(first, last + 1):
+                    self._log_segment_start(skipped, time_s)
+                self._segment_index = last
+                if index is not None:
+                    self._publish_command()
+            if index is None:
+                self._end_profile(time_s)
+        settled_s = self._switch_times[-1] + self.settle_time_s
+        if self.phase == SETTLING and time_s + CLOCK_RESOLUTION_S >= settled_s:
+            self._finish_profile()
+
+    def _log_segment_start(self, index, time_s):
+        segment = self.profile[index]
+        nominal_s = self._switch_times[index]
+        self.segment_starts.append((index, nominal_s, time_s))
+        linear, angular = self.kinematics.twist_from_wheel_speeds(
+            segment.right_rad_s, segment.left_rad_s)
+        self.get_logger().info(
+            f'segment {index + 1}/{len(self.profile)} (line {segment.line_number}): '
+            f'right {segment.right_rad_s:g} rad/s, left {segment.left_rad_s:g} rad/s -> '
+            f'v {linear:.4f} m/s, omega {angular:.4f} rad/s for {segment.duration_s:g} s, '
+            f'at t={time_s:.3f} s (nominal {nominal_s:.3f} s)')
+
+    def _end_profile(self, time_s):
+        self.phase = SETTLING
+        delays = [actual - nominal for _, nominal, actual in self.segment_starts]
+        self._metrics['max_switch_delay_s'] = max(delays + [time_s - self._switch_times[-1]])
+        self._publish_command()
+        self.get_logger().info(
+            f'profile over at t={time_s:.3f} s (nominal {self._switch_times[-1]:.3f} s); '
+            f'zero command, settling for {self.settle_time_s:g} s')
+
+    def _finish_profile(self):
+        self.phase = STOPPING
+        end_s = self._switch_times[-1]
+        self._metrics['profile_completed'] = True
+        self._metrics['exact_final_pose'] = [float(v) for v in self.history.pose_at(end_s)]
+        self._publish_scenario_info()
+        if not self.stop_sim_when_done:
+            self._complete(EXIT_OK)
+            return
+        if not self._stop_client.service_is_ready():
+            self.get_logger().warning('p3dx_sim/stop is not available; finishing anyway')
+            self._complete(EXIT_OK)
+            return
+        future = self._stop_client.call_async(Trigger.Request())
+        future.add_done_callback(self._on_stop_response)
+        self._stop_timeout_timer = self.create_timer(
+            STOP_RESPONSE_TIMEOUT_S, self._on_stop_timeout,
+            clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _complete(self, exit_code):
+        if self.finished.done():
+            return
+        self.phase = DONE
+        self.exit_code = exit_code
+        self._publish_command()
+        if self._stop_timeout_timer is not None:
+            self._stop_timeout_timer.cancel()
+        self.finished.set_result(exit_code)
+
+    # ---- outputs ----------------------------------------------------------------------
+
+    def _publish_command(self):
+        right, left = (0.0, 0.0)
+        if self.phase == RUNNING and self._segment_index is not None:
+            segment = self.profile[self._segment_index]
+            right, left = segment.right_rad_s, segment.left_rad_s
+        # The wheel_cmd topic is [left, right].
+        self._wheel_publisher.publish(Float64MultiArray(data=[float(left), float(right)]))
+
+    def _publish_scenario_info(self):
+        info = {'scenario': SCENARIO, 'title': f'profile {self.profile.name}',
+                'metrics': dict(self._metrics)}
+        self._info_publisher.publish(String(data=json.dumps(info)))
+
+
+def positional_profile(argv):
+    """
+    Return the profile named as a positional argument in ``argv`` (program name first).
+
+    ROS arguments (``--ros-args ...``) are ignored; None when there is no positional
+    argument; more than one raises InputError.
+    """
+    positional = remove_ros_args(args=list(argv))[1:]
+    if not positional:
+        return None
+    if len(positional) != 1:
+        raise InputError(
+            'profile_follower takes at most one argument, the profile file (a name in '
+            f'resources/ or a path), got {len(positional)}: {" ".join(positional)}')
+    return positional[0]
+
+
+def main(args=None):
+    """Run the node; ``args`` is argv-like (program name first), default ``sys.argv``."""
+    argv = sys.argv if args is None else list(args)
+    return run_node(
+        lambda _args: ProfileFollowerNode(profile_override=positional_profile(argv)), argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
