@@ -1,0 +1,339 @@
+"""
+The ``go_to_pose`` node: drives the robot to a goal pose with Siegwart's polar control law.
+
+Assignment point 4. The start is the first ``odom`` pose; on every ``odom`` message (sim
+time, at most ``control_rate`` times per second) the control law of
+``p3dx_kinematics.polar_control`` gives the twist sent on ``cmd_vel``. Each command is also
+recorded in a ``CommandHistory`` whose exact pose is published on ``ideal_odom`` with the
+odom stamp. When the goal is reached (or ``timeout`` runs out) the robot is stopped, the
+final figures go out on ``scenario_info`` and ``p3dx_sim/stop`` is called, so that
+path_plotter saves the ``go_to_pose_*`` results.
+
+Usage: ``go_to_pose [x y theta] [--ros-args -p k_rho:=1.0 ...]``; three positional numbers
+override the ``goal`` parameter.
+"""
+
+import json
+import math
+import sys
+
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from p3dx_kinematics.angles import wrap_angle
+from p3dx_kinematics.command_history import CommandHistory
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import (
+    declare_parameter, EXIT_FAILURE, EXIT_OK, make_odometry, pose_from_odometry, run_node,
+    stamp_to_seconds, yaw_to_quaternion)
+from p3dx_kinematics.polar_control import (
+    DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
+    DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
+    DEFAULT_POSITION_TOLERANCE_M, DEFAULT_TURN_GAIN, parse_goal, PolarController, PolarGains,
+    TwistLimits)
+from p3dx_kinematics.robot_geometry import (
+    DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
+    P3DX_WHEEL_SEPARATION_M)
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
+                       ReliabilityPolicy)
+from rclpy.task import Future
+from rclpy.utilities import remove_ros_args
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+DEFAULT_GOAL = [40.0, 40.0, math.pi / 2.0]
+SCENARIO = 'go_to_pose'
+# Wall-clock seconds to wait for the p3dx_sim/stop answer before finishing anyway.
+STOP_SERVICE_WAIT_S = 5.0
+
+LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def positional_goal(argv):
+    """
+    Return the goal given as positional numbers in ``argv`` (program name first), or None.
+
+    ROS arguments (``--ros-args ...``) are ignored. Anything but exactly three finite numbers
+    raises InputError.
+    """
+    positional = remove_ros_args(args=list(argv))[1:]
+    if not positional:
+        return None
+    if len(positional) != 3:
+        raise InputError(
+            'go_to_pose takes the goal as three numbers x [m] y [m] theta [rad], '
+            f'got {len(positional)} argument(s): {" ".join(positional)}')
+    return parse_goal(positional, source='the goal on the command line')
+
+
+class GoToPoseNode(Node):
+    """
+    Polar-coordinate go-to-pose controller on sim time (node ``go_to_pose``).
+
+    ``finished`` (an rclpy Future) completes when the run is over; ``exit_code`` is then 0
+    if the goal was reached and 1 on timeout.
+    """
+
+    def __init__(self, goal_override=None, **kwargs):
+        """Declare and check the parameters, create the topics; raise InputError if bad."""
+        super().__init__('go_to_pose', **kwargs)
+        self.finished = Future()
+        self.exit_code = EXIT_OK
+        self._declare_parameters(goal_override)
+        kinematics = DifferentialDriveKinematics(DifferentialDriveGeometry(
+            wheel_radius_m=self._wheel_radius, wheel_separation_m=self._wheel_separation,
+            max_wheel_speed_rad_s=self._max_wheel_speed))
+        self.kinematics = kinematics
+        self.gains = PolarGains(self._k_rho, self._k_alpha, self._k_beta)
+        self.controller = PolarController(
+            self.goal, self.gains,
+            TwistLimits(self._max_linear_speed, self._max_angular_speed, kinematics),
+            position_tolerance_m=self._position_tolerance,
+            heading_tolerance_rad=self._heading_tolerance,
+            allow_reverse=self._allow_reverse, turn_gain=self._turn_gain)
+        if self.controller.warning:
+            self.get_logger().warning(self.controller.warning)
+
+        self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
+        self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', 10)
+        self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
+        self._info_pub = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
+        self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
+        self._odom_sub = self.create_subscription(
+            Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
+
+        self.history = None
+        self.start_time_s = None
+        self.start_pose = None
+        self.last_command = None
+        self.result = None
+        self._last_stamp_s = None
+        self._next_control_s = None
+        self._stop_timer = None
+        self._publish_goal_pose()
+        self._publish_scenario_info({})
+        x, y, theta = self.goal
+        self.get_logger().info(
+            f'goal [{x:.3f}, {y:.3f}, {theta:.3f} rad]; {self._gains_text()}; waiting for odom')
+
+    # -- parameters ---------------------------------------------------------------------
+
+    def _declare_parameters(self, goal_override):
+        try:
+            self._declare_parameters_unchecked()
+        except ParameterException as error:
+            raise InputError(f'go_to_pose parameter: {error}') from None
+        if goal_override is not None:
+            self.goal = parse_goal(goal_override, source='the goal on the command line')
+        else:
+            self.goal = parse_goal(self._goal_parameter, source='parameter goal')
+
+    def _declare_parameters_unchecked(self):
+        self._goal_parameter = self.declare_parameter(
+            'goal', DEFAULT_GOAL, ParameterDescriptor(
+                description='goal pose [x m, y m, theta rad] in the odom frame; three '
+                            'positional numbers on the command line override it',
+                # So that goal:=[10, 5, 0] (integers) works too; parse_goal checks it.
+                dynamic_typing=True)).value
+        gain_range = (-1000.0, 1000.0)
+        self._k_rho = declare_parameter(
+            self, 'k_rho', DEFAULT_K_RHO, 'v = k_rho rho [1/s]; must be > 0',
+            value_range=gain_range)
+        self._k_alpha = declare_parameter(
+            self, 'k_alpha', DEFAULT_K_ALPHA,
+            'omega = k_alpha alpha + k_beta beta [1/s]; k_alpha - k_rho must be > 0',
+            value_range=gain_range)
+        self._k_beta = declare_parameter(
+            self, 'k_beta', DEFAULT_K_BETA,
+            'omega = k_alpha alpha + k_beta beta [1/s], Siegwart sign; must be < 0',
+            value_range=gain_range)
+        self._max_linear_speed = declare_parameter(
+            self, 'max_linear_speed', DEFAULT_MAX_LINEAR_SPEED_M_S,
+            'limit of |v| [m/s]; v and omega are scaled together', value_range=(0.001, 10.0))
+        self._max_angular_speed = declare_parameter(
+            self, 'max_angular_speed', DEFAULT_MAX_ANGULAR_SPEED_RAD_S,
+            'limit of |omega| [rad/s]; v and omega are scaled together',
+            value_range=(0.001, 50.0))
+        self._position_tolerance = declare_parameter(
+            self, 'position_tolerance', DEFAULT_POSITION_TOLERANCE_M,
+            'distance to the goal [m] below which the robot turns in place to theta_goal',
+            value_range=(0.001, 10.0))
+        self._heading_tolerance = declare_parameter(
+            self, 'heading_tolerance', DEFAULT_HEADING_TOLERANCE_RAD,
+            'heading error [rad] at which the goal is reached (default 2 deg)',
+            value_range=(0.0001, math.pi))
+        self._turn_gain = declare_parameter(
+            self, 'turn_gain', DEFAULT_TURN_GAIN,
+            'omega = turn_gain * heading error [1/s] when turning in place at the goal',
+            value_range=(0.01, 100.0))
+        self._allow_reverse = declare_parameter(
+            self, 'allow_reverse', True,
+            'drive backwards when the goal is behind the robot (|alpha| > pi/2)')
+        self._control_rate = declare_parameter(
+            self, 'control_rate', 50.0,
+            'control rate [Hz, sim time]; the law runs on odom messages, at most this often',
+            value_range=(0.1, 1000.0))
+        self._timeout = declare_parameter(
+            self, 'timeout', 600.0,
+            'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6))
+        self._stop_sim_when_done = declare_parameter(
+            self, 'stop_sim_when_done', True,
+            'call p3dx_sim/stop when the goal is reached or the timeout runs out')
+        self._wheel_radius = declare_parameter(
+            self, 'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]',
+            value_range=(0.001, 10.0))
+        self._wheel_separation = declare_parameter(
+            self, 'wheel_separation', P3DX_WHEEL_SEPARATION_M,
+            'distance between the wheels 2 l [m]', value_range=(0.001, 10.0))
+        self._max_wheel_speed = declare_parameter(
+            self, 'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
+            'limit of each wheel speed [rad/s]', value_range=(0.001, 1000.0))
+
+    # -- messages -----------------------------------------------------------------------
+
+    def _gains_text(self):
+        return f'k_rho={self._k_rho:g}, k_alpha={self._k_alpha:g}, k_beta={self._k_beta:g}'
+
+    def _title(self):
+        x, y, theta = self.goal
+        return (f'goal [{x:.1f}, {y:.1f}, {math.degrees(theta):.0f} deg], {self._gains_text()}, '
+                f'max speed {self._max_linear_speed:g} m/s')
+
+    def _publish_scenario_info(self, metrics):
+        info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics}
+        self._info_pub.publish(String(data=json.dumps(info)))
+
+    def _publish_goal_pose(self):
+        msg = PoseStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = 'odom'
+        msg.pose.position.x = float(self.goal[0])
+        msg.pose.position.y = float(self.goal[1])
+        msg.pose.orientation = yaw_to_quaternion(self.goal[2])
+        self._goal_pub.publish(msg)
+
+    def _publish_twist(self, linear_m_s, angular_rad_s):
+        msg = Twist()
+        msg.linear.x = float(linear_m_s)
+        msg.angular.z = float(angular_rad_s)
+        self._cmd_pub.publish(msg)
+
+    # -- control ------------------------------------------------------------------------
+
+    def _on_odom(self, msg):
+        stamp_s = stamp_to_seconds(msg.header.stamp)
+        pose = pose_from_odometry(msg)
+        if self.history is None:
+            self._start(stamp_s, pose)
+        elif stamp_s < self._last_stamp_s:
+            self.get_logger().warning(
+                f'odom time went back from {self._last_stamp_s:.3f} s to {stamp_s:.3f} s '
+                '(sim reset?); ignoring it', throttle_duration_sec=5.0)
+            return
+        self._last_stamp_s = stamp_s
+        if self.result is None and stamp_s + 1e-9 >= self._next_control_s:
+            self._control(stamp_s, pose, msg.twist.twist.linear.x, msg.twist.twist.angular.z)
+        velocity = self.history.body_velocity_at(stamp_s)
+        self._ideal_pub.publish(make_odometry(
+            msg.header.stamp, self.history.pose_at(stamp_s), velocity[0], velocity[2]))
+
+    def _start(self, stamp_s, pose):
+        self.start_time_s = stamp_s
+        self.start_pose = pose
+        self._next_control_s = stamp_s
+        self.history = CommandHistory(pose, stamp_s, self.kinematics)
+        self.get_logger().info(
+            f'start [{pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f} rad] at t={stamp_s:.3f} s')
+
+    def _control(self, stamp_s, pose, measured_linear, measured_angular):
+        period = 1.0 / self._control_rate
+        # A fixed schedule: late messages do not shift the following control instants.
+        while self._next_control_s <= stamp_s + 1e-9:
+            self._next_control_s += period
+        command = self.controller.update(pose, measured_linear, measured_angular)
+        self.last_command = command
+        elapsed = stamp_s - self.start_time_s
+        if command.done:
+            self._finish(stamp_s, pose, reached=True)
+            return
+        if elapsed >= self._timeout:
+            self._finish(stamp_s, pose, reached=False)
+            return
+        self.history.set_twist(stamp_s, command.linear_m_s, command.angular_rad_s)
+        self._publish_twist(command.linear_m_s, command.angular_rad_s)
+
+    def _finish(self, stamp_s, pose, reached):
+        self.history.set_twist(stamp_s, 0.0, 0.0)
+        self._publish_twist(0.0, 0.0)
+        elapsed = stamp_s - self.start_time_s
+        distance = math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1])
+        # Same sign and name as path_plotter's metric: theta - theta_goal. (Its
+        # final_heading_error_deg is the sim against the exact model, a different figure.)
+        heading_error = math.degrees(wrap_angle(pose[2] - self.goal[2]))
+        start_distance = math.hypot(self.goal[0] - self.start_pose[0],
+                                    self.goal[1] - self.start_pose[1])
+        bound = start_distance / self._max_linear_speed
+        self.result = {
+            'time_to_goal_s': round(elapsed, 6) if reached else None,
+            'goal_reached': reached,
+            'timed_out': not reached,
+            'final_distance_to_goal_m': distance,
+            'final_heading_error_to_goal_deg': heading_error,
+            'straight_line_bound_s': bound,
+            'time_to_goal_ratio': elapsed / bound if reached and bound > 0.0 else None,
+            'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta,
+        }
+        self.exit_code = EXIT_OK if reached else EXIT_FAILURE
+        if reached:
+            self.get_logger().info(
+                f'goal reached in {elapsed:.2f} s of sim time: distance {distance:.4f} m, '
+                f'heading error {heading_error:.2f} deg')
+        else:
+            self.get_logger().error(
+                f'timeout: goal not reached after {elapsed:.2f} s of sim time (timeout '
+                f'{self._timeout:g} s); distance {distance:.4f} m, heading error '
+                f'{heading_error:.2f} deg; robot stopped')
+        self._publish_scenario_info(self.result)
+        if not self._stop_sim_when_done:
+            self._complete()
+        elif not self._stop_client.service_is_ready():
+            self.get_logger().warning('p3dx_sim/stop is not available; not stopping the sim')
+            self._complete()
+        else:
+            self._stop_client.call_async(Trigger.Request()).add_done_callback(
+                lambda _future: self._complete())
+            # The sim clock stops with the sim: wait on the wall clock for a lost answer.
+            self._stop_timer = self.create_timer(
+                STOP_SERVICE_WAIT_S, self._stop_answer_missing,
+                clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _stop_answer_missing(self):
+        self.get_logger().warning('p3dx_sim/stop did not answer; finishing anyway')
+        self._complete()
+
+    def _complete(self):
+        if self._stop_timer is not None:
+            self._stop_timer.cancel()
+        if not self.finished.done():
+            self.finished.set_result(self.exit_code)
+
+    def shutdown(self):
+        """Send a zero twist (the robot must not keep the last command)."""
+        if self.context.ok():
+            self._publish_twist(0.0, 0.0)
+
+
+def main(args=None):
+    """Run the node; ``args`` is argv-like (program name first), default ``sys.argv``."""
+    argv = sys.argv if args is None else list(args)
+    return run_node(lambda _args: GoToPoseNode(goal_override=positional_goal(argv)), argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,277 @@
+"""Specification of the go_to_pose node, against a tiny kinematic fake of the simulator."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import make_odometry, pose_from_odometry, quaternion_to_yaw
+from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode, main, positional_goal
+from p3dx_kinematics.se2 import pose_after_constant_twist
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from ros_harness import make_executor, sim_time_override, spin_until
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STEP_S = 0.02
+
+
+class FakeSimulator(Node):
+    """Integrates cmd_vel exactly (one step per ``step()``), publishes /clock and odom."""
+
+    def __init__(self, initial_pose, serve_stop=True, **kwargs):
+        super().__init__('fake_sim', **kwargs)
+        self.pose = list(initial_pose)
+        self.twist = (0.0, 0.0)
+        self.time_s = 0.0
+        self.stop_calls = 0
+        self.cmd_count = 0
+        self.ideal = []
+        self.infos = []
+        self.goal_poses = []
+        self._clock_pub = self.create_publisher(Clock, '/clock', 10)
+        self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
+        self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
+        self.create_subscription(Odometry, 'ideal_odom', self.ideal.append, 10)
+        self.create_subscription(String, 'scenario_info',
+                                 lambda msg: self.infos.append(json.loads(msg.data)), LATCHED)
+        self.create_subscription(PoseStamped, 'goal_pose', self.goal_poses.append, LATCHED)
+        if serve_stop:
+            self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
+
+    def _on_cmd(self, msg):
+        self.cmd_count += 1
+        self.twist = (msg.linear.x, msg.angular.z)
+
+    def _on_stop(self, request, response):
+        self.stop_calls += 1
+        response.success = True
+        return response
+
+    def step(self):
+        self.pose = list(pose_after_constant_twist(
+            self.pose, (self.twist[0], 0.0, self.twist[1]), STEP_S))
+        self.time_s += STEP_S
+        sec = int(self.time_s)
+        stamp = Clock().clock
+        stamp.sec, stamp.nanosec = sec, int(round((self.time_s - sec) * 1e9))
+        self._clock_pub.publish(Clock(clock=stamp))
+        self._odom_pub.publish(make_odometry(stamp, self.pose, *self.twist))
+
+
+def run_scenario(ros_context, node_kwargs, start=(0.0, 0.0, 0.0), max_steps=3000,
+                 serve_stop=True):
+    """Step the fake until the node finishes; return (node, fake)."""
+    fake = FakeSimulator(start, serve_stop=serve_stop, context=ros_context,
+                         namespace=node_kwargs.get('namespace', ''))
+    overrides = [sim_time_override()] + node_kwargs.pop('parameter_overrides', [])
+    node = GoToPoseNode(context=ros_context, parameter_overrides=overrides, **node_kwargs)
+    executor = make_executor(ros_context, fake, node)
+    assert spin_until(executor, lambda: fake.count_subscribers('odom') > 0
+                      and fake.count_publishers('cmd_vel') > 0, 5.0)
+    for _ in range(max_steps):
+        seen = len(fake.ideal)
+        fake.step()
+        spin_until(executor, lambda: len(fake.ideal) > seen, 1.0)
+        if node.finished.done():
+            break
+    spin_until(executor, lambda: node.finished.done() and fake.infos
+               and fake.infos[-1]['metrics'], 7.0)
+    for _ in range(5):
+        executor.spin_once(timeout_sec=0.01)
+    executor.shutdown()
+    return node, fake
+
+
+def test_reaches_a_goal_stops_the_sim_and_reports_metrics(ros_context):
+    goal = Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [1.5, 1.0, math.pi / 2])
+    node, fake = run_scenario(ros_context, {'parameter_overrides': [goal]}, (0.2, -0.1, 0.3))
+    assert node.finished.done() and node.exit_code == 0
+    assert fake.stop_calls == 1
+    assert math.hypot(fake.pose[0] - 1.5, fake.pose[1] - 1.0) < 0.05
+    assert abs(fake.pose[2] - math.pi / 2) < math.radians(2.0)
+    assert fake.twist == (0.0, 0.0)
+    metrics = fake.infos[-1]['metrics']
+    assert fake.infos[-1]['scenario'] == 'go_to_pose'
+    assert '1.5' in fake.infos[-1]['title'] and 'k_rho' in fake.infos[-1]['title']
+    assert metrics['goal_reached'] is True and metrics['timed_out'] is False
+    assert metrics['final_distance_to_goal_m'] < 0.05
+    assert abs(metrics['final_heading_error_to_goal_deg']) < 2.0
+    assert 0.0 < metrics['time_to_goal_s'] < 20.0
+    # The goal pose is latched in the odom frame.
+    goal_msg = fake.goal_poses[-1]
+    assert goal_msg.header.frame_id == 'odom'
+    assert (goal_msg.pose.position.x, goal_msg.pose.position.y) == (1.5, 1.0)
+    assert quaternion_to_yaw(goal_msg.pose.orientation) == pytest.approx(math.pi / 2)
+
+
+def test_ideal_odom_starts_at_the_first_odom_and_tracks_the_exact_model(ros_context):
+    goal = Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [1.0, 0.5, 0.0])
+    node, fake = run_scenario(ros_context, {'parameter_overrides': [goal]}, (0.3, 0.2, -0.5))
+    first = pose_from_odometry(fake.ideal[0])
+    assert first == pytest.approx((0.3, 0.2, -0.5), abs=1e-9)
+    assert node.start_pose == pytest.approx((0.3, 0.2, -0.5))
+    # The fake integrates the same commands exactly: the ideal pose equals the odom one.
+    last = pose_from_odometry(fake.ideal[-1])
+    assert last[:2] == pytest.approx(fake.pose[:2], abs=1e-6)
+    stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in fake.ideal]
+    assert stamps == sorted(stamps) and stamps[0] == pytest.approx(STEP_S)
+
+
+def test_timeout_stops_the_robot_and_exits_1(ros_context):
+    params = [Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [30.0, 0.0, 0.0]),
+              Parameter('timeout', Parameter.Type.DOUBLE, 1.0)]
+    node, fake = run_scenario(ros_context, {'parameter_overrides': params})
+    assert node.exit_code == 1
+    assert fake.stop_calls == 1 and fake.twist == (0.0, 0.0)
+    metrics = fake.infos[-1]['metrics']
+    assert metrics['timed_out'] is True and metrics['goal_reached'] is False
+    assert fake.time_s == pytest.approx(1.0, abs=0.1)
+
+
+def test_missing_stop_service_only_warns_and_finishes(ros_context):
+    goal = Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [0.0, 0.0, 0.5])
+    # A namespace of its own, so no stop service of another test can be discovered.
+    node, fake = run_scenario(ros_context, {'parameter_overrides': [goal],
+                                            'namespace': 'no_sim_stop'}, serve_stop=False)
+    assert node.finished.done() and node.exit_code == 0
+    assert fake.infos[-1]['metrics']['goal_reached'] is True
+
+
+def test_positional_goal_overrides_the_parameter(ros_context):
+    params = [sim_time_override(),
+              Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [9.0, 9.0, 0.0])]
+    node = GoToPoseNode(goal_override=positional_goal(['go_to_pose', '10', '5', '1.57']),
+                        context=ros_context, parameter_overrides=params)
+    assert node.goal == pytest.approx((10.0, 5.0, 1.57))
+    node.destroy_node()
+
+
+@pytest.mark.parametrize('argv', [
+    ['go_to_pose', '1', '2'], ['go_to_pose', '1', 'x', '2'], ['go_to_pose', '1', '2', 'nan'],
+    ['go_to_pose', '1', '2', '3', '4']])
+def test_bad_positional_goal_is_an_input_error(argv):
+    with pytest.raises(InputError, match='goal'):
+        positional_goal(argv)
+
+
+def test_positional_goal_ignores_ros_arguments():
+    argv = ['go_to_pose', '1', '-2', '0.5', '--ros-args', '-p', 'k_rho:=2.0']
+    assert positional_goal(argv) == pytest.approx((1.0, -2.0, 0.5))
+    assert positional_goal(['go_to_pose', '--ros-args', '-p', 'k_rho:=2.0']) is None
+
+
+@pytest.mark.parametrize('name, value, fragment', [
+    ('k_beta', 0.5, 'k_beta < 0'),
+    ('k_alpha', 0.5, 'k_alpha - k_rho'),
+    ('goal', [1.0, 2.0], 'goal'),
+])
+def test_bad_parameters_are_refused_before_moving(ros_context, name, value, fragment):
+    param = Parameter(name, value=value)
+    with pytest.raises(InputError, match=fragment):
+        GoToPoseNode(context=ros_context,
+                     parameter_overrides=[sim_time_override(), param])
+
+
+def test_integer_goal_parameter_is_accepted(ros_context):
+    node = GoToPoseNode(context=ros_context, parameter_overrides=[
+        sim_time_override(), Parameter('goal', Parameter.Type.INTEGER_ARRAY, [10, 5, 0])])
+    assert node.goal == (10.0, 5.0, 0.0)
+    node.destroy_node()
+
+
+@pytest.mark.parametrize('goal', [[1.0, 2.0], 'far away', [1.0, float('nan'), 0.0]])
+def test_goal_parameter_that_is_not_three_finite_numbers_is_refused(ros_context, goal):
+    with pytest.raises(InputError, match='parameter goal'):
+        GoToPoseNode(context=ros_context, parameter_overrides=[
+            sim_time_override(), Parameter('goal', value=goal)])
+
+
+def test_wrong_parameter_type_is_an_input_error(ros_context):
+    with pytest.raises(InputError, match='k_rho'):
+        GoToPoseNode(context=ros_context, parameter_overrides=[
+            sim_time_override(), Parameter('k_rho', Parameter.Type.STRING, 'fast')])
+
+
+def test_main_with_a_bad_goal_returns_2(capsys):
+    assert main(['go_to_pose', '1', '2']) == 2
+    assert 'three numbers' in capsys.readouterr().err
+
+
+def test_console_script_with_a_bad_goal_exits_2():
+    script = os.path.join(os.path.dirname(sys.executable), 'go_to_pose')
+    if not os.path.exists(script):
+        pytest.skip('go_to_pose console script not installed')
+    completed = subprocess.run([script, '1', '2'], capture_output=True, text=True, timeout=30)
+    assert completed.returncode == 2
+    assert 'goal' in completed.stderr and 'Traceback' not in completed.stderr
+
+
+def _run_with_simulator(ros_context, tmp_path, goal_override=None, goal_parameter=None,
+                        wall_timeout_s=120.0):
+    """Run SimulatorNode + GoToPoseNode + PathPlotterNode in one executor until saved."""
+    simulator_node = pytest.importorskip('p3dx_sim.simulator_node')
+    path_plotter = pytest.importorskip('p3dx_kinematics.nodes.path_plotter')
+    sim = simulator_node.SimulatorNode(context=ros_context, parameter_overrides=[
+        Parameter('initial_pose', value=[0.0, 0.0, -math.pi]),
+        Parameter('real_time_factor', value=0.0)])
+    overrides = [sim_time_override()]
+    if goal_parameter is not None:
+        overrides.append(Parameter('goal', value=list(goal_parameter)))
+    node = GoToPoseNode(goal_override=goal_override, context=ros_context,
+                        parameter_overrides=overrides)
+    plotter = path_plotter.PathPlotterNode(context=ros_context, parameter_overrides=[
+        sim_time_override(), Parameter('scenario', value='go_to_pose'),
+        Parameter('results_dir', value=str(tmp_path)), Parameter('show', value=False)])
+    executor = make_executor(ros_context, sim, node, plotter)
+    try:
+        assert spin_until(executor, lambda: node.finished.done() and plotter.saved_runs,
+                          wall_timeout_s)
+    finally:
+        executor.shutdown()
+    return sim, node, plotter
+
+
+@pytest.mark.e2e
+def test_default_task_reaches_the_goal_on_the_simulator(ros_context, tmp_path):
+    sim, node, plotter = _run_with_simulator(ros_context, tmp_path)
+    assert node.goal == pytest.approx((40.0, 40.0, math.pi / 2))
+    start_x, start_y, start_theta = node.start_pose
+    assert (start_x, start_y) == pytest.approx((0.0, 0.0), abs=1e-6)
+    assert abs(math.remainder(start_theta + math.pi, 2 * math.pi)) < 1e-6
+    assert node.exit_code == 0
+    x, y, theta = sim.physics.pose
+    assert math.hypot(x - 40.0, y - 40.0) < 0.05
+    assert abs(math.remainder(theta - math.pi / 2, 2 * math.pi)) < math.radians(2.0)
+    assert sim.state == 'stopped'
+    metrics = json.loads((tmp_path / 'go_to_pose_metrics.json').read_text())
+    assert metrics['goal_reached'] is True and metrics['timed_out'] is False
+    assert metrics['final_distance_to_goal_m'] < 0.05
+    assert abs(metrics['final_heading_error_to_goal_deg']) < 2.0
+    # The benchmark target: at most 1.2 times the straight-line bound.
+    assert metrics['time_to_goal_s'] <= 1.2 * math.hypot(40.0, 40.0) / 1.2
+    assert (tmp_path / 'go_to_pose_trajectory.png').exists()
+    assert (tmp_path / 'go_to_pose_error.png').exists()
+
+
+@pytest.mark.e2e
+def test_positional_arguments_and_goal_parameter_give_the_same_goal(ros_context, tmp_path):
+    goal = ('2', '1', '1.57')
+    _, by_args, _ = _run_with_simulator(
+        ros_context, tmp_path / 'args', goal_override=positional_goal(['go_to_pose', *goal]))
+    _, by_param, _ = _run_with_simulator(
+        ros_context, tmp_path / 'param', goal_parameter=[float(v) for v in goal])
+    assert by_args.goal == by_param.goal == pytest.approx((2.0, 1.0, 1.57))
+    for node in (by_args, by_param):
+        assert node.result['goal_reached'] is True
+        assert node.result['final_distance_to_goal_m'] < 0.05

@@ -1,0 +1,234 @@
+"""Specification of the polar-coordinate go-to-pose law (p3dx_kinematics.polar_control)."""
+
+import math
+
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.polar_control import (
+    DEFAULT_GAINS, goal_is_behind, MODE_APPROACH, MODE_DONE, MODE_TURN, parse_goal,
+    polar_coordinates, PolarController, PolarGains, simulate_kinematic, TwistLimits)
+from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+import pytest
+
+GOAL_TOLERANCE_M = 0.05
+HEADING_TOLERANCE_RAD = math.radians(2.0)
+
+
+def test_polar_coordinates_match_a_hand_calculation():
+    # Robot at (1, 1) facing +y, goal at (4, 5) with heading 0: bearing atan2(4, 3).
+    rho, alpha, beta = polar_coordinates((1.0, 1.0, math.pi / 2), (4.0, 5.0, 0.0))
+    bearing = math.atan2(4.0, 3.0)
+    assert rho == pytest.approx(5.0)
+    assert alpha == pytest.approx(bearing - math.pi / 2)
+    assert beta == pytest.approx(0.0 - math.pi / 2 - (bearing - math.pi / 2))
+
+
+def test_beta_sign_matches_the_closed_loop_equation_beta_dot():
+    # Siegwart: beta_dot = -k_rho sin(alpha) for v = k_rho rho; check by finite differences.
+    pose, goal = (0.0, 0.0, 0.3), (3.0, 2.0, 1.0)
+    k_rho, dt = 0.5, 1e-6
+    rho, alpha, beta = polar_coordinates(pose, goal)
+    v = k_rho * rho
+    moved = (pose[0] + v * math.cos(pose[2]) * dt, pose[1] + v * math.sin(pose[2]) * dt, pose[2])
+    _, alpha_next, beta_next = polar_coordinates(moved, goal)
+    assert (beta_next - beta) / dt == pytest.approx(-k_rho * math.sin(alpha), rel=1e-4)
+    assert (alpha_next - alpha) / dt == pytest.approx(k_rho * math.sin(alpha), rel=1e-4)
+
+
+def test_reverse_coordinates_use_the_heading_turned_by_pi():
+    rho, alpha, beta = polar_coordinates((0.0, 0.0, 0.0), (-5.0, 0.0, 0.0), reverse=True)
+    assert (rho, alpha, beta) == pytest.approx((5.0, 0.0, 0.0))
+    _, alpha_forward, _ = polar_coordinates((0.0, 0.0, 0.0), (-5.0, 0.0, 0.0))
+    assert goal_is_behind(alpha_forward)
+    assert not goal_is_behind(math.pi / 2) and goal_is_behind(-math.pi / 2)
+
+
+@pytest.mark.parametrize('gains, fragment', [
+    (PolarGains(0.0, 6.0, -1.0), 'k_rho > 0'),
+    (PolarGains(1.0, 6.0, 0.01), 'k_beta < 0'),
+    (PolarGains(2.0, 1.5, -1.0), 'k_alpha - k_rho > 0'),
+    (PolarGains(float('nan'), 6.0, -1.0), 'finite'),
+])
+def test_gains_violating_local_stability_are_refused(gains, fragment):
+    with pytest.raises(InputError, match=fragment):
+        gains.check()
+    with pytest.raises(InputError):
+        PolarController((1.0, 0.0, 0.0), gains)
+
+
+def test_weak_but_locally_stable_gains_only_warn():
+    gains = PolarGains(3.0, 4.0, -2.0)  # 4 - 10/3 - 6/pi < 0
+    assert gains.strong_stability_margin() == pytest.approx(4.0 - 10.0 / 3.0 - 6.0 / math.pi)
+    assert 'strong stability' in gains.check()
+    assert DEFAULT_GAINS.check() is None
+
+
+def test_saturation_keeps_the_curvature_and_meets_every_limit():
+    kinematics = DifferentialDriveKinematics()
+    limits = TwistLimits(1.2, 2.0, kinematics)
+    for v, w in ((5.0, 1.0), (0.5, 10.0), (-3.0, -4.0), (1.19, 1.5), (0.0, 7.0)):
+        sv, sw = limits.saturate(v, w)
+        right, left = kinematics.wheel_speeds_from_twist(sv, sw)
+        assert abs(sv) <= 1.2 + 1e-12 and abs(sw) <= 2.0 + 1e-12
+        assert max(abs(right), abs(left)) <= kinematics.geometry.max_wheel_speed_rad_s + 1e-9
+        assert sv * w == pytest.approx(sw * v)  # same omega / v
+        assert sv * v >= 0.0 and sw * w >= 0.0
+    # (1.19, 1.5) is within the speed limits but not the wheel limit: 1.19 + 0.165 * 1.5.
+    factor = limits.saturation_factor(1.19, 1.5)
+    assert factor == pytest.approx(1.2 / (1.19 + 0.165 * 1.5), rel=1e-3)
+    assert limits.saturate(0.3, 0.5) == (0.3, 0.5)
+
+
+def test_saturation_uses_the_given_wheel_limit():
+    geometry = DifferentialDriveGeometry(max_wheel_speed_rad_s=5.0)
+    limits = TwistLimits(10.0, 10.0, DifferentialDriveKinematics(geometry))
+    v, w = limits.saturate(2.0, 0.0)
+    assert v == pytest.approx(5.0 * geometry.wheel_radius_m)
+    assert w == 0.0
+
+
+def test_goal_behind_is_reached_driving_backwards_the_short_way():
+    controller = PolarController((-2.0, 0.0, 0.0))
+    first = controller.update((0.0, 0.0, 0.0))
+    assert first.reverse and first.linear_m_s < 0.0
+    assert first.alpha_rad == pytest.approx(0.0) and first.angular_rad_s == pytest.approx(0.0)
+    run = simulate_kinematic(controller, (0.0, 0.0, 0.0))
+    assert run.reached
+    # Straight backwards: no turning around, path about the distance itself.
+    assert run.path_length_m == pytest.approx(2.0, abs=GOAL_TOLERANCE_M)
+    assert all(abs(pose[2]) < 1e-9 for pose in run.poses)
+
+
+def test_reverse_steers_with_recomputed_angles_not_just_negated_speed():
+    # Goal behind and to the left: backwards, the rear must swing left (theta decreasing).
+    controller = PolarController((-3.0, 1.0, 0.0))
+    command = controller.update((0.0, 0.0, 0.0))
+    assert command.reverse and command.linear_m_s < 0.0
+    _, alpha, beta = polar_coordinates((0.0, 0.0, 0.0), (-3.0, 1.0, 0.0), reverse=True)
+    assert command.alpha_rad == pytest.approx(alpha)
+    assert command.beta_rad == pytest.approx(beta)
+    assert command.angular_rad_s < 0.0
+    run = simulate_kinematic(controller, (0.0, 0.0, 0.0))
+    assert run.reached and run.path_length_m < 1.15 * math.hypot(3.0, 1.0)
+
+
+def test_without_reverse_the_robot_turns_around_and_drives_forward():
+    controller = PolarController((-2.0, 0.0, 0.0), allow_reverse=False)
+    run = simulate_kinematic(controller, (0.0, 0.0, 0.0))
+    assert run.reached
+    assert all(command.linear_m_s >= 0.0 for command in run.commands)
+    assert run.final_distance_m < GOAL_TOLERANCE_M
+
+
+START_POSES = [(0.0, 0.0, theta) for theta in (0.0, math.pi / 2, math.pi, -math.pi / 2, 2.5)]
+GOALS = [
+    (3.0, 0.0, 0.0),             # ahead
+    (-3.0, 0.5, 0.0),            # behind
+    (0.0, 3.0, 0.0),             # beside
+    (2.0, -2.0, math.pi),        # diagonal with a heading change
+    (0.0, 0.0, 1.5),             # only the heading wrong (or already there)
+    (0.01, 0.0, 0.0),            # inside the position tolerance
+]
+
+
+@pytest.mark.parametrize('goal', GOALS)
+def test_converges_from_a_grid_of_starts_without_overshoot(goal):
+    for start in START_POSES:
+        controller = PolarController(goal)
+        run = simulate_kinematic(controller, start, 50.0, 120.0)
+        assert run.reached, (start, goal)
+        assert run.final_distance_m < GOAL_TOLERANCE_M, (start, goal)
+        assert abs(run.final_heading_error_rad) < HEADING_TOLERANCE_RAD, (start, goal)
+        assert run.overshoot_m < 1e-3, (start, goal)
+
+
+def test_already_at_the_goal_finishes_at_once():
+    controller = PolarController((1.0, 2.0, 0.5))
+    command = controller.update((1.0, 2.0, 0.5))
+    assert command.done and (command.linear_m_s, command.angular_rad_s) == (0.0, 0.0)
+
+
+def test_turn_in_place_is_proportional_saturated_and_holds_without_chattering():
+    controller = PolarController((0.0, 0.0, 1.0), turn_gain=2.0)
+    first = controller.update((0.0, 0.0, 0.0))
+    assert first.mode == MODE_TURN and first.linear_m_s == 0.0
+    assert first.angular_rad_s == pytest.approx(2.0)  # min(2 * 1.0, max_angular 2.0)
+    small = controller.update((0.0, 0.0, 0.9))
+    assert small.angular_rad_s == pytest.approx(0.2)
+    # Inside the tolerance but still turning: not done until stopped, and no command.
+    inside = controller.update((0.0, 0.0, 1.0 - 0.4 * HEADING_TOLERANCE_RAD), 0.0, 0.2)
+    assert inside.mode == MODE_TURN and inside.angular_rad_s == 0.0
+    done = controller.update((0.0, 0.0, 1.0 - 0.4 * HEADING_TOLERANCE_RAD), 0.0, 0.0)
+    assert done.done
+    # Jitter around the tolerance boundary does not restart the turn.
+    for _ in range(5):
+        again = controller.update((0.0, 0.0, 1.0 - 0.9 * HEADING_TOLERANCE_RAD), 0.001, 0.0)
+        assert again.mode == MODE_DONE and again.angular_rad_s == 0.0
+
+
+def test_position_hysteresis_keeps_turning_in_place_near_the_tolerance():
+    controller = PolarController((0.0, 0.0, 1.0))
+    assert controller.update((0.04, 0.0, 0.0)).mode == MODE_TURN
+    assert controller.update((0.07, 0.0, 0.0)).mode == MODE_TURN  # < 2 * tolerance
+    assert controller.update((0.2, 0.0, 0.0)).mode == MODE_APPROACH
+
+
+def test_default_task_meets_the_time_target_on_the_kinematic_model():
+    controller = PolarController((40.0, 40.0, math.pi / 2))
+    run = simulate_kinematic(controller, (0.0, 0.0, -math.pi))
+    bound = math.hypot(40.0, 40.0) / 1.2
+    assert run.reached
+    assert run.time_to_goal_s <= 1.2 * bound
+    assert run.overshoot_m < 1e-3
+
+
+@pytest.mark.parametrize('values', [
+    (1.0, 2.0), (1.0, 2.0, 3.0, 4.0), ('a', 1.0, 2.0), (1.0, float('inf'), 0.0), '123', None])
+def test_goal_that_is_not_three_finite_numbers_is_refused(values):
+    with pytest.raises(InputError, match='goal'):
+        parse_goal(values)
+
+
+def test_goal_heading_is_wrapped():
+    assert parse_goal(['1', '2', str(3 * math.pi / 2)]) == pytest.approx((1, 2, -math.pi / 2))
+
+
+def test_no_oscillation_once_the_goal_is_reached():
+    controller = PolarController((1.0, 0.5, 0.3))
+    run = simulate_kinematic(controller, (0.0, 0.0, 0.0))
+    assert run.reached
+    final = run.poses[-1]
+    # Two more seconds at 50 Hz at the final pose: the command stays exactly zero.
+    commands = [controller.update(final) for _ in range(100)]
+    assert all(c.done and (c.linear_m_s, c.angular_rad_s) == (0.0, 0.0) for c in commands)
+    # In the run, the turn-in-place phase never reverses the turning direction twice.
+    turning = [c.angular_rad_s for c in run.commands if c.mode == MODE_TURN and c.angular_rad_s]
+    sign_changes = sum(1 for a, b in zip(turning, turning[1:]) if a * b < 0)
+    assert sign_changes <= 1
+
+
+@pytest.mark.parametrize('start, goal', [
+    ((0.0, 0.0, 0.0), (3.0, 1.0, 0.5)),
+    ((0.0, 0.0, 0.0), (-2.0, -1.0, 1.0)),
+])
+def test_default_gains_converge_on_the_physics_core_without_overshoot(start, goal):
+    physics = pytest.importorskip('p3dx_sim.physics')
+    controller = PolarController(goal)
+    kinematics = controller.limits.kinematics
+    robot = physics.P3dxPhysics(kinematics.geometry, initial_pose=start)
+    min_rho, overshoot = math.inf, 0.0
+    for _ in range(50 * 30):
+        command = controller.update(robot.pose, *robot.body_twist)
+        if command.done:
+            break
+        right, left = kinematics.wheel_speeds_from_twist(command.linear_m_s,
+                                                         command.angular_rad_s)
+        robot.set_wheel_targets(left, right)
+        robot.advance(0.02)
+        min_rho = min(min_rho, command.rho_m)
+        overshoot = max(overshoot, command.rho_m - min_rho)
+    assert command.done
+    x, y, theta = robot.pose
+    assert math.hypot(goal[0] - x, goal[1] - y) < GOAL_TOLERANCE_M
+    assert abs(math.remainder(goal[2] - theta, 2 * math.pi)) < HEADING_TOLERANCE_RAD
+    assert overshoot < 0.005
