@@ -20,7 +20,6 @@ spins in a background thread; data cross over under a lock, as a copied snapshot
 from dataclasses import dataclass, field
 import json
 import math
-import os
 import signal
 import threading
 import traceback
@@ -31,6 +30,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, pose_from_odometry, \
     quaternion_to_yaw, run_node, stamp_to_seconds
 from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
 from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType
@@ -54,11 +54,6 @@ POSE_STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def display_available():
-    """Return whether a graphical display exists (DISPLAY or WAYLAND_DISPLAY is set)."""
-    return bool(os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY'))
 
 
 @dataclass
@@ -86,18 +81,24 @@ class PathPlotterNode(Node):
             self, 'scenario', 'teleop',
             'Scenario whose run is recorded; the prefix of the result files: '
             + ', '.join(SCENARIOS), read_only=True)
+        # An empty value (the launch files' default) means the default folder too.
         self.results_dir = declare_parameter(
             self, 'results_dir', str(default_results_directory()),
-            'Folder of the result files (created when missing)', read_only=True)
+            'Folder of the result files (created when missing); empty: the package '
+            'results/ in a source checkout, else ./results', read_only=True).strip() \
+            or str(default_results_directory())
+        window_problem = qt_window_problem() if display_available() else None
         self.show = declare_parameter(
-            self, 'show', display_available(),
+            self, 'show', display_available() and window_problem is None,
             'Open the live plot window (default: only when a display exists)', read_only=True)
+        if self.show and qt_window_problem() is not None:
+            raise InputError(f'parameter show is true, but {qt_window_problem()}')
+        if window_problem is not None and not self.show:
+            self.get_logger().warning(f'no live window: {window_problem}')
         self.redraw_rate_hz = self._declare_redraw_rate()
         if self.scenario not in SCENARIOS:
             raise InputError(f'parameter scenario: {self.scenario!r} is not a scenario; '
                              f'expected one of {", ".join(SCENARIOS)}')
-        if not self.results_dir.strip():
-            raise InputError('parameter results_dir: empty; expected a folder path')
         self.writer = ResultsWriter(self.results_dir)
         problem = self.writer.check_writable()
         if problem is not None:

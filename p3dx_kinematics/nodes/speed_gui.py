@@ -19,6 +19,7 @@ import threading
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE
+from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.teleop_commands import top_speed_m_s
 from PyQt5.QtCore import pyqtSignal, QObject, QTimer
@@ -259,15 +260,14 @@ class SpeedGuiController(QObject):
             self.window.show_status(f'waiting for {self.node.target_name} ...')
 
 
-def _has_display():
-    return bool(os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY') or
-                os.environ.get('QT_QPA_PLATFORM'))
-
-
 def main(args=None):
     """Open the speed window; return the exit code (2 without a display or on a bad parameter)."""
-    if not _has_display():
+    if not (display_available() or os.environ.get('QT_QPA_PLATFORM')):
         print(NO_DISPLAY_MESSAGE, file=sys.stderr)
+        return EXIT_USAGE
+    window_problem = qt_window_problem()
+    if window_problem is not None:
+        print(f'speed_gui: {window_problem}', file=sys.stderr)
         return EXIT_USAGE
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
