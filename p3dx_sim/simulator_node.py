@@ -51,8 +51,10 @@ RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
 STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
-# With real_time_factor > 0 the stepping timer fires this often [s of wall time].
-PACED_TIMER_PERIOD_S = 0.001
+# Paced runs (real_time_factor > 0) step on a steady timer that fires once per physics
+# step of wall time, but never more often than this [s]: every wake-up costs the executor
+# a wait-set rebuild, shared with every other node in the process.
+MIN_PACED_TIMER_PERIOD_S = 0.001
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
 MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
@@ -200,13 +202,15 @@ class SimulatorNode(Node):
         """
         (Re)start the stepping for the current state and real_time_factor.
 
-        Paced runs (real_time_factor > 0) step on a 1 ms steady timer and anchor the pacing
-        at now. Unpaced runs (0) step on a zero-period timer under the events executor
-        (which serves callbacks in arrival order). Under a wait-set executor (single- or
-        multi-threaded) they step from a guard condition that re-triggers itself after each
-        chunk instead: rclpy serves a node's subscriptions before its guard conditions but
-        after its timers, so a command sent in reply to an odom message is applied one
-        publish period earlier than with an always-ready timer.
+        Paced runs (real_time_factor > 0) step on a steady timer, one physics step of wall
+        time apart (at least 1 ms), and anchor the pacing at now: each tick steps up to the
+        anchored target, so timer jitter never accumulates into drift. Unpaced runs (0)
+        step on a zero-period timer under the events executor (which serves callbacks in
+        arrival order). Under a wait-set executor (single- or multi-threaded) they step
+        from a guard condition that re-triggers itself after each chunk instead: rclpy
+        serves a node's subscriptions before its guard conditions but after its timers, so
+        a command sent in reply to an odom message is applied one publish period earlier
+        than with an always-ready timer.
         """
         if self._timer is not None:
             self.destroy_timer(self._timer)
@@ -216,7 +220,8 @@ class SimulatorNode(Node):
         self._anchor_wall_s = time.monotonic()
         self._anchor_steps = self.physics.step_count
         if self.real_time_factor > 0.0:
-            self._timer = self.create_timer(PACED_TIMER_PERIOD_S, self._on_step_timer,
+            period_s = max(self.step_size_s / self.real_time_factor, MIN_PACED_TIMER_PERIOD_S)
+            self._timer = self.create_timer(period_s, self._on_step_timer,
                                             clock=self._steady_clock)
         elif self._step_guard is not None:
             self._trigger_unpaced_step()
