@@ -45,12 +45,16 @@ def new_figure():
 
 
 def figure_title(recording, subject):
-    """Return the wrapped title: the scenario's name, ``subject``, the scenario's title."""
+    """
+    Return the wrapped title: the scenario's name and ``subject``, then its parameters.
+
+    The scenario's own title (profile file, goal, gains, speed) starts a new line.
+    """
     name = SCENARIO_NAMES.get(recording.scenario, recording.scenario)
-    text = f'{name}: {subject}'
+    lines = textwrap.wrap(f'{name}: {subject}', TITLE_WIDTH_CHARS)
     if recording.title:
-        text += f' \u2014 {recording.title}'
-    return '\n'.join(textwrap.wrap(text, TITLE_WIDTH_CHARS))
+        lines += textwrap.wrap(recording.title, TITLE_WIDTH_CHARS)
+    return '\n'.join(lines)
 
 
 class TrajectoryPlot:
@@ -248,7 +252,7 @@ class ErrorPlot:
             self.summary.set_visible(True)
         else:
             self.summary.set_visible(False)
-        title = figure_title(recording, 'error of the simulated robot against the exact model')
+        title = figure_title(recording, 'error of the simulation against the exact model')
         if title != self._title:
             self.figure.suptitle(title, fontsize=11)
             self._title = title

@@ -172,7 +172,7 @@ def test_runtime_speed_change_takes_effect_at_once(rig):
     assert driver.twists[-1].linear.x == pytest.approx(0.3)
     assert spin_until(executor, lambda: driver.infos[-1]['metrics']['speed_m_s'] == 0.3, 2.0)
     assert driver.infos[-1]['scenario'] == 'teleop'
-    assert driver.infos[-1]['title'] == 'teleop, speed 0.30-0.50 m/s'
+    assert driver.infos[-1]['title'] == 'speed 0.30-0.50 m/s'
     assert 'speed 0.30 m/s' in teleop.status_text()
 
 
@@ -196,7 +196,7 @@ def test_invalid_launch_speed_is_an_input_error(ros_context, speed):
 def test_scenario_info_names_the_scenario_and_speed(rig):
     _, _, driver, _, _ = rig(speed=0.5)
     assert driver.infos[-1] == {
-        'scenario': 'teleop', 'title': 'teleop, speed 0.50 m/s',
+        'scenario': 'teleop', 'title': 'speed 0.50 m/s',
         'metrics': {'speed_m_s': 0.5, 'min_speed_m_s': 0.5, 'max_speed_m_s': 0.5,
                     'key_timeout_s': 0.6}}
 

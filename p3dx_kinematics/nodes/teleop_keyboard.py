@@ -321,7 +321,7 @@ class TeleopKeyboardNode(Node):
         speeds = f'{high:.2f}' if high - low < 0.005 else f'{low:.2f}-{high:.2f}'
         info = {
             'scenario': 'teleop',
-            'title': f'teleop, speed {speeds} m/s',
+            'title': f'speed {speeds} m/s',
             'metrics': {'speed_m_s': self._speed_m_s, 'min_speed_m_s': low,
                         'max_speed_m_s': high, 'key_timeout_s': self._hold.key_timeout_s},
         }
