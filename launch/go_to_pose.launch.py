@@ -1,0 +1,58 @@
+"""
+Assignment point 4: the simulator at [0, 0, -pi], go_to_pose and path_plotter.
+
+ros2 launch p3dx_kinematics go_to_pose.launch.py x:=40.0 y:=40.0 theta:=1.5708
+"""
+
+import math
+import os
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+
+def _argument(name, value_type):
+    """Return launch argument ``name`` as a parameter value of ``value_type``."""
+    return ParameterValue(LaunchConfiguration(name), value_type=value_type)
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
+        DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
+        DeclareLaunchArgument('theta', default_value=repr(math.pi / 2),
+                              description='goal heading [rad]'),
+        DeclareLaunchArgument(
+            'real_time_factor', default_value='1.0',
+            description='simulation speed: 1.0 real time, 0 as fast as possible'),
+        DeclareLaunchArgument(
+            'results_dir', default_value='',
+            description='where the PNG/CSV/JSON results go (empty: the default results/)'),
+        DeclareLaunchArgument(
+            'show', default_value='true' if os.environ.get('DISPLAY') else 'false',
+            description='open the live plot window'),
+        Node(
+            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+            parameters=[{
+                'initial_pose': [0.0, 0.0, -math.pi],
+                'real_time_factor': _argument('real_time_factor', float),
+            }]),
+        # The goal goes in as go_to_pose's three positional numbers: a launch list of
+        # substitutions would be joined into one string, not a list of doubles.
+        Node(
+            package='p3dx_kinematics', executable='go_to_pose', output='screen',
+            arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
+                       LaunchConfiguration('theta')],
+            parameters=[{'use_sim_time': True}]),
+        Node(
+            package='p3dx_kinematics', executable='path_plotter', output='screen',
+            parameters=[{
+                'use_sim_time': True,
+                'scenario': 'go_to_pose',
+                'results_dir': _argument('results_dir', str),
+                'show': _argument('show', bool),
+            }]),
+    ])

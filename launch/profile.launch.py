@@ -1,0 +1,54 @@
+"""
+Assignment point 3: the simulator, profile_follower and path_plotter.
+
+ros2 launch p3dx_kinematics profile.launch.py profile:=taller2_profile.txt real_time_factor:=1.0
+"""
+
+import os
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+
+def _argument(name, value_type):
+    """Return launch argument ``name`` as a parameter value of ``value_type``."""
+    return ParameterValue(LaunchConfiguration(name), value_type=value_type)
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument(
+            'profile', default_value='taller2_profile.txt',
+            description='wheel-speed profile: a file name in the package resources/ or a path'),
+        DeclareLaunchArgument(
+            'real_time_factor', default_value='1.0',
+            description='simulation speed: 1.0 real time, 0 as fast as possible'),
+        DeclareLaunchArgument(
+            'results_dir', default_value='',
+            description='where the PNG/CSV/JSON results go (empty: the default results/)'),
+        DeclareLaunchArgument(
+            'show', default_value='true' if os.environ.get('DISPLAY') else 'false',
+            description='open the live plot window'),
+        Node(
+            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+            parameters=[{
+                'real_time_factor': _argument('real_time_factor', float),
+            }]),
+        Node(
+            package='p3dx_kinematics', executable='profile_follower', output='screen',
+            parameters=[{
+                'use_sim_time': True,
+                'profile': _argument('profile', str),
+            }]),
+        Node(
+            package='p3dx_kinematics', executable='path_plotter', output='screen',
+            parameters=[{
+                'use_sim_time': True,
+                'scenario': 'profile',
+                'results_dir': _argument('results_dir', str),
+                'show': _argument('show', bool),
+            }]),
+    ])

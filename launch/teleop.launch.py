@@ -1,0 +1,71 @@
+"""
+Assignment point 2: the simulator, path_plotter, speed_gui and teleop_keyboard.
+
+teleop_keyboard reads the keyboard, so it needs a terminal of its own: by default it is
+started in a new xterm (``prefix:='xterm -e'``). Without one, launch with
+``prefix:=''`` and ``teleop:=false`` and run ``ros2 run p3dx_kinematics teleop_keyboard
+--ros-args -p use_sim_time:=true -p speed:=0.5`` in a second terminal.
+
+ros2 launch p3dx_kinematics teleop.launch.py speed:=0.5
+"""
+
+import os
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+
+def _argument(name, value_type):
+    """Return launch argument ``name`` as a parameter value of ``value_type``."""
+    return ParameterValue(LaunchConfiguration(name), value_type=value_type)
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument('speed', default_value='0.5',
+                              description='general driving speed [m/s] (0 < speed <= 1.2)'),
+        DeclareLaunchArgument('prefix', default_value='xterm -e',
+                              description='command that gives teleop_keyboard a terminal'),
+        DeclareLaunchArgument('teleop', default_value='true',
+                              description='start teleop_keyboard from this launch file'),
+        DeclareLaunchArgument('gui', default_value='true',
+                              description='start the speed_gui window'),
+        DeclareLaunchArgument(
+            'real_time_factor', default_value='1.0',
+            description='simulation speed (keep 1.0 for driving by hand)'),
+        DeclareLaunchArgument(
+            'results_dir', default_value='',
+            description='where the PNG/CSV/JSON results go (empty: the default results/)'),
+        DeclareLaunchArgument(
+            'show', default_value='true' if os.environ.get('DISPLAY') else 'false',
+            description='open the live plot window'),
+        Node(
+            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+            parameters=[{
+                'real_time_factor': _argument('real_time_factor', float),
+            }]),
+        Node(
+            package='p3dx_kinematics', executable='path_plotter', output='screen',
+            parameters=[{
+                'use_sim_time': True,
+                'scenario': 'teleop',
+                'results_dir': _argument('results_dir', str),
+                'show': _argument('show', bool),
+            }]),
+        Node(
+            package='p3dx_kinematics', executable='speed_gui', output='screen',
+            condition=IfCondition(LaunchConfiguration('gui')),
+            parameters=[{'use_sim_time': True, 'target_node': 'teleop_keyboard'}]),
+        Node(
+            package='p3dx_kinematics', executable='teleop_keyboard', output='screen',
+            prefix=LaunchConfiguration('prefix'),
+            condition=IfCondition(LaunchConfiguration('teleop')),
+            parameters=[{
+                'use_sim_time': True,
+                'speed': _argument('speed', float),
+            }]),
+    ])
