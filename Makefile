@@ -11,7 +11,11 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell shuf -i 1-101 -n 1)
 export MPLBACKEND ?= Agg
 
-.PHONY: demo test venv bench clean
+# Where `make docs` renders the demo before copying its plots into docs/.
+DOCS_RUN := $(VENV)/docs-run
+DEMO_SCENARIOS := profile go_to_pose real_time_factor:=0 show:=false
+
+.PHONY: demo test venv docs bench clean
 
 venv: $(STAMP)
 
@@ -24,9 +28,23 @@ $(STAMP): requirements.txt setup.py package.xml
 
 demo: $(STAMP)
 	$(BIN)/pose_calculator --method both
+	$(BIN)/p3dx_demo $(DEMO_SCENARIOS)
 
 test: $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(BIN)/python -m pytest -q
+
+# Refresh the pictures of the README: the demo's plots and the speed GUI.
+docs: $(STAMP)
+	rm -rf $(DOCS_RUN)
+	$(BIN)/p3dx_demo $(DEMO_SCENARIOS) results_dir:=$(DOCS_RUN)
+	cp $(DOCS_RUN)/profile_trajectory.png $(DOCS_RUN)/profile_error.png \
+	   $(DOCS_RUN)/go_to_pose_trajectory.png $(DOCS_RUN)/go_to_pose_error.png docs/
+	QT_QPA_PLATFORM=offscreen $(BIN)/python docs/grab_speed_gui.py docs/speed_gui.png
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_simulator.py
+	$(BIN)/python bench/bench_profile_error.py
+	$(BIN)/python bench/bench_go_to_pose.py
 
 clean:
 	rm -rf build install log .pytest_cache *.egg-info

@@ -1,0 +1,295 @@
+"""
+``p3dx_demo``: run whole scenarios in one process, for machines without ``ros2 launch``.
+
+``p3dx_demo profile go_to_pose real_time_factor:=0`` runs the profile scenario, then the
+go-to-pose scenario, each with the simulator, the scenario node and path_plotter in one
+executor, and prints a table of the metrics at the end. The arguments are those of the
+launch files, written ``name:=value`` as for ``ros2 launch`` (or ``--name value``);
+``--ros-args ...`` is passed on to every node. The teleop scenario runs without the speed
+GUI: start ``speed_gui`` in another terminal to change the speed while driving.
+"""
+
+import argparse
+import contextlib
+import math
+import signal
+import sys
+import threading
+import time
+
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE
+from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
+from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
+from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
+from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
+from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_kinematics.qt_display import display_available, qt_window_problem
+from p3dx_sim.simulator_node import SimulatorNode
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+SCENARIOS = ('profile', 'go_to_pose', 'teleop')
+GO_TO_POSE_START = (0.0, 0.0, -math.pi)
+EXIT_INTERRUPTED = 130
+NO_TTY_MESSAGE_DEMO = (
+    'p3dx_demo teleop reads the keyboard and needs an interactive terminal (stdin is not '
+    'a TTY): start it from a terminal')
+
+
+def build_argument_parser():
+    """Return the parser of p3dx_demo's own arguments (launch-file names)."""
+    parser = argparse.ArgumentParser(
+        prog='p3dx_demo',
+        description='Run p3dx_kinematics scenarios in one process (no ros2 launch needed).',
+        epilog='Arguments as in the launch files, e.g. p3dx_demo go_to_pose x:=10 y:=5 '
+               'theta:=1.57 real_time_factor:=0')
+    parser.add_argument('scenarios', nargs='+', choices=SCENARIOS, metavar='SCENARIO',
+                        help='one or more of: ' + ', '.join(SCENARIOS))
+    parser.add_argument('--profile', default='taller2_profile.txt',
+                        help='profile scenario: file in resources/ or a path')
+    parser.add_argument('--x', type=float, default=40.0, help='go_to_pose goal x [m]')
+    parser.add_argument('--y', type=float, default=40.0, help='go_to_pose goal y [m]')
+    parser.add_argument('--theta', type=float, default=math.pi / 2,
+                        help='go_to_pose goal heading [rad]')
+    parser.add_argument('--speed', type=float, default=0.5, help='teleop speed [m/s]')
+    parser.add_argument('--real_time_factor', type=float, default=1.0,
+                        help='1.0 real time, 0 as fast as possible')
+    parser.add_argument('--results_dir', default='',
+                        help='results folder (empty: the default results/)')
+    parser.add_argument('--show', choices=('true', 'false', 'auto'), default='auto',
+                        help='live plot window (auto: when a display exists)')
+    parser.add_argument('--timeout', type=float, default=600.0,
+                        help='wall-clock safety limit per scenario [s]')
+    return parser
+
+
+def split_ros_arguments(argv):
+    """
+    Split argv (program name first) into ``(own arguments, ROS arguments)``.
+
+    The ROS arguments run from ``--ros-args`` to a closing ``--`` (or the end). This split
+    must come before rclpy sees argv: rcl would take the launch-style ``name:=value``
+    tokens outside ``--ros-args`` for (deprecated) remapping rules.
+    """
+    tokens = list(argv[1:])
+    if '--ros-args' not in tokens:
+        return tokens, []
+    start = tokens.index('--ros-args')
+    end = tokens.index('--', start) + 1 if '--' in tokens[start:] else len(tokens)
+    return tokens[:start] + tokens[end:], tokens[start:end]
+
+
+def launch_style_to_options(argv):
+    """Turn ``name:=value`` tokens into ``--name value`` for argparse."""
+    options = []
+    for token in argv:
+        if ':=' in token and not token.startswith('-'):
+            name, value = token.split(':=', 1)
+            options.extend([f'--{name}', value])
+        else:
+            options.append(token)
+    return options
+
+
+def _parameters(**values):
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
+class Scenario:
+    """The nodes of one scenario and the rule that says when it is over."""
+
+    def __init__(self, name, options, context, key_source=None):
+        """Create the simulator, the scenario node and path_plotter for ``name``."""
+        self.name = name
+        sim_time = {'use_sim_time': True}
+        plotter = {'scenario': name, 'show': _show(options.show),
+                   'results_dir': options.results_dir, **sim_time}
+        initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
+        self.simulator = SimulatorNode(context=context, parameter_overrides=_parameters(
+            real_time_factor=float(options.real_time_factor),
+            initial_pose=[float(v) for v in initial_pose]))
+        self.plotter = PathPlotterNode(context=context,
+                                       parameter_overrides=_parameters(**plotter))
+        if name == 'profile':
+            self.task = ProfileFollowerNode(context=context, parameter_overrides=_parameters(
+                profile=options.profile, **sim_time))
+        elif name == 'go_to_pose':
+            self.task = GoToPoseNode(context=context, parameter_overrides=_parameters(
+                goal=[options.x, options.y, options.theta], **sim_time))
+        else:
+            self.task = TeleopKeyboardNode(
+                key_source=key_source, status_stream=sys.stdout if sys.stdout.isatty() else None,
+                context=context, parameter_overrides=_parameters(speed=options.speed,
+                                                                 **sim_time))
+        self.nodes = [self.simulator, self.task, self.plotter]
+
+    def results_written(self):
+        """Return whether path_plotter saved the run (or gave up trying)."""
+        return bool(self.plotter.saved_runs or self.plotter.failed_saves)
+
+    def is_over(self):
+        """
+        Return whether the scenario has ended.
+
+        profile and go_to_pose end when their task is done and the results are saved;
+        teleop ends when the driver quits or the simulation is stopped and saved.
+        """
+        task_done = self.task.finished.done()
+        if self.name == 'teleop':
+            return task_done or self.results_written()
+        return task_done and self.results_written()
+
+    def exit_code(self):
+        """Return 0 when the task succeeded and the results were written."""
+        if self.plotter.failed_saves or not self.plotter.saved_runs:
+            return EXIT_FAILURE
+        return self.task.exit_code if self.task.finished.done() else EXIT_OK
+
+    def destroy(self):
+        """Stop the robot and destroy the nodes (path_plotter saves unsaved data first)."""
+        for node in (self.task, self.plotter, self.simulator):
+            shutdown = getattr(node, 'shutdown', None)
+            if callable(shutdown):
+                shutdown()
+            node.destroy_node()
+
+
+def _show(choice):
+    if choice == 'auto':
+        return display_available() and qt_window_problem() is None
+    return choice == 'true'
+
+
+class _ScenarioSpinner(threading.Thread):
+    """Spin the scenario's executor until it is over (or the wall-clock limit passes)."""
+
+    def __init__(self, scenario, executor, timeout_s):
+        super().__init__(name=f'p3dx_demo {scenario.name}', daemon=True)
+        self.scenario, self.executor, self.timeout_s = scenario, executor, timeout_s
+        self.timed_out = False
+        self.error = None
+        self._stop_requested = threading.Event()
+
+    def stop(self):
+        """Ask the thread to return after its current spin, and wait for it."""
+        self._stop_requested.set()
+        self.join()
+
+    def run(self):
+        deadline = time.monotonic() + self.timeout_s
+        try:
+            while not (self.scenario.is_over() or self._stop_requested.is_set()):
+                if time.monotonic() > deadline:
+                    self.timed_out = True
+                    return
+                self.executor.spin_once(timeout_sec=0.05)
+        except Exception as error:  # noqa: B902 - reported by the main thread
+            self.error = error
+
+
+def run_scenario(name, options, context, key_source=None):
+    """
+    Run one scenario to its end; return ``(exit code, metrics dict or None)``.
+
+    One SingleThreadedExecutor spins all three nodes in a worker thread; the main thread
+    keeps the live plot window (Qt wants it). It serves the callbacks in turn, so at
+    real_time_factor 0 the controller answers every odom message before the simulator
+    steps its next chunk. rclpy's MultiThreadedExecutor was measured here and is not used:
+    under Python's GIL its thread hand-offs cost so much that the paced simulator managed
+    3.1 s of sim time in 12 s of wall time (100 % CPU), against 11.9 s in 12 s at 37 %
+    CPU with one thread, and at real_time_factor 0 the simulator outran the controller.
+    """
+    scenario = Scenario(name, options, context, key_source)
+    executor = SingleThreadedExecutor(context=context)
+    for node in scenario.nodes:
+        executor.add_node(node)
+    spinner = _ScenarioSpinner(scenario, executor, options.timeout)
+    interrupted = False
+    try:
+        spinner.start()
+        if scenario.plotter.show:
+            run_live_window(scenario.plotter, lambda: not spinner.is_alive())
+        spinner.join()
+    except KeyboardInterrupt:
+        interrupted = True
+        scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
+    finally:
+        spinner.stop()
+        executor.shutdown()
+        scenario.destroy()
+    if interrupted:
+        code = EXIT_INTERRUPTED
+    elif spinner.error is not None:
+        print(f'p3dx_demo: {name} failed: {spinner.error!r}', file=sys.stderr)
+        code = EXIT_FAILURE
+    elif spinner.timed_out:
+        print(f'p3dx_demo: {name} not over after {options.timeout:g} s of wall-clock time',
+              file=sys.stderr)
+        code = EXIT_FAILURE
+    else:
+        code = scenario.exit_code()
+    saved = scenario.plotter.saved_runs
+    return code, (saved[-1].metrics if saved else None)
+
+
+def format_metrics_table(results):
+    """Return a short text table of the scenarios' main figures."""
+    rows = [('scenario', 'sim time [s]', 'path [m]', 'final err [m]', 'max err [m]',
+             'rms err [m]', 'to goal [m]')]
+    for name, metrics in results:
+        def cell(key, digits=3):
+            value = metrics.get(key) if metrics else None
+            return '-' if value is None else f'{value:.{digits}f}'
+        rows.append((name, cell('sim_duration_s', 1), cell('path_length_sim_m', 2),
+                     cell('final_position_error_m'),
+                     cell('max_position_error_m'), cell('rms_position_error_m'),
+                     cell('final_distance_to_goal_m')))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return '\n'.join('  '.join(c.rjust(w) if i else c.ljust(w)
+                               for i, (c, w) in enumerate(zip(row, widths))) for row in rows)
+
+
+def main(args=None, key_source=None):
+    """
+    Run the scenarios named on the command line; return the exit code.
+
+    ``key_source`` drives the teleop scenario instead of this terminal's keyboard (tests).
+    """
+    argv = sys.argv if args is None else list(args)
+    own_arguments, ros_arguments = split_ros_arguments(argv)
+    options = build_argument_parser().parse_args(launch_style_to_options(own_arguments))
+    if 'teleop' in options.scenarios and key_source is None and not sys.stdin.isatty():
+        print(NO_TTY_MESSAGE_DEMO, file=sys.stderr)
+        return EXIT_USAGE
+    results_dir = options.results_dir or str(default_results_directory())
+    context = rclpy.Context()
+    rclpy.init(args=argv[:1] + ros_arguments, context=context)
+    previous_sigterm_handler = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    results, code = [], EXIT_OK
+    try:
+        with contextlib.ExitStack() as stack:
+            if 'teleop' in options.scenarios and key_source is None:
+                key_source = stack.enter_context(TerminalKeySource(sys.stdin))
+            for name in options.scenarios:
+                scenario_code, metrics = run_scenario(name, options, context, key_source)
+                results.append((name, metrics))
+                code = code or scenario_code
+                if scenario_code == EXIT_INTERRUPTED:
+                    break
+    except InputError as error:
+        print(f'p3dx_demo: error: {error}', file=sys.stderr)
+        return EXIT_USAGE
+    finally:
+        signal.signal(signal.SIGTERM, previous_sigterm_handler)
+        if context.ok():
+            rclpy.shutdown(context=context)
+    print()
+    print(f'Results in {results_dir}:')
+    print(format_metrics_table(results))
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""p3dx_demo end to end: whole scenarios in one process, headless, as fast as possible."""
+
+import json
+import math
+
+from p3dx_kinematics.nodes import demo
+from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_UP
+import pytest
+
+FAST_HEADLESS = ['real_time_factor:=0', 'show:=false']
+
+
+def run_demo(results_dir, *arguments, key_source=None):
+    """Run p3dx_demo in-process; return its exit code."""
+    argv = ['p3dx_demo', *arguments, *FAST_HEADLESS, f'results_dir:={results_dir}']
+    return demo.main(argv, key_source=key_source)
+
+
+def read_metrics(results_dir, scenario):
+    return json.loads((results_dir / f'{scenario}_metrics.json').read_text())
+
+
+class ScriptedKeys:
+    """A key source for the teleop scenario: ``up`` on ``hold_polls`` polls, then Ctrl-C."""
+
+    def __init__(self, hold_polls):
+        self.polls = 0
+        self.hold_polls = hold_polls
+
+    def poll(self):
+        self.polls += 1
+        if self.polls <= self.hold_polls:
+            return [KEY_UP]
+        return [KEY_CTRL_C]
+
+
+def test_launch_style_arguments_are_kept_away_from_rcl():
+    own, ros = demo.split_ros_arguments(
+        ['p3dx_demo', 'go_to_pose', 'x:=10', '--ros-args', '-p', 'k_rho:=1.0', '--',
+         'y:=5'])
+    assert own == ['go_to_pose', 'x:=10', 'y:=5']
+    assert ros == ['--ros-args', '-p', 'k_rho:=1.0', '--']
+    options = demo.build_argument_parser().parse_args(
+        demo.launch_style_to_options(own + ['--theta', '1.5']))
+    assert (options.x, options.y, options.theta) == (10.0, 5.0, 1.5)
+
+
+@pytest.mark.e2e
+def test_profile_and_go_to_pose_write_their_results_and_sane_metrics(tmp_path, capsys):
+    assert run_demo(tmp_path, 'profile', 'go_to_pose') == 0
+    for scenario in ('profile', 'go_to_pose'):
+        for suffix in ('trajectory.png', 'error.png', 'trajectory.csv', 'metrics.json'):
+            assert (tmp_path / f'{scenario}_{suffix}').stat().st_size > 0
+    profile = read_metrics(tmp_path, 'profile')
+    # Table 1 lasts 38 s; the simulator's physics stay within half a metre of the model.
+    assert 38.0 < profile['sim_duration_s'] < 42.0
+    assert profile['max_position_error_m'] < 0.5
+    go_to_pose = read_metrics(tmp_path, 'go_to_pose')
+    assert go_to_pose['goal_reached'] is True
+    assert go_to_pose['final_distance_to_goal_m'] < 0.05
+    assert abs(go_to_pose['final_heading_error_to_goal_deg']) < 2.0
+    assert go_to_pose['time_to_goal_s'] < 1.2 * math.hypot(40.0, 40.0) / 1.2
+    table = capsys.readouterr().out
+    assert f'Results in {tmp_path}' in table
+    assert 'profile' in table and 'go_to_pose' in table
+
+
+@pytest.mark.e2e
+def test_teleop_drives_with_injected_keys_and_saves_on_quit(tmp_path):
+    keys = ScriptedKeys(hold_polls=10)
+    assert run_demo(tmp_path, 'teleop', 'speed:=0.5', key_source=keys) == 0
+    assert keys.polls > keys.hold_polls
+    assert (tmp_path / 'teleop_trajectory.png').stat().st_size > 0
+    assert (tmp_path / 'teleop_trajectory.csv').stat().st_size > 0
+    assert not (tmp_path / 'teleop_error.png').exists()
+    metrics = read_metrics(tmp_path, 'teleop')
+    assert metrics['path_length_sim_m'] > 0.1
+
+
+def test_a_bad_profile_exits_2_before_anything_runs(tmp_path, capsys):
+    profile = tmp_path / 'bad_profile.txt'
+    profile.write_text('2\n1 1 1\n')
+    assert run_demo(tmp_path / 'results', 'profile', f'profile:={profile}') == 2
+    error = capsys.readouterr().err
+    assert 'bad_profile.txt' in error and 'line' in error
+    assert not (tmp_path / 'results').exists() or not any((tmp_path / 'results').iterdir())
+
+
+def test_teleop_without_a_terminal_says_so_and_exits_2(tmp_path, capsys):
+    assert run_demo(tmp_path, 'teleop') == 2
+    assert 'interactive terminal' in capsys.readouterr().err
