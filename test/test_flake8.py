@@ -12,14 +12,21 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-from ament_flake8.main import main_with_errors
+from pathlib import Path
+import subprocess
+import sys
+
 import pytest
+
+PACKAGE_ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8():
-    rc, errors = main_with_errors(argv=[])
-    assert rc == 0, \
-        'Found %d code style errors / warnings:\n' % len(errors) + \
-        '\n'.join(errors)
+    # ament_flake8 in a fresh interpreter, not main_with_errors() in this one: flake8 forks
+    # worker processes, and a fork of this pytest process (rclpy, DDS and Qt threads left
+    # by earlier tests) can crash while it collects garbage, which hangs the pool.
+    result = subprocess.run([sys.executable, '-m', 'ament_flake8.main'], cwd=PACKAGE_ROOT,
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, 'Found code style errors / warnings:\n' + result.stdout
