@@ -76,6 +76,19 @@ def make_odometry(stamp, pose, linear_m_s=0.0, angular_rad_s=0.0, *, frame_id='o
     return msg
 
 
+def with_sim_time_default(args):
+    """
+    Return ``args`` (default ``sys.argv``) with ``use_sim_time:=true`` unless they set it.
+
+    The scenario nodes belong to the simulated robot, so ``ros2 run`` needs no extra
+    argument; ``-p use_sim_time:=false`` still selects the wall clock.
+    """
+    args = list(sys.argv if args is None else args)
+    if not any('use_sim_time' in arg for arg in args):
+        args += ['--ros-args', '-p', 'use_sim_time:=true']
+    return args
+
+
 def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
     """
     Run one node the ROS 2 way and return the process exit code.

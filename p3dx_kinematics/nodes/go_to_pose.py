@@ -24,7 +24,7 @@ from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import (
     declare_parameter, EXIT_FAILURE, EXIT_OK, make_odometry, pose_from_odometry, run_node,
-    stamp_to_seconds, yaw_to_quaternion)
+    stamp_to_seconds, with_sim_time_default, yaw_to_quaternion)
 from p3dx_kinematics.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
     DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
@@ -330,8 +330,12 @@ class GoToPoseNode(Node):
 
 
 def main(args=None):
-    """Run the node; ``args`` is argv-like (program name first), default ``sys.argv``."""
-    argv = sys.argv if args is None else list(args)
+    """
+    Run the node on sim time (unless the arguments set use_sim_time); return the exit code.
+
+    ``args`` is argv-like (program name first), default ``sys.argv``.
+    """
+    argv = with_sim_time_default(args)
     return run_node(lambda _args: GoToPoseNode(goal_override=positional_goal(argv)), argv)
 
 

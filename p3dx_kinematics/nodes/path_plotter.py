@@ -28,7 +28,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, pose_from_odometry, \
-    quaternion_to_yaw, run_node, stamp_to_seconds
+    quaternion_to_yaw, run_node, stamp_to_seconds, with_sim_time_default
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
@@ -365,8 +365,8 @@ class _LiveWindowExecutor(SingleThreadedExecutor):
 
 
 def main(args=None):
-    """Run the path_plotter node; return the exit code."""
-    return run_node(lambda _args: PathPlotterNode(), args,
+    """Run the path_plotter node on sim time (unless the arguments say); return the exit code."""
+    return run_node(lambda _args: PathPlotterNode(), with_sim_time_default(args),
                     executor_factory=_LiveWindowExecutor)
 
 

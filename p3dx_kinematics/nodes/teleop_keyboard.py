@@ -18,7 +18,8 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics import teleop_keys
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE, run_node
+from p3dx_kinematics.nodes.common import (declare_parameter, EXIT_OK, EXIT_USAGE, run_node,
+                                          with_sim_time_default)
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.teleop_commands import (
     binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HELP_TEXT, HoldToDrive, Motion,
@@ -349,19 +350,6 @@ class TeleopKeyboardNode(Node):
             self._status_stream.flush()
         except (OSError, ValueError):
             self._status_stream = None
-
-
-def with_sim_time_default(args):
-    """
-    Return ``args`` (default ``sys.argv``) with ``use_sim_time:=true`` unless they set it.
-
-    teleop_keyboard belongs to the simulated robot, so ``ros2 run`` needs no extra
-    argument; ``-p use_sim_time:=false`` still selects the wall clock.
-    """
-    args = list(sys.argv if args is None else args)
-    if not any('use_sim_time' in arg for arg in args):
-        args += ['--ros-args', '-p', 'use_sim_time:=true']
-    return args
 
 
 def main(args=None):
