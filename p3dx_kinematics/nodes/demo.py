@@ -101,29 +101,33 @@ class Scenario:
     """The nodes of one scenario and the rule that says when it is over."""
 
     def __init__(self, name, options, context, key_source=None):
-        """Create the simulator, the scenario node and path_plotter for ``name``."""
+        """
+        Create the scenario node, path_plotter and the simulator for ``name``.
+
+        In that order, so that bad input (a profile, a goal, gains, a results folder) is
+        refused before a simulator exists; the nodes already made are destroyed then.
+        """
         self.name = name
-        sim_time = {'use_sim_time': True}
-        plotter = {'scenario': name, 'show': _show(options.show),
-                   'results_dir': options.results_dir, **sim_time}
-        initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
-        self.simulator = SimulatorNode(context=context, parameter_overrides=_parameters(
-            real_time_factor=float(options.real_time_factor),
-            initial_pose=[float(v) for v in initial_pose]))
-        self.plotter = PathPlotterNode(context=context,
-                                       parameter_overrides=_parameters(**plotter))
-        if name == 'profile':
-            self.task = ProfileFollowerNode(context=context, parameter_overrides=_parameters(
-                profile=options.profile, **sim_time))
-        elif name == 'go_to_pose':
-            self.task = GoToPoseNode(context=context, parameter_overrides=_parameters(
-                goal=[options.x, options.y, options.theta], **sim_time))
-        else:
-            self.task = TeleopKeyboardNode(
-                key_source=key_source, status_stream=sys.stdout if sys.stdout.isatty() else None,
-                context=context, parameter_overrides=_parameters(speed=options.speed,
-                                                                 **sim_time))
-        self.nodes = [self.simulator, self.task, self.plotter]
+        self.nodes = []
+        try:
+            self.task = self._add(_task_node(name, options, context, key_source))
+            self.plotter = self._add(PathPlotterNode(
+                context=context, parameter_overrides=_parameters(
+                    scenario=name, show=_show(options.show), results_dir=options.results_dir,
+                    use_sim_time=True)))
+            initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
+            self.simulator = self._add(SimulatorNode(
+                context=context, parameter_overrides=_parameters(
+                    real_time_factor=float(options.real_time_factor),
+                    initial_pose=[float(v) for v in initial_pose])))
+        except BaseException:
+            for node in self.nodes:
+                node.destroy_node()
+            raise
+
+    def _add(self, node):
+        self.nodes.append(node)
+        return node
 
     def results_written(self):
         """Return whether path_plotter saved the run (or gave up trying)."""
@@ -154,6 +158,20 @@ class Scenario:
             if callable(shutdown):
                 shutdown()
             node.destroy_node()
+
+
+def _task_node(name, options, context, key_source):
+    """Return the node that does scenario ``name``'s task, on sim time."""
+    if name == 'profile':
+        return ProfileFollowerNode(context=context, parameter_overrides=_parameters(
+            profile=options.profile, use_sim_time=True))
+    if name == 'go_to_pose':
+        return GoToPoseNode(context=context, parameter_overrides=_parameters(
+            goal=[options.x, options.y, options.theta], use_sim_time=True))
+    return TeleopKeyboardNode(
+        key_source=key_source, status_stream=sys.stdout if sys.stdout.isatty() else None,
+        context=context, parameter_overrides=_parameters(speed=options.speed,
+                                                         use_sim_time=True))
 
 
 def _show(choice):
