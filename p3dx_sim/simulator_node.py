@@ -55,6 +55,8 @@ LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
 # step of wall time, but never more often than this [s]: every wake-up costs the executor
 # a wait-set rebuild, shared with every other node in the process.
 MIN_PACED_TIMER_PERIOD_S = 0.001
+# Paced runs step at most this many physics steps in one timer tick.
+MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
 MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
@@ -281,7 +283,8 @@ class SimulatorNode(Node):
 
     def _advance_chunk(self):
         physics = self.physics
-        # Step to the next publish instant, never further in one callback.
+        # Unpaced: step to the next publish instant, never further in one callback, so
+        # that controllers in the same executor answer every odom message in time.
         steps = self.steps_per_publish - physics.step_count % self.steps_per_publish
         if self.real_time_factor > 0.0:
             elapsed = time.monotonic() - self._anchor_wall_s
@@ -296,7 +299,8 @@ class SimulatorNode(Node):
                 self._anchor_wall_s = time.monotonic()
                 self._anchor_steps = physics.step_count
                 behind = 0
-            steps = min(steps, behind)
+            # Paced: catch up with the wall clock (a late or missed tick is made good).
+            steps = min(behind, MAX_PACED_STEPS_PER_TICK)
         for _ in range(steps):
             self._check_command_timeout()
             physics.step()
@@ -463,7 +467,9 @@ def main(args=None):
             return EventsExecutor()
         return SingleThreadedExecutor()
 
-    return run_node(make_node, args, executor_factory=make_executor)
+    # rclpy's signal handlers wake the events executor even while the sim is paused; the
+    # simulator's shutdown() needs no ROS to stop its wheels.
+    return run_node(make_node, args, executor_factory=make_executor, rclpy_signal_handlers=True)
 
 
 if __name__ == '__main__':

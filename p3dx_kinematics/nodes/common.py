@@ -7,13 +7,18 @@ import sys
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
+                             SingleThreadedExecutor)
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.signals import SignalHandlerOptions
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_USAGE = 2
+SPIN_SLICE_S = 0.1
+"""Longest wait [s, wall clock] of run_node's executor before it looks for a signal."""
 
 
 def declare_parameter(node, name, default, description, *, value_range=None, read_only=False,
@@ -33,6 +38,17 @@ def declare_parameter(node, name, default, description, *, value_range=None, rea
         descriptor.floating_point_range = [
             FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
     return node.declare_parameter(name, default, descriptor).value
+
+
+def refuse_parameter_changes(node, reason):
+    """
+    Make every later ``ros2 param set`` on ``node`` fail with ``reason``.
+
+    For nodes that read their parameters once, at start: an accepted set that changes
+    nothing would make ``ros2 param get`` report values the node does not use.
+    """
+    node.add_on_set_parameters_callback(
+        lambda _parameters: SetParametersResult(successful=False, reason=reason))
 
 
 def yaw_to_quaternion(yaw_rad):
@@ -89,7 +105,8 @@ def with_sim_time_default(args):
     return args
 
 
-def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
+def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
+             rclpy_signal_handlers=False):
     """
     Run one node the ROS 2 way and return the process exit code.
 
@@ -98,11 +115,25 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
     process exits with the node's ``exit_code``; other nodes spin until Ctrl-C.
 
     An ``InputError`` raised while building or spinning the node is a user mistake: one
-    error line, exit code 2, no traceback. Ctrl-C and SIGTERM end it quietly; the node's
-    ``shutdown()`` method, if it has one, runs before the node is destroyed (to stop the
-    robot, save results, ...).
+    error line, exit code 2, no traceback; so are ROS arguments that rcl cannot parse.
+    Ctrl-C and SIGTERM end it quietly; the node's ``shutdown()`` method, if it has one,
+    runs before the node is destroyed (to stop the robot, save results, ...).
+
+    rclpy's own SIGINT handler shuts the context down at once, and a node could then no
+    longer publish the zero command of its ``shutdown()``. So by default both signals
+    raise KeyboardInterrupt in Python instead, and wait-set executors spin in slices of
+    ``SPIN_SLICE_S`` so that the signal is seen even while no ROS event arrives (e.g.
+    with sim time standing still). ``rclpy_signal_handlers`` keeps rclpy's handlers, for
+    a node whose executor must spin uninterrupted (the simulator's events executor).
     """
-    rclpy.init(args=args)
+    options = SignalHandlerOptions.ALL if rclpy_signal_handlers else SignalHandlerOptions.NO
+    try:
+        rclpy.init(args=args, signal_handler_options=options)
+    except rclpy_implementation.RCLError as error:
+        print(f'error: invalid ROS arguments: {str(error).splitlines()[0]}', file=sys.stderr)
+        return EXIT_USAGE
+    if not rclpy_signal_handlers:
+        signal.signal(signal.SIGINT, lambda *_: _raise_keyboard_interrupt())
     signal.signal(signal.SIGTERM, lambda *_: _raise_keyboard_interrupt())
     node = None
     code = EXIT_OK
@@ -110,11 +141,7 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
         node = node_factory(args)
         executor = executor_factory()
         executor.add_node(node)
-        finished = getattr(node, 'finished', None)
-        if finished is None:
-            executor.spin()
-        else:
-            executor.spin_until_future_complete(finished)
+        _spin(executor, getattr(node, 'finished', None), sliced=not rclpy_signal_handlers)
     except InputError as error:
         print(f'error: {error}', file=sys.stderr)
         code = EXIT_USAGE
@@ -130,6 +157,22 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor):
         if rclpy.ok():
             rclpy.shutdown()
     return code
+
+
+def _spin(executor, finished, sliced):
+    """Spin until ``finished`` is done (or forever); in slices for plain wait-set executors."""
+    plain = type(executor).spin in (SingleThreadedExecutor.spin, MultiThreadedExecutor.spin)
+    if not (sliced and plain):
+        if finished is None:
+            executor.spin()
+        else:
+            executor.spin_until_future_complete(finished)
+        return
+    while executor.context.ok() and not (finished is not None and finished.done()):
+        if finished is None:
+            executor.spin_once(timeout_sec=SPIN_SLICE_S)
+        else:
+            executor.spin_once_until_future_complete(finished, timeout_sec=SPIN_SLICE_S)
 
 
 def _raise_keyboard_interrupt():

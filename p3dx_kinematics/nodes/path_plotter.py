@@ -366,8 +366,9 @@ class _LiveWindowExecutor(SingleThreadedExecutor):
 
 def main(args=None):
     """Run the path_plotter node on sim time (unless the arguments say); return the exit code."""
+    # rclpy's signal handlers may shut the context down: saving needs no ROS.
     return run_node(lambda _args: PathPlotterNode(), with_sim_time_default(args),
-                    executor_factory=_LiveWindowExecutor)
+                    executor_factory=_LiveWindowExecutor, rclpy_signal_handlers=True)
 
 
 if __name__ == '__main__':
