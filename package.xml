@@ -27,8 +27,10 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pyqt5</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- pymunk (the simulator's physics engine) has no rosdep key that we could
-       verify, so it is not declared here: install it with pip (see README). -->
+  <!-- pymunk (the simulator's physics engine) is a pip dependency: rosdistro's
+       rosdep/python.yaml has no key for it (no python3-pymunk, no python3-pymunk-pip),
+       and an unknown key would make `rosdep install` fail for the whole workspace.
+       Install it with `pip install pymunk` (see README). -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

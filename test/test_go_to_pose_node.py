@@ -3,8 +3,10 @@
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
+import time
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
@@ -41,6 +43,7 @@ class FakeSimulator(Node):
         self.goal_poses = []
         self._clock_pub = self.create_publisher(Clock, '/clock', 10)
         self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
+        self.state_pub = self.create_publisher(String, 'p3dx_sim/state', LATCHED)
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
         self.create_subscription(Odometry, 'ideal_odom', self.ideal.append, 10)
         self.create_subscription(String, 'scenario_info',
@@ -57,6 +60,10 @@ class FakeSimulator(Node):
         self.stop_calls += 1
         response.success = True
         return response
+
+    def reset(self, initial_pose):
+        """Do what p3dx_sim/reset does: the robot back at its start, sim time 0."""
+        self.pose, self.time_s = list(initial_pose), 0.0
 
     def step(self):
         self.pose = list(pose_after_constant_twist(
@@ -137,6 +144,75 @@ def test_timeout_stops_the_robot_and_exits_1(ros_context):
     metrics = fake.infos[-1]['metrics']
     assert metrics['timed_out'] is True and metrics['goal_reached'] is False
     assert fake.time_s == pytest.approx(1.0, abs=0.1)
+
+
+def start_driving(ros_context, steps=30):
+    """Return (node, fake, executor) after ``steps`` steps towards a goal 5 m ahead."""
+    fake = FakeSimulator((0.0, 0.0, 0.0), context=ros_context)
+    node = GoToPoseNode(context=ros_context, parameter_overrides=[
+        sim_time_override(), Parameter('goal', value=[5.0, 0.0, 0.0])])
+    executor = make_executor(ros_context, fake, node)
+    assert spin_until(executor, lambda: fake.count_subscribers('odom') > 0, 5.0)
+    fake.state_pub.publish(String(data='running'))
+    for _ in range(steps):
+        seen = len(fake.ideal)
+        fake.step()
+        spin_until(executor, lambda: len(fake.ideal) > seen, 1.0)
+    assert fake.twist[0] > 0.1  # driving
+    return node, fake, executor
+
+
+@pytest.mark.parametrize('event', ['stopped', 'reset'])
+def test_a_sim_stop_or_reset_mid_run_stops_the_robot_and_exits_1(ros_context, event):
+    node, fake, executor = start_driving(ros_context)
+    if event == 'stopped':
+        fake.state_pub.publish(String(data='stopped'))
+    else:
+        fake.reset((0.0, 0.0, 0.0))
+        fake.step()
+    try:
+        assert spin_until(executor, node.finished.done, 5.0)
+        assert spin_until(executor, lambda: fake.twist == (0.0, 0.0), 5.0)
+        assert node.exit_code == 1 and fake.stop_calls == 0
+        assert spin_until(executor, lambda: 'aborted' in fake.infos[-1]['metrics'], 5.0)
+        metrics = fake.infos[-1]['metrics']
+        assert metrics['goal_reached'] is False and metrics['timed_out'] is False
+        assert ('stopped' if event == 'stopped' else 'reset') in metrics['aborted']
+    finally:
+        executor.shutdown()
+
+
+def test_ctrl_c_sends_a_zero_twist_before_the_process_exits(ros_context):
+    fake = FakeSimulator((0.0, 0.0, 0.0), context=ros_context, namespace='/sigint')
+    executor = make_executor(ros_context, fake)
+    script = os.path.join(os.path.dirname(sys.executable), 'go_to_pose')
+    process = subprocess.Popen([script, '5', '0', '0', '--ros-args', '-r', '__ns:=/sigint'],
+                               stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        while fake.twist[0] < 0.1 and time.monotonic() < deadline:
+            fake.step()
+            spin_until(executor, lambda: False, 0.01)
+        assert fake.twist[0] > 0.1, 'go_to_pose never drove'
+        process.send_signal(signal.SIGINT)
+        assert spin_until(executor, lambda: fake.twist == (0.0, 0.0), 10.0)
+        assert process.wait(timeout=10) == 0
+        assert 'Traceback' not in process.stderr.read()
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+        process.stderr.close()
+        executor.shutdown()
+
+
+def test_parameters_cannot_change_after_start(ros_context):
+    node = GoToPoseNode(context=ros_context, parameter_overrides=[sim_time_override()])
+    for name, value in (('k_rho', -5.0), ('goal', [1.0, 2.0, 3.0]), ('use_sim_time', False)):
+        result = node.set_parameters([Parameter(name, value=value)])[0]
+        assert not result.successful and 'restart' in result.reason
+    assert node.get_parameter('k_rho').value == pytest.approx(node.gains.k_rho)
+    node.destroy_node()
 
 
 def test_missing_stop_service_only_warns_and_finishes(ros_context):

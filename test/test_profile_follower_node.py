@@ -46,6 +46,7 @@ class FakeSimulator(Node):
     def __init__(self, context, namespace, initial_pose=(0.0, 0.0, 0.0), serve_stop=True):
         super().__init__('fake_sim', context=context, namespace=namespace)
         self.time_s = 0.0
+        self.initial_pose = initial_pose
         self.robot = CommandHistory(initial_pose, 0.0)
         self.clock_publisher = self.create_publisher(Clock, '/clock', 10)
         self.state_publisher = self.create_publisher(String, 'p3dx_sim/state', LATCHED)
@@ -77,6 +78,11 @@ class FakeSimulator(Node):
         self.set_state('stopped')
         response.success = True
         return response
+
+    def reset(self):
+        """Do what p3dx_sim/reset does: the robot back at its start, sim time 0."""
+        self.time_s = 0.0
+        self.robot = CommandHistory(self.initial_pose, 0.0)
 
     def set_state(self, state):
         self.state_publisher.publish(String(data=state))
@@ -269,6 +275,55 @@ def test_a_simulation_stopped_early_ends_with_failure(rig):
     assert spin_until(executor, lambda: fake.infos and fake.infos[-1]['metrics'].get(
         'profile_completed') is False, 5.0)
     assert fake.wheel_commands[-1][1:] == (0.0, 0.0)
+
+
+def test_a_stop_while_settling_completes_the_profile_without_a_second_stop(rig):
+    fake, follower, executor = rig(settle_time=5.0)
+    start(executor, fake, follower)
+    run_steps(executor, fake, follower, [0.6, 0.9, 1.1, 1.2])
+    assert follower.phase == 'settling'
+    fake.set_state('stopped')
+    assert spin_until(executor, follower.finished.done, 5.0)
+    assert follower.exit_code == 0 and fake.stop_calls == 0
+    assert spin_until(executor, lambda: fake.infos[-1]['metrics'].get('profile_completed'),
+                      5.0)
+
+
+def test_a_sim_reset_during_the_profile_stops_the_wheels_and_fails(rig):
+    fake, follower, executor = rig()
+    start(executor, fake, follower)
+    run_steps(executor, fake, follower, [0.3, 0.7])
+    ideal_before = len(fake.ideal)
+    fake.reset()
+    fake.step(0.02)
+    assert spin_until(executor, follower.finished.done, 5.0)
+    assert follower.exit_code == 1
+    assert spin_until(executor, lambda: fake.wheel_commands[-1][1:] == (0.0, 0.0), 5.0)
+    assert spin_until(executor, lambda: 'aborted' in fake.infos[-1]['metrics'], 5.0)
+    assert 'reset' in fake.infos[-1]['metrics']['aborted']
+    assert fake.infos[-1]['metrics']['profile_completed'] is False
+    assert fake.stop_calls == 0
+    # The exact model of the old time line is not continued on the new one.
+    spin_until(executor, lambda: False, 0.1)
+    assert len(fake.ideal) == ideal_before
+
+
+def test_shutdown_commands_zero_wheel_speeds(rig):
+    fake, follower, executor = rig()
+    start(executor, fake, follower)
+    run_steps(executor, fake, follower, [0.3])
+    assert fake.wheel_commands[-1][1:] != (0.0, 0.0)
+    follower.shutdown()  # what run_node does on Ctrl-C or SIGTERM
+    assert spin_until(executor, lambda: fake.wheel_commands[-1][1:] == (0.0, 0.0), 5.0)
+
+
+def test_parameters_cannot_change_after_start(rig):
+    _, follower, _ = rig()
+    for name, value in (('command_rate', 5.0), ('use_sim_time', False),
+                        ('profile', 'square_profile.txt')):
+        result = follower.set_parameters([Parameter(name, value=value)])[0]
+        assert not result.successful and 'restart' in result.reason
+    assert follower.get_parameter('use_sim_time').value is True
 
 
 def test_runs_on_sim_time_even_without_the_override(ros_context):

@@ -379,10 +379,14 @@ def test_paced_stepping_follows_absolute_wall_time_without_drift(ros_context, mo
         Parameter('real_time_factor', value=2.5)])
     try:
         rng = np.random.default_rng(1)
+        timer_period_s = 0.02 / 2.5  # the paced timer: one physics step of wall time
         while FakeTime.now < 1008.0:
-            FakeTime.now += rng.uniform(0.0005, 0.0015)
-            if 1003.0 < FakeTime.now < 1003.002:
-                FakeTime.now += 0.3  # a stall: the sim catches up, one period per call
+            # Jittered ticks; from 1005 s a busy neighbour callback delays every tick to
+            # three periods; at 1003 s a 0.3 s stall. The sim catches up each time.
+            late = 3.0 if FakeTime.now > 1005.0 else 1.0
+            FakeTime.now += late * timer_period_s * rng.uniform(0.5, 1.5)
+            if 1003.0 < FakeTime.now < 1003.0 + timer_period_s:
+                FakeTime.now += 0.3
             sim._on_step_timer()
         # 8 s of wall time at 2.5x: 20 s of sim, to within one step, whatever the jitter.
         assert sim.sim_time_s == pytest.approx(2.5 * (FakeTime.now - 1000.0), abs=0.021)

@@ -143,7 +143,8 @@ class Scenario:
         task_done = self.task.finished.done()
         if self.name == 'teleop':
             return task_done or self.results_written()
-        return task_done and self.results_written()
+        # A failed task (e.g. the sim was reset) does not stop the sim: save on destroy.
+        return task_done and (self.results_written() or self.task.exit_code != EXIT_OK)
 
     def exit_code(self):
         """Return 0 when the task succeeded and the results were written."""

@@ -23,8 +23,9 @@ from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import (
-    declare_parameter, EXIT_FAILURE, EXIT_OK, make_odometry, pose_from_odometry, run_node,
-    stamp_to_seconds, with_sim_time_default, yaw_to_quaternion)
+    declare_parameter, EXIT_FAILURE, EXIT_OK, make_odometry, pose_from_odometry,
+    refuse_parameter_changes, run_node, stamp_to_seconds, with_sim_time_default,
+    yaw_to_quaternion)
 from p3dx_kinematics.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
     DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
@@ -107,6 +108,9 @@ class GoToPoseNode(Node):
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self._odom_sub = self.create_subscription(
             Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
+        self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
+        refuse_parameter_changes(
+            self, 'go_to_pose reads its parameters once, at start: restart it to change them')
 
         self.history = None
         self.start_time_s = None
@@ -232,9 +236,9 @@ class GoToPoseNode(Node):
         if self.history is None:
             self._start(stamp_s, pose)
         elif stamp_s < self._last_stamp_s:
-            self.get_logger().warning(
-                f'odom time went back from {self._last_stamp_s:.3f} s to {stamp_s:.3f} s '
-                '(sim reset?); ignoring it', throttle_duration_sec=5.0)
+            if self.result is None:
+                self._abort(f'the simulation was reset (sim time went back from '
+                            f'{self._last_stamp_s:.3f} s to {stamp_s:.3f} s)', stamp_s)
             return
         self._last_stamp_s = stamp_s
         if self.result is None and stamp_s + 1e-9 >= self._next_control_s:
@@ -242,6 +246,26 @@ class GoToPoseNode(Node):
         velocity = self.history.body_velocity_at(stamp_s)
         self._ideal_pub.publish(make_odometry(
             msg.header.stamp, self.history.pose_at(stamp_s), velocity[0], velocity[2]))
+
+    def _on_sim_state(self, msg):
+        # The sim clock stands still once stopped: the sim-time timeout would never come.
+        if msg.data == 'stopped' and self.history is not None and self.result is None:
+            self._abort('the simulation was stopped before the goal was reached',
+                        self._last_stamp_s)
+
+    def _abort(self, reason, stamp_s):
+        """End the run without the goal: zero twist, exit code 1, no p3dx_sim/stop call."""
+        self._publish_twist(0.0, 0.0)
+        self.result = {
+            'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
+            'aborted': reason, 'k_rho': self._k_rho, 'k_alpha': self._k_alpha,
+            'k_beta': self._k_beta,
+        }
+        self.exit_code = EXIT_FAILURE
+        self.get_logger().error(
+            f'{reason} after {stamp_s - self.start_time_s:.2f} s of sim time; robot stopped')
+        self._publish_scenario_info(self.result)
+        self._complete()
 
     def _start(self, stamp_s, pose):
         self.start_time_s = stamp_s

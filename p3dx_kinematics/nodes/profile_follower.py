@@ -28,7 +28,7 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, EXIT_FAILURE, EXIT_OK, \
-    make_odometry, pose_from_odometry, run_node, stamp_to_seconds
+    make_odometry, pose_from_odometry, refuse_parameter_changes, run_node, stamp_to_seconds
 from p3dx_kinematics.profiles import load_profile
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
@@ -136,6 +136,10 @@ class ProfileFollowerNode(Node):
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self._command_timer = self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
         self._stop_timeout_timer = None
+        self._last_odom_s = None
+        refuse_parameter_changes(
+            self, 'profile_follower reads its parameters once, at start: restart it to '
+                  'change them')
         self._publish_scenario_info()
         self.get_logger().info(
             f'profile {self.profile.source}: {len(self.profile)} segment(s), '
@@ -164,7 +168,10 @@ class ProfileFollowerNode(Node):
 
     def _on_state(self, msg):
         self.sim_state = msg.data
-        if msg.data == 'stopped' and self.phase in (RUNNING, SETTLING):
+        if msg.data == 'stopped' and self.phase == SETTLING:
+            # The profile is over; only the settling time was left.
+            self._finish_profile(stop_sim=False)
+        elif msg.data == 'stopped' and self.phase == RUNNING:
             self.get_logger().error(
                 f'the simulation stopped at t={self._now_s:.3f} s, before the profile ended')
             self._metrics['profile_completed'] = False
@@ -173,6 +180,12 @@ class ProfileFollowerNode(Node):
 
     def _on_odom(self, msg):
         stamp_s = stamp_to_seconds(msg.header.stamp)
+        went_back = self._last_odom_s is not None and stamp_s < self._last_odom_s
+        self._last_odom_s = stamp_s
+        if went_back and self.phase in (RUNNING, SETTLING):
+            self._abort_on_reset(stamp_s)
+        if self._metrics.get('aborted'):
+            return
         if self.phase == WAITING:
             if self.sim_state != 'running' or stamp_s <= 0.0:
                 return
@@ -182,6 +195,16 @@ class ProfileFollowerNode(Node):
         pose = self.history.pose_at(stamp_s)
         vx, _, omega = self.history.body_velocity_at(stamp_s)
         self._ideal_publisher.publish(make_odometry(msg.header.stamp, pose, vx, omega))
+
+    def _abort_on_reset(self, stamp_s):
+        # The exact model and the segment schedule belong to the old time line.
+        reason = (f'the simulation was reset during the profile (sim time went back from '
+                  f'{self._now_s:.3f} s to {stamp_s:.3f} s)')
+        self.get_logger().error(f'{reason}; wheels stopped; start the profile again')
+        self._metrics['profile_completed'] = False
+        self._metrics['aborted'] = reason
+        self._publish_scenario_info()
+        self._complete(EXIT_FAILURE)
 
     def _on_timer(self):
         if self.phase == WAITING or self.phase == DONE:
@@ -264,13 +287,14 @@ class ProfileFollowerNode(Node):
             f'profile over at t={time_s:.3f} s (nominal {self._switch_times[-1]:.3f} s); '
             f'zero command, settling for {self.settle_time_s:g} s')
 
-    def _finish_profile(self):
+    def _finish_profile(self, stop_sim=True):
+        # STOPPING: the sim's own `stopped` report must not end the run a second time.
         self.phase = STOPPING
         end_s = self._switch_times[-1]
         self._metrics['profile_completed'] = True
         self._metrics['exact_final_pose'] = [float(v) for v in self.history.pose_at(end_s)]
         self._publish_scenario_info()
-        if not self.stop_sim_when_done:
+        if not (stop_sim and self.stop_sim_when_done):
             self._complete(EXIT_OK)
             return
         if not self._stop_client.service_is_ready():
@@ -292,6 +316,11 @@ class ProfileFollowerNode(Node):
         if self._stop_timeout_timer is not None:
             self._stop_timeout_timer.cancel()
         self.finished.set_result(exit_code)
+
+    def shutdown(self):
+        """Command zero wheel speeds (run_node calls this before the node is destroyed)."""
+        if self.context.ok():
+            self._wheel_publisher.publish(Float64MultiArray(data=[0.0, 0.0]))
 
     # ---- outputs ----------------------------------------------------------------------
 
