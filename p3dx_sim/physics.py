@@ -40,7 +40,8 @@ class P3dxPhysicalParameters:
       reflected to the wheel shaft.
     - ``max_acceleration_m_s2``: 1.0 m/s^2; the motor torque limit is sized so that both
       motors at their limit accelerate the robot (and its wheels) at this rate on top of
-      the rolling resistance.
+      the tyres' rolling resistance. The caster's drag is not in the sizing, so the robot
+      reaches about 0.95 m/s^2.
     - ``friction_coefficient``: mu = 0.8, rubber on a hard floor.
     - ``slip_stiffness_n_s_m``, ``cornering_stiffness_n_s_m``: tyre force per m/s of
       longitudinal slip and of side slip, per tyre.

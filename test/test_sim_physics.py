@@ -199,15 +199,15 @@ def test_result_converges_with_the_step_size():
 @pytest.mark.parametrize('kwargs', [
     {'step_size_s': 0.0}, {'step_size_s': -0.01}, {'step_size_s': math.nan},
     {'initial_pose': (0.0, math.inf, 0.0)}, {'initial_pose': (0.0, 0.0)},
-    {'parameters': None, 'geometry': 'bad'},
 ])
 def test_invalid_set_up_raises_input_error(kwargs):
-    if kwargs.get('geometry') == 'bad':
-        with pytest.raises(InputError):
-            DifferentialDriveGeometry(wheel_radius_m=-0.1)
-        return
     with pytest.raises(InputError):
         P3dxPhysics(**kwargs)
+
+
+def test_an_invalid_geometry_is_refused_before_it_reaches_the_physics():
+    with pytest.raises(InputError):
+        DifferentialDriveGeometry(wheel_radius_m=-0.1)
 
 
 @pytest.mark.parametrize('field, value', [
