@@ -19,6 +19,11 @@ def _argument(name, value_type):
     return ParameterValue(LaunchConfiguration(name), value_type=value_type)
 
 
+def _display_configured():
+    """Return whether a display is set: the default of ``show``."""
+    return bool(os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY'))
+
+
 def generate_launch_description():
     return LaunchDescription([
         DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
@@ -32,7 +37,7 @@ def generate_launch_description():
             'results_dir', default_value='',
             description='where the PNG/CSV/JSON results go (empty: the default results/)'),
         DeclareLaunchArgument(
-            'show', default_value='true' if os.environ.get('DISPLAY') else 'false',
+            'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
         Node(
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',

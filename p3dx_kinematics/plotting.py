@@ -14,6 +14,7 @@ import textwrap
 import threading
 import time
 
+import matplotlib
 from matplotlib.figure import Figure
 from matplotlib.legend_handler import HandlerTuple
 import numpy as np
@@ -29,6 +30,9 @@ START_COLOUR = 'tab:green'
 GOAL_COLOUR = 'tab:red'
 ARROW_LENGTH_IN = 0.4
 TITLE_WIDTH_CHARS = 80
+OUTSIDE_LEGEND_SUPPORTED = tuple(
+    int(part) for part in matplotlib.__version__.split('.')[:2]) >= (3, 7)
+"""Whether figure legends can be placed 'outside' the axes (matplotlib 3.7 and later)."""
 MIN_POSITION_SPAN_M = 0.01
 MIN_HEADING_SPAN_DEG = 1.0
 MIN_DISTANCE_SPAN_M = 0.1
@@ -189,12 +193,21 @@ class TrajectoryPlot:
         self._legend_key = key
         for legend in list(self.figure.legends):
             legend.remove()
-        if shown:
-            self.figure.legend(handles=[h if len(h) > 1 else h[0] for h, _ in shown],
-                               labels=[label for _, label in shown],
-                               handler_map={tuple: HandlerTuple(ndivide=None)},
-                               loc='outside lower center', ncols=min(len(shown), 2), fontsize=9,
-                               frameon=False, handlelength=3.0)
+        for legend in [self.axes.get_legend()] if self.axes.get_legend() else []:
+            legend.remove()
+        if not shown:
+            return
+        options = {'handles': [h if len(h) > 1 else h[0] for h, _ in shown],
+                   'labels': [label for _, label in shown],
+                   'handler_map': {tuple: HandlerTuple(ndivide=None)}, 'fontsize': 9,
+                   'handlelength': 3.0}
+        if OUTSIDE_LEGEND_SUPPORTED:
+            self.figure.legend(loc='outside lower center', ncol=min(len(shown), 2),
+                               frameon=False, **options)
+        else:
+            # matplotlib < 3.7 (Ubuntu 24.04's python3-matplotlib is 3.6) has no 'outside'
+            # placement under constrained layout: the legend goes inside the axes.
+            self.axes.legend(loc='best', framealpha=0.85, **options)
 
 
 class ErrorPlot:
@@ -412,7 +425,6 @@ class LiveWindow:
             canvas.mpl_connect('draw_event', lambda _event, i=index: self._on_draw(i))
         self.redraw_count = 0
         self.full_redraw_count = 0
-        self.last_redraw_s = 0.0
         self._last_layout = -math.inf
         self._layout_keys = None
         # After a zoom or pan with the toolbar the view stays where the user put it;
@@ -462,7 +474,6 @@ class LiveWindow:
             self._layout_keys = layout_keys
             self._last_layout = start
         self.redraw_count += 1
-        self.last_redraw_s = time.monotonic() - start
 
     def set_following(self, index, follow):
         """Let window ``index`` follow the data (True) or keep the user's view (False)."""

@@ -117,24 +117,25 @@ class ResultsWriter:
         Write the four result files of a run; return ``{kind: path}``.
 
         ``recording`` is a RunRecording; ``error_plot`` false (teleop) skips
-        ``<scenario>_error.png``; ``metrics`` defaults to ``recording.metrics()``. The JSON
-        is written last, so once it is there the other files of the save are complete.
+        ``<scenario>_error.png``; ``metrics`` defaults to ``recording.metrics()``. The data
+        (CSV, then JSON) are written before the figures, so a plotting failure cannot
+        lose them.
         """
         from p3dx_kinematics import plotting  # matplotlib only for the figures
         from p3dx_kinematics.run_recording import CSV_COLUMNS
 
         scenario = recording.scenario
         paths = {}
+        paths['trajectory_csv'] = self.write_csv(f'{scenario}_trajectory.csv', CSV_COLUMNS,
+                                                 recording.csv_rows())
+        paths['metrics_json'] = self.write_json(
+            f'{scenario}_metrics.json', recording.metrics() if metrics is None else metrics)
         with plotting.RENDER_LOCK:
             figure = plotting.trajectory_figure(recording)
             paths['trajectory_png'] = self.write_figure(f'{scenario}_trajectory.png', figure)
             if error_plot:
                 figure = plotting.error_figure(recording)
                 paths['error_png'] = self.write_figure(f'{scenario}_error.png', figure)
-        paths['trajectory_csv'] = self.write_csv(f'{scenario}_trajectory.csv', CSV_COLUMNS,
-                                                 recording.csv_rows())
-        paths['metrics_json'] = self.write_json(
-            f'{scenario}_metrics.json', recording.metrics() if metrics is None else metrics)
         return paths
 
     def write_figure(self, name, figure, dpi=130):

@@ -43,7 +43,7 @@ class SpeedWindow(QWidget):
         super().__init__(parent)
         self.setWindowTitle('P3-DX speed')
         self.target_name = target_name
-        # Largest multiple of 0.01 m/s not above the top speed (1.19 for the P3-DX).
+        # Largest multiple of 0.01 m/s not above the top speed (1.20 for the P3-DX).
         self.max_speed_m_s = math.floor(top_speed_m_s * SLIDER_UNITS_PER_M_S + 1e-9) \
             / SLIDER_UNITS_PER_M_S
         self.min_speed_m_s = SPEED_STEP_M_S

@@ -219,9 +219,3 @@ class HoldToDrive:
         if clock_went_back or now_s - self._last_press_s >= self._key_timeout_s - 1e-9:
             return self.stop()
         return False
-
-    def remaining_s(self, now_s):
-        """Return the seconds left before the motion stops, or None (stopped or latched)."""
-        if not self.moving or self._key_timeout_s == 0.0:
-            return None
-        return max(0.0, self._last_press_s + self._key_timeout_s - now_s)

@@ -99,12 +99,6 @@ class KeyDecoder:
         # What followed the Esc (only possible for a cut-off sequence) is decoded as keys.
         return [KEY_ESC] + self.feed(rest, now_s)
 
-    def deadline_s(self):
-        """Return the time [s] at which ``flush`` will report a pending Esc, or None."""
-        if not self._pending:
-            return None
-        return self._pending_since_s + self._esc_timeout_s
-
     def _start_sequence(self, now_s):
         self._pending = bytearray([_ESC])
         self._pending_since_s = now_s

@@ -21,6 +21,7 @@ The stepping runs on a steady (wall-clock) timer, never on simulation time.
 
 import json
 import math
+import signal
 import time
 
 from builtin_interfaces.msg import Time
@@ -55,6 +56,8 @@ LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
 # step of wall time, but never more often than this [s]: every wake-up costs the executor
 # a wait-set rebuild, shared with every other node in the process.
 MIN_PACED_TIMER_PERIOD_S = 0.001
+# Wall-clock sleep [s] of an idle tick of a paused or stopped sim under the events executor.
+IDLE_TICK_S = 0.02
 # Paced runs step at most this many physics steps in one timer tick.
 MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
@@ -218,6 +221,10 @@ class SimulatorNode(Node):
             self.destroy_timer(self._timer)
             self._timer = None
         if self.state != RUNNING:
+            if self.real_time_factor == 0.0 and self._step_guard is None:
+                # Maybe under the events executor: it must not be left idle (see below).
+                self._timer = self.create_timer(0.0, self._on_idle_tick,
+                                                clock=self._steady_clock)
             return
         self._anchor_wall_s = time.monotonic()
         self._anchor_steps = self.physics.step_count
@@ -230,6 +237,23 @@ class SimulatorNode(Node):
         else:
             self._timer = self.create_timer(0.0, self._on_unpaced_timer,
                                             clock=self._steady_clock)
+
+    def _on_idle_tick(self):
+        """
+        Sleep IDLE_TICK_S while paused or stopped under the events executor.
+
+        With nothing ready, rclpy 7.1's events executor spins at 100 % CPU and never
+        returns to Python, so SIGTERM and Ctrl-C would go unseen. A wait-set executor
+        blocks by itself: there the tick removes itself.
+        """
+        if isinstance(self.executor, Executor):
+            self.destroy_timer(self._timer)
+            self._timer = None
+            return
+        try:
+            time.sleep(IDLE_TICK_S)
+        except KeyboardInterrupt:
+            self._shutdown_context()
 
     def _on_unpaced_timer(self):
         try:
@@ -459,6 +483,9 @@ def main(args=None):
     created = []
 
     def make_node(_args):
+        # SIGTERM raises KeyboardInterrupt in Python, where a step or an idle tick sees it:
+        # rclpy's SIGTERM handler does not wake the events executor.
+        signal.signal(signal.SIGTERM, signal.default_int_handler)
         created.append(SimulatorNode())
         return created[0]
 
@@ -467,8 +494,7 @@ def main(args=None):
             return EventsExecutor()
         return SingleThreadedExecutor()
 
-    # rclpy's signal handlers wake the events executor even while the sim is paused; the
-    # simulator's shutdown() needs no ROS to stop its wheels.
+    # rclpy's SIGINT handler ends any executor at once; shutdown() needs no ROS.
     return run_node(make_node, args, executor_factory=make_executor, rclpy_signal_handlers=True)
 
 

@@ -89,3 +89,10 @@ def test_a_bad_profile_exits_2_before_anything_runs(tmp_path, capsys):
 def test_teleop_without_a_terminal_says_so_and_exits_2(tmp_path, capsys):
     assert run_demo(tmp_path, 'teleop') == 2
     assert 'interactive terminal' in capsys.readouterr().err
+
+
+def test_an_unwritable_results_dir_exits_2_before_anything_runs(tmp_path, capsys):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('not a folder')
+    assert run_demo(blocker / 'results', 'profile') == 2
+    assert str(blocker / 'results') in capsys.readouterr().err

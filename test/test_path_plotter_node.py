@@ -12,6 +12,7 @@ import matplotlib.image
 from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.nodes import path_plotter
 from p3dx_kinematics.nodes.common import make_odometry, yaw_to_quaternion
 from p3dx_kinematics.nodes.path_plotter import _LiveWindowExecutor, LATCHED_QOS, main, \
     PathPlotterNode
@@ -245,6 +246,36 @@ def test_shutdown_saves_unsaved_teleop_data_without_error_plot(rig, tmp_path):
     assert sorted(p.name for p in (tmp_path / 'results').iterdir()) == [
         'teleop_metrics.json', 'teleop_trajectory.csv', 'teleop_trajectory.png']
     assert plotter.saved_runs[0].metrics['final_position_error_m'] is None
+
+
+def test_a_single_sample_after_a_reset_does_not_replace_the_saved_run(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter(scenario='teleop')
+    first = np.round(np.arange(1.0, 3.0, 0.05), 6)
+    publish_run(executor, fake, first, [])
+    assert spin_until(executor, lambda: received(plotter, len(first), 0))
+    fake.odom.publish(make_odometry(stamp(0.0), sim_pose(0.0)))  # a reset
+    assert spin_until(executor, lambda: len(plotter.saved_runs) == 1, 10.0)
+    assert plotter.saved_runs[0].reason == 'reset' and plotter.run_index == 1
+    plotter.shutdown()
+    assert len(plotter.saved_runs) == 1
+    metrics = json.loads((tmp_path / 'results' / 'teleop_metrics.json').read_text())
+    assert metrics['samples'] == len(first)
+
+
+@pytest.mark.parametrize('name, value', [('show', 1), ('scenario', 1), ('results_dir', 5)])
+def test_a_parameter_of_the_wrong_type_is_an_input_error(ros_context, name, value):
+    with pytest.raises(InputError, match=f'parameter {name}: wrong type'):
+        PathPlotterNode(context=ros_context, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_show_without_a_usable_display_records_headless(ros_context, tmp_path, monkeypatch):
+    monkeypatch.setattr(path_plotter, 'display_available', lambda: True)
+    monkeypatch.setattr(path_plotter, 'qt_window_problem', lambda: 'Qt cannot open a window')
+    plotter = PathPlotterNode(context=ros_context, parameter_overrides=[
+        Parameter('show', value=True), Parameter('results_dir', value=str(tmp_path))])
+    assert plotter.show is False
+    plotter.destroy_node()
 
 
 def test_unknown_scenario_is_an_input_error(ros_context, tmp_path):

@@ -150,3 +150,11 @@ def test_repeated_rescale_and_draw_keeps_the_view_stable():
         canvas.draw()
         views.append(plot.axes.get_xlim() + plot.axes.get_ylim())
     np.testing.assert_allclose(views[-1], views[1], rtol=1e-9)
+
+
+def test_the_trajectory_legend_works_without_outside_placement(monkeypatch, tmp_path):
+    # matplotlib < 3.7 (Ubuntu 24.04's apt package) has no loc='outside ...'.
+    monkeypatch.setattr(plotting, 'OUTSIDE_LEGEND_SUPPORTED', False)
+    figure = plotting.trajectory_figure(make_recording(with_goal=True))
+    assert not figure.legends and figure.axes[0].get_legend() is not None
+    figure.savefig(tmp_path / 'inside.png')

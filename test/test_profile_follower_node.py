@@ -326,6 +326,16 @@ def test_parameters_cannot_change_after_start(rig):
     assert follower.get_parameter('use_sim_time').value is True
 
 
+def test_a_whole_number_is_taken_for_a_float_parameter(ros_context, tmp_path):
+    # -p command_rate:=20 reaches rclpy as an integer.
+    follower = make_follower(ros_context, tmp_path, command_rate=20)
+    try:
+        assert follower.command_rate_hz == 20.0
+        assert follower.get_parameter('command_rate').type_ == Parameter.Type.DOUBLE
+    finally:
+        follower.destroy_node()
+
+
 def test_runs_on_sim_time_even_without_the_override(ros_context):
     follower = ProfileFollowerNode(context=ros_context)
     try:
@@ -339,7 +349,7 @@ def test_runs_on_sim_time_even_without_the_override(ros_context):
     ({'profile': 'no_such_profile.txt'}, 'profiles available in resources/: '),
     ({'profile': ''}, 'parameter profile'),
     ({'command_rate': 0.0}, 'parameter command_rate'),
-    ({'command_rate': 20}, 'parameter command_rate: wrong type'),
+    ({'command_rate': 'fast'}, 'parameter command_rate: wrong type'),
     ({'settle_time': -1.0}, 'parameter settle_time'),
     ({'wheel_radius': 0.0}, 'parameter wheel_radius'),
     ({'max_wheel_speed': 5.0}, 'beyond max_wheel_speed'),

@@ -7,6 +7,7 @@ import sys
 import time
 
 from geometry_msgs.msg import Twist
+from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.speed_gui import (
     NO_DISPLAY_MESSAGE, RosSpinThread, SpeedGuiController, SpeedGuiNode)
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode
@@ -147,6 +148,28 @@ def test_a_refused_speed_shows_the_reason_and_resyncs(gui):
     assert 'speed must be 0 < speed' in gui.window.status_label.text()
     assert teleop.speed_m_s == 0.5
     assert gui.window.slider.value() == 50
+
+
+def test_a_request_lost_with_its_target_does_not_block_later_ones(gui):
+    teleop = gui.add_teleop(speed=0.5)
+    assert wait_until(lambda: gui.window.speed_controls_enabled)
+    # As if a request had been sent and the target died before answering it.
+    gui.node._request_in_flight = True
+    gui.node._request_sent_s = time.monotonic()
+    gui.executor.remove_node(teleop)
+    teleop.destroy_node()
+    gui.others.remove(teleop)
+    assert wait_until(lambda: not gui.window.speed_controls_enabled, 10.0)
+    restarted = gui.add_teleop(speed=0.5)
+    assert wait_until(lambda: gui.window.speed_controls_enabled, 10.0)
+    gui.node.request_speed(0.9)
+    assert wait_until(lambda: restarted.speed_m_s == 0.9)
+
+
+def test_an_invalid_target_node_name_is_an_input_error(ros_context):
+    with pytest.raises(InputError, match='target_node'):
+        SpeedGuiNode(context=ros_context,
+                     parameter_overrides=[Parameter('target_node', value='bad-name')])
 
 
 def test_buttons_call_the_simulator_services_and_show_the_state(gui):

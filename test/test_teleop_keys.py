@@ -47,10 +47,8 @@ def test_split_sequence_is_not_broken_by_a_flush_before_the_timeout():
 def test_lone_esc_is_reported_after_the_timeout_and_never_waits_for_more():
     decoder = KeyDecoder(esc_timeout_s=0.05)
     assert decoder.feed(b'\x1b', 1.0) == []
-    assert decoder.deadline_s() == pytest.approx(1.05)
     assert decoder.flush(1.02) == []
     assert decoder.flush(1.05) == [KEY_ESC]
-    assert decoder.deadline_s() is None
     assert decoder.feed(b'w', 1.1) == ['w']
 
 
@@ -134,7 +132,6 @@ def test_hold_to_drive_stops_key_timeout_after_the_last_press():
     assert hold.press(Motion.FORWARD, 10.0)
     assert not hold.press(Motion.FORWARD, 10.3)  # key repeat: same motion
     assert not hold.expire(10.8)
-    assert hold.remaining_s(10.8) == pytest.approx(0.1)
     assert hold.expire(10.9)
     assert hold.motion is Motion.STOP
     assert not hold.expire(11.0)  # only once

@@ -9,9 +9,11 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
                              SingleThreadedExecutor)
 from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 EXIT_OK = 0
@@ -26,10 +28,12 @@ def declare_parameter(node, name, default, description, *, value_range=None, rea
     """
     Declare a parameter with a description and, for numbers, an inclusive range.
 
-    Returns the parameter's value.
+    Returns the parameter's value; a value of the wrong type or out of range raises
+    InputError naming the parameter.
 
     ``value_range`` is ``(low, high)``; it is shown by ``ros2 param describe`` and enforced
-    by rclpy on every later set.
+    by rclpy on every later set. A float parameter given a whole number on the command
+    line (``-p speed:=1``, which rcl reads as an integer) takes it as that float.
     """
     descriptor = ParameterDescriptor(description=description, read_only=read_only,
                                      dynamic_typing=dynamic_typing)
@@ -37,7 +41,24 @@ def declare_parameter(node, name, default, description, *, value_range=None, rea
         low, high = value_range
         descriptor.floating_point_range = [
             FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
-    return node.declare_parameter(name, default, descriptor).value
+    if isinstance(default, float):
+        _integer_override_as_float(node, name)
+    try:
+        return node.declare_parameter(name, default, descriptor).value
+    except InvalidParameterTypeException as error:
+        raise InputError(f'parameter {name}: wrong type ({error}); expected a '
+                         f'{type(default).__name__} such as {default!r}') from None
+    except InvalidParameterValueException as error:
+        raise InputError(f'parameter {name}: {error}') from None
+
+
+def _integer_override_as_float(node, name):
+    # rclpy keeps the command-line overrides in Node._parameter_overrides (Humble to
+    # Rolling) and offers no public way to retype one before it is declared.
+    overrides = getattr(node, '_parameter_overrides', None)
+    override = overrides.get(name) if isinstance(overrides, dict) else None
+    if override is not None and override.type_ == Parameter.Type.INTEGER:
+        overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(override.value))
 
 
 def refuse_parameter_changes(node, reason):
@@ -105,6 +126,20 @@ def with_sim_time_default(args):
     return args
 
 
+def init_rclpy(args, **init_options):
+    """
+    Call ``rclpy.init``; return False after one error line if rcl rejects the ROS arguments.
+
+    ``init_options`` go to ``rclpy.init`` (``context``, ``signal_handler_options``).
+    """
+    try:
+        rclpy.init(args=args, **init_options)
+    except rclpy_implementation.RCLError as error:
+        print(f'error: invalid ROS arguments: {str(error).splitlines()[0]}', file=sys.stderr)
+        return False
+    return True
+
+
 def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
              rclpy_signal_handlers=False):
     """
@@ -119,22 +154,20 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
     Ctrl-C and SIGTERM end it quietly; the node's ``shutdown()`` method, if it has one,
     runs before the node is destroyed (to stop the robot, save results, ...).
 
-    rclpy's own SIGINT handler shuts the context down at once, and a node could then no
-    longer publish the zero command of its ``shutdown()``. So by default both signals
-    raise KeyboardInterrupt in Python instead, and wait-set executors spin in slices of
-    ``SPIN_SLICE_S`` so that the signal is seen even while no ROS event arrives (e.g.
-    with sim time standing still). ``rclpy_signal_handlers`` keeps rclpy's handlers, for
-    a node whose executor must spin uninterrupted (the simulator's events executor).
+    rclpy's own SIGINT/SIGTERM handler shuts the context down at once, and a node could
+    then no longer publish the zero command of its ``shutdown()``. So by default SIGINT,
+    SIGTERM and SIGHUP (the terminal closed) raise KeyboardInterrupt in Python instead,
+    and wait-set executors spin in slices of ``SPIN_SLICE_S`` so that the signal is seen
+    even while no ROS event arrives (e.g. with sim time standing still).
+    ``rclpy_signal_handlers`` keeps rclpy's handlers, which wake any executor at once,
+    for nodes whose ``shutdown()`` needs no ROS (the simulator, path_plotter).
     """
     options = SignalHandlerOptions.ALL if rclpy_signal_handlers else SignalHandlerOptions.NO
-    try:
-        rclpy.init(args=args, signal_handler_options=options)
-    except rclpy_implementation.RCLError as error:
-        print(f'error: invalid ROS arguments: {str(error).splitlines()[0]}', file=sys.stderr)
+    if not init_rclpy(args, signal_handler_options=options):
         return EXIT_USAGE
     if not rclpy_signal_handlers:
-        signal.signal(signal.SIGINT, lambda *_: _raise_keyboard_interrupt())
-    signal.signal(signal.SIGTERM, lambda *_: _raise_keyboard_interrupt())
+        for signal_number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(signal_number, lambda *_: _raise_keyboard_interrupt())
     node = None
     code = EXIT_OK
     try:

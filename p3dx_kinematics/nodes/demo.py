@@ -18,7 +18,7 @@ import threading
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE
+from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, init_rclpy
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
@@ -58,7 +58,8 @@ def build_argument_parser():
                         help='1.0 real time, 0 as fast as possible')
     parser.add_argument('--results_dir', default='',
                         help='results folder (empty: the default results/)')
-    parser.add_argument('--show', choices=('true', 'false', 'auto'), default='auto',
+    parser.add_argument('--show', type=str.lower, choices=('true', 'false', 'auto'),
+                        default='auto',
                         help='live plot window (auto: when a display exists)')
     parser.add_argument('--timeout', type=float, default=600.0,
                         help='wall-clock safety limit per scenario [s]')
@@ -115,6 +116,9 @@ class Scenario:
                 context=context, parameter_overrides=_parameters(
                     scenario=name, show=_show(options.show), results_dir=options.results_dir,
                     use_sim_time=True)))
+            problem = self.plotter.writer.check_writable()
+            if problem is not None:
+                raise InputError(problem)
             initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
             self.simulator = self._add(SimulatorNode(
                 context=context, parameter_overrides=_parameters(
@@ -130,8 +134,10 @@ class Scenario:
         return node
 
     def results_written(self):
-        """Return whether path_plotter saved the run (or gave up trying)."""
-        return bool(self.plotter.saved_runs or self.plotter.failed_saves)
+        """Return whether path_plotter saved a run at a sim stop (or gave up trying)."""
+        # A save at a sim reset is not the end: the scenario goes on with a new run.
+        return bool(self.plotter.failed_saves
+                    or any(run.reason == 'stopped' for run in self.plotter.saved_runs))
 
     def is_over(self):
         """
@@ -284,7 +290,8 @@ def main(args=None, key_source=None):
         return EXIT_USAGE
     results_dir = options.results_dir or str(default_results_directory())
     context = rclpy.Context()
-    rclpy.init(args=argv[:1] + ros_arguments, context=context)
+    if not init_rclpy(argv[:1] + ros_arguments, context=context):
+        return EXIT_USAGE
     previous_sigterm_handler = signal.signal(signal.SIGTERM, signal.default_int_handler)
     results, code = [], EXIT_OK
     try:

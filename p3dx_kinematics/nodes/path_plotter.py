@@ -92,8 +92,11 @@ class PathPlotterNode(Node):
             self, 'show', display_available() and window_problem is None,
             'Open the live plot window (default: only when a display exists)', read_only=True)
         if self.show and qt_window_problem() is not None:
-            raise InputError(f'parameter show is true, but {qt_window_problem()}')
-        if window_problem is not None and not self.show:
+            # The results matter more than the window: record headless and say why.
+            self.get_logger().warning(
+                f'show is true, but {qt_window_problem()}: recording without a live window')
+            self.show = False
+        elif window_problem is not None and not self.show:
             self.get_logger().warning(f'no live window: {window_problem}')
         self.redraw_rate_hz = self._declare_redraw_rate()
         if self.scenario not in SCENARIOS:
@@ -268,9 +271,19 @@ class PathPlotterNode(Node):
         self.save_current_run(reason='stopped')
 
     def save_current_run(self, reason='request'):
-        """Save the current run if it has unsaved data; return the SavedRun or None."""
+        """
+        Save the current run if it has unsaved data; return the SavedRun or None.
+
+        A run after a reset that holds a single sample is not saved: it would replace the
+        files of the run before it with an empty plot.
+        """
         with self._lock:
             if not self._dirty_locked():
+                return None
+            if self._run_index > 0 and len(self._recording.sim) < 2:
+                self.get_logger().info(
+                    f'run {self._run_index} has a single sample: not saved (the files keep '
+                    f'run {self._run_index - 1})')
                 return None
             run = (self._run_index, self._recording.copy(), self._version)
         return self._save(*run, reason=reason)
@@ -280,8 +293,9 @@ class PathPlotterNode(Node):
             metrics = recording.metrics()
             paths = self.writer.write_run(recording, error_plot=self.scenario != 'teleop',
                                           metrics=metrics)
-        except InputError as error:
-            message = f'results of run {run_index} not saved: {error}'
+        except Exception as error:  # noqa: B902 - a failed save must not end the recording
+            detail = str(error) if isinstance(error, InputError) else repr(error)
+            message = f'results of run {run_index} not (all) saved: {detail}'
             self.get_logger().error(message)
             self.failed_saves.append(message)
             return None

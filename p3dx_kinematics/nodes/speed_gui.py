@@ -15,10 +15,11 @@ import os
 import signal
 import sys
 import threading
+import time
 
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE
+from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE, init_rclpy
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.teleop_commands import top_speed_m_s
@@ -27,6 +28,7 @@ from PyQt5.QtWidgets import QApplication
 from rcl_interfaces.msg import ParameterEvent, ParameterType
 from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
+from rclpy.exceptions import InvalidServiceNameException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -39,6 +41,8 @@ from std_srvs.srv import Trigger
 
 NODE_NAME = 'speed_gui'
 TARGET_POLL_PERIOD_MS = 250
+REQUEST_TIMEOUT_S = 2.0
+"""A speed request unanswered for this long [s, wall clock] is taken as lost."""
 NO_DISPLAY_MESSAGE = (
     'speed_gui needs a display (DISPLAY/WAYLAND_DISPLAY are not set): run it on a desktop '
     'session, or set QT_QPA_PLATFORM=offscreen for a window nobody sees')
@@ -74,10 +78,15 @@ class SpeedGuiNode(Node):
         self.on_sim_state = _ignore
         self._lock = threading.Lock()
         self._request_in_flight = False
+        self._request_sent_s = 0.0
         self._pending_speed = None
 
-        self._set_client = self.create_client(SetParameters,
-                                              f'{self.target_name}/set_parameters')
+        try:
+            self._set_client = self.create_client(SetParameters,
+                                                  f'{self.target_name}/set_parameters')
+        except InvalidServiceNameException as error:
+            raise InputError(f'target_node {target!r} is not a valid node name ({error})') \
+                from None
         self._get_client = self.create_client(GetParameters,
                                               f'{self.target_name}/get_parameters')
         self._teleop_stop_client = self.create_client(Trigger, f'{self.target_name}/stop')
@@ -103,13 +112,21 @@ class SpeedGuiNode(Node):
     def request_speed(self, speed_m_s):
         """Ask the target node to take ``speed_m_s``; requests made meanwhile are merged."""
         with self._lock:
-            if self._request_in_flight:
+            lost = time.monotonic() - self._request_sent_s > REQUEST_TIMEOUT_S
+            if self._request_in_flight and not lost:
                 self._pending_speed = speed_m_s
                 return
             self._request_in_flight = True
         self._send_speed(speed_m_s)
 
+    def forget_requests(self):
+        """Drop the request in flight and the merged one (the target node went away)."""
+        with self._lock:
+            self._request_in_flight = False
+            self._pending_speed = None
+
     def _send_speed(self, speed_m_s):
+        self._request_sent_s = time.monotonic()
         parameter = Parameter('speed', Parameter.Type.DOUBLE, float(speed_m_s))
         request = SetParameters.Request(parameters=[parameter.to_parameter_msg()])
         future = self._set_client.call_async(request)
@@ -257,6 +274,7 @@ class SpeedGuiController(QObject):
             self.window.show_status(f'connected to {self.node.target_name}')
             self.node.refresh_speed()
         else:
+            self.node.forget_requests()
             self.window.show_status(f'waiting for {self.node.target_name} ...')
 
 
@@ -269,7 +287,8 @@ def main(args=None):
     if window_problem is not None:
         print(f'speed_gui: {window_problem}', file=sys.stderr)
         return EXIT_USAGE
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    if not init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO):
+        return EXIT_USAGE
     node = None
     spinner = None
     code = EXIT_OK
