@@ -18,7 +18,7 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import make_executor, sim_time_override, spin_until
+from ros_harness import end_process, make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -199,10 +199,7 @@ def test_ctrl_c_sends_a_zero_twist_before_the_process_exits(ros_context):
         assert process.wait(timeout=10) == 0
         assert 'Traceback' not in process.stderr.read()
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-        process.stderr.close()
+        end_process(process)
         executor.shutdown()
 
 
@@ -315,6 +312,9 @@ def _run_with_simulator(ros_context, tmp_path, goal_override=None, goal_paramete
                           wall_timeout_s)
     finally:
         executor.shutdown()
+        # A live simulator would keep its latched `stopped` for the next run's go_to_pose.
+        for ended in (sim, node, plotter):
+            ended.destroy_node()
     return sim, node, plotter
 
 
