@@ -34,7 +34,6 @@ from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysicalParameters, P3dxPhysics
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -111,48 +110,46 @@ class SimulatorNode(Node):
             f'parameters {json.dumps(self.physical_parameters.__dict__)}')
 
     # ------------------------------------------------------------------ parameters
-    def _declare(self, name, default, description, value_range=None):
-        try:
-            return declare_parameter(self, name, default, description, value_range=value_range)
-        except (InvalidParameterValueException, InvalidParameterTypeException) as error:
-            raise InputError(f'parameter {name}: {error}') from None
 
     def _declare_parameters(self):
         defaults = DifferentialDriveGeometry()
         body = P3dxPhysicalParameters()
-        radius = self._declare('wheel_radius', defaults.wheel_radius_m,
-                               'Wheel radius r [m]', (1e-3, 1.0))
-        separation = self._declare('wheel_separation', defaults.wheel_separation_m,
-                                   'Distance 2l between the wheel contact points [m]',
-                                   (1e-3, 5.0))
-        max_speed = self._declare('max_wheel_speed', defaults.max_wheel_speed_rad_s,
-                                  'Motor speed limit [rad/s]', (1e-3, 1000.0))
-        pose = self._declare('initial_pose', [0.0, 0.0, 0.0],
-                             'Pose [x m, y m, theta rad] in odom at start and after reset')
-        self.step_size_s = self._declare('step_size', DEFAULT_STEP_SIZE_S,
-                                         'Physics step [s of sim time]', (1e-4, 0.05))
-        self.publish_rate_hz = self._declare('publish_rate', 50.0,
-                                             'odom/joint_states rate [Hz of sim time]',
-                                             (0.1, 1000.0))
-        self.real_time_factor = self._declare(
-            'real_time_factor', 1.0, 'Sim seconds per wall second; 0 = as fast as possible',
-            (0.0, 1000.0))
-        self.cmd_timeout_s = self._declare(
-            'cmd_timeout', 0.5, 'Zero the wheels after this long without a command '
-            '[s of sim time]; 0 disables', (0.0, 3600.0))
-        self.autostart = self._declare('autostart', True,
-                                       'Start running at once (else wait paused for start)')
-        self.vrep_compat = self._declare(
-            'vrep_compat', False,
+        radius = declare_parameter(self, 'wheel_radius', defaults.wheel_radius_m,
+                                   'Wheel radius r [m]', value_range=(1e-3, 1.0))
+        separation = declare_parameter(self, 'wheel_separation', defaults.wheel_separation_m,
+                                       'Distance 2l between the wheel contact points [m]',
+                                       value_range=(1e-3, 5.0))
+        max_speed = declare_parameter(self, 'max_wheel_speed', defaults.max_wheel_speed_rad_s,
+                                      'Motor speed limit [rad/s]', value_range=(1e-3, 1000.0))
+        pose = declare_parameter(self, 'initial_pose', [0.0, 0.0, 0.0],
+                                 'Pose [x m, y m, theta rad] in odom at start and after reset')
+        self.step_size_s = declare_parameter(self, 'step_size', DEFAULT_STEP_SIZE_S,
+                                             'Physics step [s of sim time]',
+                                             value_range=(1e-4, 0.05))
+        self.publish_rate_hz = declare_parameter(self, 'publish_rate', 50.0,
+                                                 'odom/joint_states rate [Hz of sim time]',
+                                                 value_range=(0.1, 1000.0))
+        self.real_time_factor = declare_parameter(
+            self, 'real_time_factor', 1.0, 'Sim seconds per wall second; 0 = as fast as possible',
+            value_range=(0.0, 1000.0))
+        self.cmd_timeout_s = declare_parameter(
+            self, 'cmd_timeout', 0.5, 'Zero the wheels after this long without a command '
+            '[s of sim time]; 0 disables', value_range=(0.0, 3600.0))
+        self.autostart = declare_parameter(self, 'autostart', True,
+                                           'Start running at once (else wait paused for start)')
+        self.vrep_compat = declare_parameter(
+            self, 'vrep_compat', False,
             'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
-        mass = self._declare('mass', body.mass_kg, 'Robot mass [kg]', (0.1, 1000.0))
-        acceleration = self._declare('max_acceleration', body.max_acceleration_m_s2,
-                                     'Acceleration at the motor torque limit [m/s^2]',
-                                     (0.01, 100.0))
-        mu = self._declare('friction_coefficient', body.friction_coefficient,
-                           'Tyre-floor friction coefficient mu', (0.01, 5.0))
-        rolling = self._declare('rolling_resistance', body.rolling_resistance,
-                                'Rolling resistance coefficient of the tyres', (0.0, 1.0))
+        mass = declare_parameter(self, 'mass', body.mass_kg, 'Robot mass [kg]',
+                                 value_range=(0.1, 1000.0))
+        acceleration = declare_parameter(self, 'max_acceleration', body.max_acceleration_m_s2,
+                                         'Acceleration at the motor torque limit [m/s^2]',
+                                         value_range=(0.01, 100.0))
+        mu = declare_parameter(self, 'friction_coefficient', body.friction_coefficient,
+                               'Tyre-floor friction coefficient mu', value_range=(0.01, 5.0))
+        rolling = declare_parameter(self, 'rolling_resistance', body.rolling_resistance,
+                                    'Rolling resistance coefficient of the tyres',
+                                    value_range=(0.0, 1.0))
         self.geometry = DifferentialDriveGeometry(float(radius), float(separation),
                                                   float(max_speed))
         if len(pose) != 3 or not all(math.isfinite(value) for value in pose):

@@ -19,6 +19,14 @@ def make_executor(context, *nodes):
     return executor
 
 
+def end_process(process):
+    """Kill ``process`` if a failed test left it running, and close its stderr pipe."""
+    if process.poll() is None:
+        process.kill()
+        process.wait()
+    process.stderr.close()
+
+
 def spin_until(executor, predicate, timeout_s=10.0):
     """
     Spin ``executor`` until ``predicate()`` is true; return whether it became true.

@@ -22,7 +22,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import sim_time_override
+from ros_harness import end_process, sim_time_override
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -258,7 +258,4 @@ def test_the_executable_opens_its_window_and_ctrl_c_closes_it():
         assert process.wait(timeout=10) == 0
         assert 'Traceback' not in process.stderr.read()
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-        process.stderr.close()
+        end_process(process)

@@ -21,7 +21,7 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import make_executor, sim_time_override, spin_until
+from ros_harness import end_process, make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
@@ -265,10 +265,7 @@ def test_teleop_in_a_terminal_shows_the_status_and_ctrl_c_quits_cleanly():
         assert termios.tcgetattr(slave) == saved
         assert b'Traceback' not in process.stderr.read()
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-        process.stderr.close()
+        end_process(process)
         os.close(master)
         os.close(slave)
 

@@ -10,8 +10,7 @@ from p3dx_kinematics.errors import InputError
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
-                             SingleThreadedExecutor)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -167,7 +166,7 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
         return EXIT_USAGE
     if not rclpy_signal_handlers:
         for signal_number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(signal_number, lambda *_: _raise_keyboard_interrupt())
+            signal.signal(signal_number, signal.default_int_handler)
     node = None
     code = EXIT_OK
     try:
@@ -193,9 +192,8 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
 
 
 def _spin(executor, finished, sliced):
-    """Spin until ``finished`` is done (or forever); in slices for plain wait-set executors."""
-    plain = type(executor).spin in (SingleThreadedExecutor.spin, MultiThreadedExecutor.spin)
-    if not (sliced and plain):
+    """Spin until ``finished`` is done (or forever); ``sliced``: in SPIN_SLICE_S waits."""
+    if not sliced:
         if finished is None:
             executor.spin()
         else:
@@ -206,7 +204,3 @@ def _spin(executor, finished, sliced):
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
         else:
             executor.spin_once_until_future_complete(finished, timeout_sec=SPIN_SLICE_S)
-
-
-def _raise_keyboard_interrupt():
-    raise KeyboardInterrupt

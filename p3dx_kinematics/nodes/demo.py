@@ -24,7 +24,6 @@ from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
 from p3dx_kinematics.package_paths import default_results_directory
-from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -112,10 +111,12 @@ class Scenario:
         self.nodes = []
         try:
             self.task = self._add(_task_node(name, options, context, key_source))
+            # show 'auto' leaves path_plotter its default: a window when Qt can open one.
+            shown = {} if options.show == 'auto' else {'show': options.show == 'true'}
             self.plotter = self._add(PathPlotterNode(
                 context=context, parameter_overrides=_parameters(
-                    scenario=name, show=_show(options.show), results_dir=options.results_dir,
-                    use_sim_time=True)))
+                    scenario=name, results_dir=options.results_dir, use_sim_time=True,
+                    **shown)))
             problem = self.plotter.writer.check_writable()
             if problem is not None:
                 raise InputError(problem)
@@ -179,12 +180,6 @@ def _task_node(name, options, context, key_source):
         key_source=key_source, status_stream=sys.stdout if sys.stdout.isatty() else None,
         context=context, parameter_overrides=_parameters(speed=options.speed,
                                                          use_sim_time=True))
-
-
-def _show(choice):
-    if choice == 'auto':
-        return display_available() and qt_window_problem() is None
-    return choice == 'true'
 
 
 class _ScenarioSpinner(threading.Thread):

@@ -201,6 +201,9 @@ class GoToPoseNode(Node):
 
     # -- messages -----------------------------------------------------------------------
 
+    def _gains_metrics(self):
+        return {'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta}
+
     def _gains_text(self):
         return f'k_rho={self._k_rho:g}, k_alpha={self._k_alpha:g}, k_beta={self._k_beta:g}'
 
@@ -258,8 +261,7 @@ class GoToPoseNode(Node):
         self._publish_twist(0.0, 0.0)
         self.result = {
             'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
-            'aborted': reason, 'k_rho': self._k_rho, 'k_alpha': self._k_alpha,
-            'k_beta': self._k_beta,
+            'aborted': reason, **self._gains_metrics(),
         }
         self.exit_code = EXIT_FAILURE
         self.get_logger().error(
@@ -311,7 +313,7 @@ class GoToPoseNode(Node):
             'final_heading_error_to_goal_deg': heading_error,
             'straight_line_bound_s': bound,
             'time_to_goal_ratio': elapsed / bound if reached and bound > 0.0 else None,
-            'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta,
+            **self._gains_metrics(),
         }
         self.exit_code = EXIT_OK if reached else EXIT_FAILURE
         if reached:

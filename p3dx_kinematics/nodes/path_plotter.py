@@ -87,18 +87,20 @@ class PathPlotterNode(Node):
             'Folder of the result files (created when missing); empty: the package '
             'results/ in a source checkout, else ./results', read_only=True).strip() \
             or str(default_results_directory())
-        window_problem = qt_window_problem() if display_available() else None
+        window_problem = qt_window_problem()
         self.show = declare_parameter(
             self, 'show', display_available() and window_problem is None,
             'Open the live plot window (default: only when a display exists)', read_only=True)
-        if self.show and qt_window_problem() is not None:
+        if self.show and window_problem is not None:
             # The results matter more than the window: record headless and say why.
             self.get_logger().warning(
-                f'show is true, but {qt_window_problem()}: recording without a live window')
+                f'show is true, but {window_problem}: recording without a live window')
             self.show = False
-        elif window_problem is not None and not self.show:
+        elif display_available() and window_problem is not None:
             self.get_logger().warning(f'no live window: {window_problem}')
-        self.redraw_rate_hz = self._declare_redraw_rate()
+        self.redraw_rate_hz = declare_parameter(
+            self, 'redraw_rate', 10.0, 'Live window redraw rate [Hz] (wall clock)',
+            value_range=(0.5, 60.0), read_only=True)
         if self.scenario not in SCENARIOS:
             raise InputError(f'parameter scenario: {self.scenario!r} is not a scenario; '
                              f'expected one of {", ".join(SCENARIOS)}')
@@ -129,16 +131,6 @@ class PathPlotterNode(Node):
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
             f'({"live window" if self.show else "headless"})')
-
-    def _declare_redraw_rate(self):
-        try:
-            rate = declare_parameter(self, 'redraw_rate', 10.0,
-                                     'Live window redraw rate [Hz] (wall clock)',
-                                     value_range=(0.5, 60.0), read_only=True)
-        except Exception as error:  # rclpy rejects an out-of-range override
-            raise InputError(f'parameter redraw_rate: {error}; expected a rate in '
-                             '[0.5, 60] Hz') from error
-        return float(rate)
 
     # ---- state shared with the live window and callers ---------------------------------
 

@@ -34,7 +34,6 @@ from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -81,27 +80,28 @@ class ProfileFollowerNode(Node):
         """
         super().__init__(NODE_NAME, **kwargs)
         self._use_simulation_time()
-        profile_name = self._declare(
-            'profile', 'taller2_profile.txt',
+        profile_name = declare_parameter(
+            self, 'profile', 'taller2_profile.txt',
             'wheel-speed profile: a file name in the package resources/, or a path')
-        self.command_rate_hz = self._declare(
-            'command_rate', 20.0,
+        self.command_rate_hz = declare_parameter(
+            self, 'command_rate', 20.0,
             'rate [Hz, simulation time] at which wheel_cmd is republished; keep it above '
             '1/cmd_timeout of the simulator', value_range=(1.0, 1000.0))
-        self.settle_time_s = self._declare(
-            'settle_time', 1.0,
+        self.settle_time_s = declare_parameter(
+            self, 'settle_time', 1.0,
             'simulation time [s] to wait at zero command after the last segment before '
             'stopping the simulation', value_range=(0.0, 3600.0))
-        self.stop_sim_when_done = self._declare(
-            'stop_sim_when_done', True,
+        self.stop_sim_when_done = declare_parameter(
+            self, 'stop_sim_when_done', True,
             'call p3dx_sim/stop when the profile is over (path_plotter then saves results)')
-        wheel_radius = self._declare(
-            'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]', value_range=(1e-3, 10.0))
-        wheel_separation = self._declare(
-            'wheel_separation', P3DX_WHEEL_SEPARATION_M,
+        wheel_radius = declare_parameter(
+            self, 'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]',
+            value_range=(1e-3, 10.0))
+        wheel_separation = declare_parameter(
+            self, 'wheel_separation', P3DX_WHEEL_SEPARATION_M,
             'distance 2l between the wheel contact points [m]', value_range=(1e-3, 10.0))
-        max_wheel_speed = self._declare(
-            'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
+        max_wheel_speed = declare_parameter(
+            self, 'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
             'wheel speed limit [rad/s]; profile values beyond it are refused',
             value_range=(1e-3, 1000.0))
         if profile_override is not None:
@@ -152,17 +152,6 @@ class ProfileFollowerNode(Node):
         if not self.get_parameter('use_sim_time').value:
             self.set_parameters([Parameter('use_sim_time', Parameter.Type.BOOL, True)])
             self.get_logger().info('use_sim_time set to true: the profile runs on /clock')
-
-    def _declare(self, name, default, description, value_range=None):
-        try:
-            value = declare_parameter(self, name, default, description, value_range=value_range)
-        except InvalidParameterTypeException as error:
-            raise InputError(
-                f'parameter {name}: wrong type ({error}); expected a '
-                f'{type(default).__name__} such as {default!r}') from None
-        except InvalidParameterValueException as error:
-            raise InputError(f'parameter {name}: {error}') from None
-        return value
 
     # ---- callbacks --------------------------------------------------------------------
 

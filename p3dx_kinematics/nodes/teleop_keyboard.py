@@ -26,7 +26,6 @@ from p3dx_kinematics.teleop_commands import (
     stepped_speed, top_speed_m_s, turning_rate, twist_for_motion)
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -168,12 +167,8 @@ class TeleopKeyboardNode(Node):
              (1.0, 100.0), True),
         ]
         for name, default, description, value_range, read_only in declarations:
-            try:
-                declare_parameter(self, name, default, description, value_range=value_range,
-                                  read_only=read_only)
-            except (InvalidParameterTypeException, InvalidParameterValueException) as error:
-                raise InputError(f'parameter {name}: {error}; expected {description}') \
-                    from None
+            declare_parameter(self, name, default, description, value_range=value_range,
+                              read_only=read_only)
             problem = self._parameter_problem(name, self.get_parameter(name).value)
             if problem:
                 raise InputError(problem)
