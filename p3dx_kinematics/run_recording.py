@@ -132,8 +132,9 @@ class RunRecording:
     The simulated and exact pose streams of one run, the goal, and the scenario's info.
 
     ``scenario`` is the file-name prefix (``teleop``, ``profile``, ``go_to_pose``); ``title``
-    and ``scenario_metrics`` come from the scenario node (``scenario_info``); ``goal`` is
-    ``[x, y, theta]`` in frame I (``goal_pose``) or None.
+    and ``scenario_metrics`` come from the scenario node (``scenario_info``), and so does
+    ``final`` (True once the node has published its last info, False before, None when the
+    node does not say); ``goal`` is ``[x, y, theta]`` in frame I (``goal_pose``) or None.
     """
 
     def __init__(self, scenario, title='', goal=None):
@@ -142,6 +143,7 @@ class RunRecording:
         self.title = str(title)
         self.goal = None if goal is None else _pose3(goal)
         self.scenario_metrics = {}
+        self.final = None
         self.sim = PoseSeries()
         self.exact = PoseSeries()
 
@@ -167,17 +169,20 @@ class RunRecording:
         """Set the goal pose ``[x, y, theta]`` (frame I), or None for no goal."""
         self.goal = None if goal is None else _pose3(goal)
 
-    def set_info(self, title=None, metrics=None):
-        """Update the title and the scenario's own metrics (replacing the previous ones)."""
+    def set_info(self, title=None, metrics=None, final=None):
+        """Update the title, the scenario's own metrics (replacing them) and ``final``."""
         if title is not None:
             self.title = str(title)
         if metrics is not None:
             self.scenario_metrics = dict(metrics)
+        if final is not None:
+            self.final = bool(final)
 
     def copy(self):
         """Return an independent duplicate: a snapshot another thread may read or plot."""
         duplicate = RunRecording(self.scenario, self.title, self.goal)
         duplicate.scenario_metrics = dict(self.scenario_metrics)
+        duplicate.final = self.final
         duplicate.sim = self.sim.copy()
         duplicate.exact = self.exact.copy()
         return duplicate
@@ -228,6 +233,8 @@ class RunRecording:
         Return the summary figures of the run as a JSON-ready dict (None: no value).
 
         The scenario's own metrics are merged in; a computed figure of the same name wins.
+        (In lockstep the run ends on the sample the scenario node decided on, so its figures
+        and these agree.)
         """
         times = self.sim.times_s
         sim = self.sim.poses

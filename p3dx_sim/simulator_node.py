@@ -15,13 +15,14 @@ transient-local ``p3dx_sim/state`` topic:
 - ``reset``: the robot at rest at ``initial_pose``, time 0, set points zero; the state
   (running, paused, stopped) is kept.
 
-``autostart`` true starts running at once; false waits in ``paused`` for ``start``.
-The stepping runs on a steady (wall-clock) timer, never on simulation time.
+``autostart`` true starts running at once, or, with ``wait_for_clients`` N > 0, as soon as
+N lockstep clients have joined; false waits in ``paused`` for ``start``. The stepping runs
+on a steady (wall-clock) timer, never on simulation time, and in lockstep with the clients
+of ``p3dx_kinematics.nodes.lockstep`` (path_plotter, profile_follower, go_to_pose): no step
+past the sample of time t until each of them has answered t.
 """
 
-import json
 import math
-import signal
 import time
 
 from builtin_interfaces.msg import Time
@@ -29,23 +30,19 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, make_odometry, run_node
+from p3dx_kinematics.nodes.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
+from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysicalParameters, P3dxPhysics
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
 from std_srvs.srv import Trigger
-
-try:
-    from rclpy.experimental import EventsExecutor
-except ImportError:  # pragma: no cover - older rclpy
-    EventsExecutor = None
 
 RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
 STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -55,8 +52,6 @@ LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
 # step of wall time, but never more often than this [s]: every wake-up costs the executor
 # a wait-set rebuild, shared with every other node in the process.
 MIN_PACED_TIMER_PERIOD_S = 0.001
-# Wall-clock sleep [s] of an idle tick of a paused or stopped sim under the events executor.
-IDLE_TICK_S = 0.02
 # Paced runs step at most this many physics steps in one timer tick.
 MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
@@ -97,17 +92,25 @@ class SimulatorNode(Node):
         self._build_messages()
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = None
-        self._step_pending = False
-        self._step_guard = None
-        self.state = None
-        self._set_state(RUNNING if self.autostart else PAUSED)
+        self._stopped_report_pending = False
+        self._lockstep = LockstepServer(
+            self, self.lockstep_timeout_s, on_command=self._on_lockstep_command,
+            on_release=self._on_lockstep_release, on_resend=self._on_lockstep_resend,
+            on_roster=self._on_lockstep_roster)
+        self._waiting_for_clients = self.autostart and self.wait_for_clients > 0
+        self.state = PAUSED
         self._publish_clock()
         self._publish_state_topics()
+        if self.autostart and not self._waiting_for_clients:
+            self._set_state(RUNNING)
+        else:
+            self._state_pub.publish(String(data=PAUSED))
+        waiting = (f', waiting for {self.wait_for_clients} lockstep client(s)'
+                   if self._waiting_for_clients else '')
         self.get_logger().info(
-            f'P3-DX simulator {self.state}: step {self.step_size_s * 1e3:g} ms, publish '
-            f'{self.publish_rate_hz:g} Hz, real_time_factor {self.real_time_factor:g}, '
-            f'initial_pose {list(self.initial_pose)}, '
-            f'parameters {json.dumps(self.physical_parameters.__dict__)}')
+            f'P3-DX simulator {self.state}{waiting}: step {self.step_size_s * 1e3:g} ms, '
+            f'publish {self.publish_rate_hz:g} Hz, real_time_factor '
+            f'{self.real_time_factor:g}, initial_pose {list(self.initial_pose)}')
 
     # ------------------------------------------------------------------ parameters
 
@@ -137,6 +140,17 @@ class SimulatorNode(Node):
             '[s of sim time]; 0 disables', value_range=(0.0, 3600.0))
         self.autostart = declare_parameter(self, 'autostart', True,
                                            'Start running at once (else wait paused for start)')
+        self.wait_for_clients = declare_parameter(
+            self, 'wait_for_clients', 0,
+            'With autostart: stay paused at time 0 until this many lockstep clients have '
+            'joined (e.g. 2 for path_plotter and a scenario node); 0 runs at once')
+        if self.wait_for_clients < 0:
+            raise InputError(f'parameter wait_for_clients must be >= 0, got '
+                             f'{self.wait_for_clients}')
+        self.lockstep_timeout_s = declare_parameter(
+            self, 'lockstep_timeout', DEFAULT_LOCKSTEP_TIMEOUT_S,
+            'Wall-clock wait [s] for the answer of a lockstep client before it is dropped',
+            value_range=(0.01, 3600.0))
         self.vrep_compat = declare_parameter(
             self, 'vrep_compat', False,
             'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
@@ -180,12 +194,6 @@ class SimulatorNode(Node):
                     or not math.isfinite(value) or value < 0.0:
                 return SetParametersResult(successful=False,
                                            reason=f'{parameter.name} must be a number >= 0')
-            if parameter.name == 'real_time_factor' and value > 0.0 \
-                    and self.executor is not None and not isinstance(self.executor, Executor):
-                return SetParametersResult(
-                    successful=False,
-                    reason='started with real_time_factor 0 (events executor): restart the '
-                           'node to run paced')
         for parameter in parameters:
             if parameter.name == 'real_time_factor':
                 self.real_time_factor = float(parameter.value)
@@ -206,106 +214,37 @@ class SimulatorNode(Node):
 
         Paced runs (real_time_factor > 0) step on a steady timer, one physics step of wall
         time apart (at least 1 ms), and anchor the pacing at now: each tick steps up to the
-        anchored target, so timer jitter never accumulates into drift. Unpaced runs (0)
-        step on a zero-period timer under the events executor (which serves callbacks in
-        arrival order). Under a wait-set executor (single- or multi-threaded) they step
-        from a guard condition that re-triggers itself after each chunk instead: rclpy
-        serves a node's subscriptions before its guard conditions but after its timers, so
-        a command sent in reply to an odom message is applied one publish period earlier
-        than with an always-ready timer.
+        anchored target, so timer jitter never accumulates into drift. Unpaced runs (0) step
+        on a zero-period steady timer, one chunk per call, so that every subscription and
+        service of the executor is served between two chunks; the timer is cancelled while
+        lockstep clients owe an answer and reset when they have all answered. Either way
+        a chunk ends at the next publish instant when lockstep clients must answer it.
         """
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
         if self.state != RUNNING:
-            if self.real_time_factor == 0.0 and self._step_guard is None:
-                # Maybe under the events executor: it must not be left idle (see below).
-                self._timer = self.create_timer(0.0, self._on_idle_tick,
-                                                clock=self._steady_clock)
             return
         self._anchor_wall_s = time.monotonic()
         self._anchor_steps = self.physics.step_count
+        period_s = 0.0
         if self.real_time_factor > 0.0:
             period_s = max(self.step_size_s / self.real_time_factor, MIN_PACED_TIMER_PERIOD_S)
-            self._timer = self.create_timer(period_s, self._on_step_timer,
-                                            clock=self._steady_clock)
-        elif self._step_guard is not None:
-            self._trigger_unpaced_step()
-        else:
-            self._timer = self.create_timer(0.0, self._on_unpaced_timer,
-                                            clock=self._steady_clock)
-
-    def _on_idle_tick(self):
-        """
-        Sleep IDLE_TICK_S while paused or stopped under the events executor.
-
-        With nothing ready, rclpy 7.1's events executor spins at 100 % CPU and never
-        returns to Python, so SIGTERM and Ctrl-C would go unseen. A wait-set executor
-        blocks by itself: there the tick removes itself.
-        """
-        if isinstance(self.executor, Executor):
-            self.destroy_timer(self._timer)
-            self._timer = None
-            return
-        try:
-            time.sleep(IDLE_TICK_S)
-        except KeyboardInterrupt:
-            self._shutdown_context()
-
-    def _on_unpaced_timer(self):
-        try:
-            if not isinstance(self.executor, Executor):
-                # The events executor (not an rclpy.executors.Executor): arrival order.
-                self._on_step_timer()
-                return
-        except KeyboardInterrupt:
-            self._shutdown_context()
-            return
-        # A wait-set executor: switch to the guard-condition chain (the events executor
-        # refuses guard conditions, so the node creates it only now that it knows).
-        self.destroy_timer(self._timer)
-        self._timer = None
-        self._step_guard = self.create_guard_condition(self._on_step_guard)
-        self._trigger_unpaced_step()
-
-    def _trigger_unpaced_step(self):
-        if not self._step_pending:
-            self._step_pending = True
-            self._step_guard.trigger()
-
-    def _on_step_guard(self):
-        self._step_pending = False
-        if self.state == RUNNING and self.real_time_factor == 0.0:
-            self._on_step_timer()
-            self._trigger_unpaced_step()
+        self._timer = self.create_timer(period_s, self._on_step_timer, clock=self._steady_clock)
+        if self._lockstep.blocking and not period_s:
+            self._timer.cancel()
 
     def _on_step_timer(self):
-        """
-        Advance one chunk; end quietly on SIGTERM/Ctrl-C arriving mid-chunk.
-
-        run_node turns SIGTERM into KeyboardInterrupt, which the events executor would log
-        as a fatal callback error; Ctrl-C shuts the context down under a running publish.
-        """
-        if not self.context.ok():
-            return
-        try:
-            self._advance_chunk()
-        except KeyboardInterrupt:
-            self._shutdown_context()
-        except Exception:  # noqa: B902 - only when the context went away mid-publish
-            if self.context.ok():
-                raise
-
-    def _shutdown_context(self):
-        try:
-            self.context.try_shutdown()
-        except Exception:  # noqa: B902 - rclpy's own handler got there first
-            pass
+        self._advance_chunk()
+        if self._lockstep.blocking and self.real_time_factor == 0.0:
+            self._timer.cancel()
 
     def _advance_chunk(self):
+        """Step up to the next publish instant (unpaced) or the wall-clock target (paced)."""
+        if self.state != RUNNING or self._lockstep.blocking:
+            return
         physics = self.physics
-        # Unpaced: step to the next publish instant, never further in one callback, so
-        # that controllers in the same executor answer every odom message in time.
+        # Unpaced: step to the next publish instant, never further in one callback.
         steps = self.steps_per_publish - physics.step_count % self.steps_per_publish
         if self.real_time_factor > 0.0:
             elapsed = time.monotonic() - self._anchor_wall_s
@@ -326,8 +265,38 @@ class SimulatorNode(Node):
             self._check_command_timeout()
             physics.step()
             self._publish_clock()
-            if physics.step_count % self.steps_per_publish == 0:
-                self._publish_state_topics()
+            if physics.step_count % self.steps_per_publish == 0 and self._publish_sample():
+                return
+
+    def _publish_sample(self):
+        """Publish the state topics; return whether lockstep clients must answer first."""
+        self._publish_state_topics()
+        return self.state == RUNNING and self._lockstep.await_sample(self._odom_msg.header.stamp)
+
+    # ------------------------------------------------------------------ lockstep
+    def _on_lockstep_command(self, left, right, client):
+        self._apply_wheel_command(left, right, f'lockstep command of {client}')
+
+    def _on_lockstep_release(self):
+        if self.state == STOPPED and self._stopped_report_pending:
+            self._stopped_report_pending = False
+            self._state_pub.publish(String(data=STOPPED))
+        elif self.state == RUNNING:
+            # Unpaced, step at once rather than one executor round later.
+            self._on_step_timer()
+            if not self._lockstep.blocking and self._timer.is_canceled():
+                self._timer.reset()
+
+    def _on_lockstep_resend(self):
+        self._odom_pub.publish(self._odom_msg)
+
+    def _on_lockstep_roster(self):
+        if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
+            self._waiting_for_clients = False
+            self.get_logger().info(
+                f'{len(self._lockstep.roster)} lockstep client(s) '
+                f'({", ".join(self._lockstep.roster.members)}): running')
+            self._set_state(RUNNING)
 
     def _check_command_timeout(self):
         if self.cmd_timeout_s <= 0.0 or self.physics.wheel_targets == (0.0, 0.0):
@@ -380,8 +349,27 @@ class SimulatorNode(Node):
             self._vrep_time_pub.publish(self._vrep_time_msg)
 
     def _set_state(self, state):
+        """
+        Enter ``state`` and report it on ``p3dx_sim/state``.
+
+        Entering ``running`` waits for the lockstep clients' answers to the current sample,
+        sent again for them: whoever joined while the simulator was paused starts from it.
+        ``stopped`` is reported only once every lockstep client has answered the last
+        sample (or left, or was dropped), so that a recorder that sees ``stopped`` has
+        every sample of the run.
+        """
         self.state = state
-        self._state_pub.publish(String(data=state))
+        if self._stopped_report_pending and state != STOPPED:
+            self._stopped_report_pending = False
+            self._state_pub.publish(String(data=STOPPED))
+        if state == STOPPED and self._lockstep.blocking:
+            self._stopped_report_pending = True
+        else:
+            self._state_pub.publish(String(data=state))
+        if state == RUNNING:
+            self._waiting_for_clients = False
+            if self._lockstep.await_sample(self._odom_msg.header.stamp):
+                self._odom_pub.publish(self._odom_msg)
         self._restart_stepping()
 
     # ------------------------------------------------------------------ commands
@@ -458,10 +446,11 @@ class SimulatorNode(Node):
         return response
 
     def _reset_run(self):
+        self._lockstep.cancel()
         self.physics.reset()
         self._last_command_time_s = 0.0
         self._publish_clock()
-        self._publish_state_topics()
+        self._publish_sample()
 
     def shutdown(self):
         """Zero the wheel set points (called by run_node before the node is destroyed)."""
@@ -472,27 +461,10 @@ def main(args=None):
     """
     Run the simulator node; return the process exit code.
 
-    With real_time_factor 0 the node is spun by rclpy's events executor, which dispatches
-    a callback in ~15 us against ~200 us for the single-threaded one: that is what makes
-    100x real time reachable. Paced runs use the single-threaded executor, because the
-    events executor of rclpy 7.1 does not fire timers with a non-zero period in spin().
+    SIGINT, SIGTERM and SIGHUP end it within ``SPIN_SLICE_S`` whatever its state (run_node
+    spins in slices), with the wheels' set points zeroed.
     """
-    created = []
-
-    def make_node(_args):
-        # SIGTERM raises KeyboardInterrupt in Python, where a step or an idle tick sees it:
-        # rclpy's SIGTERM handler does not wake the events executor.
-        signal.signal(signal.SIGTERM, signal.default_int_handler)
-        created.append(SimulatorNode())
-        return created[0]
-
-    def make_executor():
-        if EventsExecutor is not None and created and created[0].real_time_factor == 0.0:
-            return EventsExecutor()
-        return SingleThreadedExecutor()
-
-    # rclpy's SIGINT handler ends any executor at once; shutdown() needs no ROS.
-    return run_node(make_node, args, executor_factory=make_executor, rclpy_signal_handlers=True)
+    return run_node(lambda _args: SimulatorNode(), args)
 
 
 if __name__ == '__main__':

@@ -20,16 +20,23 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import end_process, make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STEP_S = 0.02
+WHEEL_RADIUS_M, WHEEL_SEPARATION_M = 0.0975, 0.33
 
 
 class FakeSimulator(Node):
-    """Integrates cmd_vel exactly (one step per ``step()``), publishes /clock and odom."""
+    """
+    Integrates the commands exactly (one step per ``step()``), publishes /clock and odom.
+
+    Commands are those of the lockstep answers (wheel speeds, turned into a twist with the
+    P3-DX figures written out here) and of cmd_vel.
+    """
 
     def __init__(self, initial_pose, serve_stop=True, **kwargs):
         super().__init__('fake_sim', **kwargs)
@@ -44,7 +51,9 @@ class FakeSimulator(Node):
         self._clock_pub = self.create_publisher(Clock, '/clock', 10)
         self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
         self.state_pub = self.create_publisher(String, 'p3dx_sim/state', LATCHED)
+        self.answers = 0
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
+        self.create_subscription(JointState, 'p3dx_sim/lockstep/answer', self._on_answer, 100)
         self.create_subscription(Odometry, 'ideal_odom', self.ideal.append, 10)
         self.create_subscription(String, 'scenario_info',
                                  lambda msg: self.infos.append(json.loads(msg.data)), LATCHED)
@@ -56,8 +65,17 @@ class FakeSimulator(Node):
         self.cmd_count += 1
         self.twist = (msg.linear.x, msg.angular.z)
 
+    def _on_answer(self, msg):
+        self.answers += 1
+        if len(msg.velocity) == 2:
+            left, right = msg.velocity
+            self.twist = (WHEEL_RADIUS_M * (right + left) / 2.0,
+                          WHEEL_RADIUS_M * (right - left) / WHEEL_SEPARATION_M)
+
     def _on_stop(self, request, response):
+        # As p3dx_sim/stop does: the wheels' set points are zeroed.
         self.stop_calls += 1
+        self.twist = (0.0, 0.0)
         response.success = True
         return response
 
@@ -87,9 +105,10 @@ def run_scenario(ros_context, node_kwargs, start=(0.0, 0.0, 0.0), max_steps=3000
     assert spin_until(executor, lambda: fake.count_subscribers('odom') > 0
                       and fake.count_publishers('cmd_vel') > 0, 5.0)
     for _ in range(max_steps):
-        seen = len(fake.ideal)
+        seen = fake.answers
         fake.step()
-        spin_until(executor, lambda: len(fake.ideal) > seen, 1.0)
+        # The last sample gets no answer: the node calls p3dx_sim/stop instead.
+        spin_until(executor, lambda: fake.answers > seen or node.finished.done(), 1.0)
         if node.finished.done():
             break
     spin_until(executor, lambda: node.finished.done() and fake.infos
@@ -155,9 +174,9 @@ def start_driving(ros_context, steps=30):
     assert spin_until(executor, lambda: fake.count_subscribers('odom') > 0, 5.0)
     fake.state_pub.publish(String(data='running'))
     for _ in range(steps):
-        seen = len(fake.ideal)
+        seen = fake.answers
         fake.step()
-        spin_until(executor, lambda: len(fake.ideal) > seen, 1.0)
+        spin_until(executor, lambda: fake.answers > seen, 1.0)
     assert fake.twist[0] > 0.1  # driving
     return node, fake, executor
 
@@ -196,7 +215,7 @@ def test_ctrl_c_sends_a_zero_twist_before_the_process_exits(ros_context):
         assert fake.twist[0] > 0.1, 'go_to_pose never drove'
         process.send_signal(signal.SIGINT)
         assert spin_until(executor, lambda: fake.twist == (0.0, 0.0), 10.0)
-        assert process.wait(timeout=10) == 0
+        assert process.wait(timeout=10) == 130  # interrupted: 128 + SIGINT
         assert 'Traceback' not in process.stderr.read()
     finally:
         end_process(process)

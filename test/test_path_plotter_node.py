@@ -3,7 +3,6 @@
 import csv
 import json
 import math
-import threading
 import time
 
 from builtin_interfaces.msg import Time
@@ -13,9 +12,8 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes import path_plotter
-from p3dx_kinematics.nodes.common import make_odometry, yaw_to_quaternion
-from p3dx_kinematics.nodes.path_plotter import _LiveWindowExecutor, LATCHED_QOS, main, \
-    PathPlotterNode
+from p3dx_kinematics.nodes.common import IDEAL_ODOM_QOS, make_odometry, yaw_to_quaternion
+from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, main, PathPlotterNode
 from p3dx_kinematics.run_recording import CSV_COLUMNS
 import pytest
 from rclpy.node import Node
@@ -49,7 +47,7 @@ class FakeScenario(Node):
     def __init__(self, context):
         super().__init__('fake_scenario', context=context)
         self.odom = self.create_publisher(Odometry, 'odom', STREAM_QOS)
-        self.ideal = self.create_publisher(Odometry, 'ideal_odom', STREAM_QOS)
+        self.ideal = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self.state = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
         self.info = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
         self.goal = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
@@ -289,20 +287,17 @@ def test_main_exits_with_usage_code_on_a_bad_parameter(tmp_path):
     assert code == 2
 
 
-def test_live_mode_runs_the_window_in_this_thread_until_ros_shuts_down(ros_context, tmp_path):
+def test_live_mode_runs_the_window_in_this_thread_until_asked_to_stop(ros_context, tmp_path):
     plotter = PathPlotterNode(context=ros_context, parameter_overrides=[
         sim_time_override(),
         Parameter('scenario', Parameter.Type.STRING, 'teleop'),
         Parameter('results_dir', Parameter.Type.STRING, str(tmp_path)),
         Parameter('show', Parameter.Type.BOOL, True),
     ])
-    executor = _LiveWindowExecutor(context=ros_context)
-    executor.add_node(plotter)
-    stopper = threading.Timer(1.0, lambda: ros_context.shutdown())
-    stopper.start()
+    executor = make_executor(ros_context, plotter)
     start = time.monotonic()
-    executor.spin()  # returns once the context is shut down
-    stopper.join()
+    # A signal would set the latch that run_node passes as should_stop.
+    plotter.run_in_main_thread(executor, lambda: time.monotonic() - start > 1.0)
     assert time.monotonic() - start < 8.0
     plotter.shutdown()
     assert plotter.saved_runs == []  # no data, nothing written

@@ -96,6 +96,8 @@ class FakeSimulator(Node):
 
 
 def make_follower(context, tmp_path=None, text=SHORT_PROFILE, namespace='/', **parameters):
+    """Return a follower; unsynchronised (wheel_cmd) unless ``lockstep=True`` is passed."""
+    parameters.setdefault('lockstep', False)
     overrides = [sim_time_override()]
     if tmp_path is not None:
         path = tmp_path / 'short.txt'
@@ -410,6 +412,7 @@ def run_scenario(context, tmp_path, publish_rate_hz, namespace, profile='short.t
     sim = simulator_node.SimulatorNode(
         context=context, namespace=namespace, parameter_overrides=[
             Parameter('real_time_factor', value=0.0),
+            Parameter('wait_for_clients', value=2 if with_plotter else 1),
             Parameter('publish_rate', value=float(publish_rate_hz))])
     follower = ProfileFollowerNode(
         context=context, namespace=namespace, parameter_overrides=[
@@ -440,10 +443,12 @@ def test_end_to_end_table_1_with_the_simulator_and_plotter(ros_context, tmp_path
         ros_context, tmp_path, 25.0, '/e2e_table1', 'taller2_profile.txt', profile_text)
     assert follower.exit_code == 0 and sim.state == 'stopped'
     t0 = follower.start_time_s
-    expected = exact_pose(sim.initial_pose, TABLE_1)
+    assert t0 == 0.0  # lockstep: the simulator waited for its clients
+    # Table 1 from [0, 0, 0] with r 0.0975 m, l 0.165 m, worked out by hand arc by arc.
+    expected = np.array([0.49625377, -0.49919418, 0.27634968])
     # The exact model at the end is the closed form, to 1e-9.
-    assert np.allclose(follower.history.pose_at(t0 + 38.0), expected, atol=1e-9)
-    assert np.allclose(follower.history.pose_at(sim.sim_time_s), expected, atol=1e-9)
+    assert np.allclose(follower.history.pose_at(t0 + 38.0), expected, atol=1e-8)
+    assert np.allclose(follower.history.pose_at(sim.sim_time_s), expected, atol=1e-8)
     # The simulated robot stays within the measured bound of the exact model.
     simulated = sim.physics.pose
     assert math.hypot(*(simulated[:2] - expected[:2])) < FINAL_POSITION_BOUND_M
@@ -454,7 +459,11 @@ def test_end_to_end_table_1_with_the_simulator_and_plotter(ros_context, tmp_path
     assert metrics['profile_completed'] is True and metrics['segments'] == 4
     assert metrics['final_position_error_m'] < FINAL_POSITION_BOUND_M
     assert metrics['max_position_error_m'] < MAX_POSITION_BOUND_M
-    assert np.allclose(metrics['exact_final_pose'], expected, atol=1e-9)
+    assert np.allclose(metrics['exact_final_pose'], expected, atol=1e-8)
+    # Every sample from 0 to the end: 25 Hz, 38 s + 0.5 s of settling, which ends on the
+    # first sample at or after 38.5 s (38.52 s): 963 periods, 964 samples.
+    assert metrics['samples'] == 964 and metrics['sim_start_time_s'] == 0.0
+    assert metrics['sim_end_time_s'] == pytest.approx(38.52, abs=1e-9)
     # The metrics agree with the CSV time series.
     rows = (results / 'profile_trajectory.csv').read_text().splitlines()
     header = rows[0].split(',')

@@ -306,8 +306,8 @@ def test_table_1_open_loop_through_the_node_is_close_to_the_exact_pose(make_sim)
     assert 0.05 < heading_error < 0.45
 
 
-def test_events_executor_runs_the_node_unpaced_with_commands_and_services(ros_context):
-    """The executor main() uses at real_time_factor 0 (a zero-period timer, no guard)."""
+def test_events_executor_runs_the_node_unpaced_then_paced(ros_context):
+    """The executor main() uses (a zero-period timer, no guard condition), at 0 then 1."""
     from rclpy.experimental import EventsExecutor
     sim = SimulatorNode(context=ros_context, parameter_overrides=[
         Parameter('real_time_factor', value=0.0), Parameter('autostart', value=False),
@@ -325,8 +325,11 @@ def test_events_executor_runs_the_node_unpaced_with_commands_and_services(ros_co
         run_until(executor, sim, 2.0)
         assert sim.physics.pose[0] > 0.4
         assert spin_until(executor, lambda: len(probe.odoms) > 10, 2.0)
-        refused = sim.set_parameters([Parameter('real_time_factor', value=1.0)])[0]
-        assert not refused.successful and 'restart' in refused.reason
+        assert sim.set_parameters([Parameter('real_time_factor', value=1.0)])[0].successful
+        paced_from_s, wall_from_s = sim.sim_time_s, time.monotonic()
+        spin_until(executor, lambda: time.monotonic() - wall_from_s > 0.5, 2.0)
+        paced_s = sim.sim_time_s - paced_from_s
+        assert 0.3 < paced_s < 0.7
     finally:
         executor.shutdown()
         sim.destroy_node()

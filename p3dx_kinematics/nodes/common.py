@@ -1,5 +1,7 @@
 """Helpers shared by every node: parameter declaration, the main loop, message conversions."""
 
+import contextlib
+import io
 import math
 import signal
 import sys
@@ -13,13 +15,24 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+
+try:
+    from rclpy.experimental import EventsExecutor
+except ImportError:  # pragma: no cover - rclpy before Jazzy
+    EventsExecutor = None
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
 SPIN_SLICE_S = 0.1
 """Longest wait [s, wall clock] of run_node's executor before it looks for a signal."""
+IDEAL_ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""QoS of ``ideal_odom``: a recorder matched a moment late still gets the first samples."""
 
 
 def declare_parameter(node, name, default, description, *, value_range=None, read_only=False,
@@ -139,46 +152,115 @@ def init_rclpy(args, **init_options):
     return True
 
 
-def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
-             rclpy_signal_handlers=False):
+def make_executor(context=None):
+    """
+    Return the executor of the package's nodes: rclpy's EventsExecutor where it exists.
+
+    It dispatches a callback in about 15 us against about 200 us for the wait-set
+    SingleThreadedExecutor, whose wait-set rebuild grows with every publisher, subscription
+    and service of its nodes: that is what lets a lockstep run, with several callbacks per
+    sample, go many times faster than real time. It serves callbacks in arrival order;
+    lockstep makes the results independent of that order. It has no guard conditions and
+    its ``spin()`` does not return on shutdown in rclpy 7.1, so the nodes use timers and
+    ``spin_once`` slices only.
+    """
+    if EventsExecutor is None:
+        return SingleThreadedExecutor(context=context)
+    try:
+        return EventsExecutor(context=context)
+    except io.UnsupportedOperation:
+        # It enables faulthandler on sys.stderr, which needs a file descriptor: a captured
+        # stderr (pytest, an IDE console) has none, the process's own stderr has.
+        with contextlib.redirect_stderr(sys.__stderr__):
+            return EventsExecutor(context=context)
+
+
+class SignalLatch:
+    """
+    SIGINT, SIGTERM and SIGHUP noted as a request to stop, never as an exception.
+
+    A node's callbacks and its ``shutdown()`` (zero command, saving results) are never cut
+    short: the first signal asks the spin loop to end, a second one while the node shuts
+    down is noted and not obeyed, a third raises KeyboardInterrupt to abort the rest.
+    ``received`` is the first signal's number, or None.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    ABORT_COUNT = 3
+
+    def __init__(self):
+        """Install the handlers (main thread only)."""
+        self.received = None
+        self.count = 0
+        for signal_number in self.SIGNALS:
+            signal.signal(signal_number, self._on_signal)
+
+    @property
+    def stop_requested(self):
+        """Return whether a signal asked the process to stop."""
+        return self.received is not None
+
+    def _on_signal(self, signal_number, _frame):
+        self.count += 1
+        if self.received is None:
+            self.received = signal_number
+        elif self.count >= self.ABORT_COUNT:
+            raise KeyboardInterrupt
+        else:
+            print(f'{signal.Signals(signal_number).name}: still finishing (saving, stopping the '
+                  f'robot); send it {self.ABORT_COUNT - self.count} more time(s) to abort',
+                  file=sys.stderr)
+
+    @property
+    def exit_code(self):
+        """Return the conventional exit code of the first signal (128 + its number)."""
+        return 128 + int(self.received)
+
+
+def run_node(node_factory, args=None, executor_factory=make_executor):
     """
     Run one node the ROS 2 way and return the process exit code.
 
     ``node_factory(args)`` builds the node (after ``rclpy.init``). A node with a
     ``finished`` attribute (an rclpy Future) is spun until that future is done and the
-    process exits with the node's ``exit_code``; other nodes spin until Ctrl-C.
+    process exits with the node's ``exit_code``; other nodes spin until a signal. A node
+    with a ``run_in_main_thread(executor, should_stop)`` method (a GUI) runs it instead of
+    the spin loop.
 
     An ``InputError`` raised while building or spinning the node is a user mistake: one
     error line, exit code 2, no traceback; so are ROS arguments that rcl cannot parse.
-    Ctrl-C and SIGTERM end it quietly; the node's ``shutdown()`` method, if it has one,
-    runs before the node is destroyed (to stop the robot, save results, ...).
-
-    rclpy's own SIGINT/SIGTERM handler shuts the context down at once, and a node could
-    then no longer publish the zero command of its ``shutdown()``. So by default SIGINT,
-    SIGTERM and SIGHUP (the terminal closed) raise KeyboardInterrupt in Python instead,
-    and wait-set executors spin in slices of ``SPIN_SLICE_S`` so that the signal is seen
-    even while no ROS event arrives (e.g. with sim time standing still).
-    ``rclpy_signal_handlers`` keeps rclpy's handlers, which wake any executor at once,
-    for nodes whose ``shutdown()`` needs no ROS (the simulator, path_plotter).
+    SIGINT (Ctrl-C), SIGTERM and SIGHUP (the terminal closed) end it quietly through a
+    ``SignalLatch``: the executor spins in slices of ``SPIN_SLICE_S`` and looks for the
+    signal between them, so it is seen within that time whatever the node is waiting for
+    (sim time standing still, a paused simulator). The node's ``shutdown()`` method, if it
+    has one, then runs with the ROS context still alive (to publish a zero command, leave
+    lockstep, save results) before the node is destroyed. A node with a ``finished``
+    future that a signal interrupts exits 128 + the signal's number (130 for Ctrl-C).
     """
-    options = SignalHandlerOptions.ALL if rclpy_signal_handlers else SignalHandlerOptions.NO
-    if not init_rclpy(args, signal_handler_options=options):
+    if not init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
-    if not rclpy_signal_handlers:
-        for signal_number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(signal_number, signal.default_int_handler)
+    latch = SignalLatch()
     node = None
     code = EXIT_OK
     try:
         node = node_factory(args)
         executor = executor_factory()
         executor.add_node(node)
-        _spin(executor, getattr(node, 'finished', None), sliced=not rclpy_signal_handlers)
+        foreground = getattr(node, 'run_in_main_thread', None)
+        finished = getattr(node, 'finished', None)
+        if callable(foreground):
+            foreground(executor, lambda: latch.stop_requested)
+        else:
+            spin_in_slices(executor, lambda: latch.stop_requested, finished)
+        if latch.stop_requested and finished is not None and not finished.done():
+            node.get_logger().warning(
+                f'interrupted by {signal.Signals(latch.received).name}: robot stopped')
+            code = latch.exit_code
     except InputError as error:
         print(f'error: {error}', file=sys.stderr)
         code = EXIT_USAGE
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        code = latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
     finally:
         if node is not None:
             shutdown = getattr(node, 'shutdown', None)
@@ -191,15 +273,10 @@ def run_node(node_factory, args=None, executor_factory=SingleThreadedExecutor,
     return code
 
 
-def _spin(executor, finished, sliced):
-    """Spin until ``finished`` is done (or forever); ``sliced``: in SPIN_SLICE_S waits."""
-    if not sliced:
-        if finished is None:
-            executor.spin()
-        else:
-            executor.spin_until_future_complete(finished)
-        return
-    while executor.context.ok() and not (finished is not None and finished.done()):
+def spin_in_slices(executor, should_stop, finished=None):
+    """Spin in SPIN_SLICE_S slices until ``should_stop()``, ``finished`` is done or shutdown."""
+    while executor.context.ok() and not should_stop() \
+            and not (finished is not None and finished.done()):
         if finished is None:
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
         else:

@@ -18,7 +18,8 @@ import threading
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, init_rclpy
+from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, \
+    init_rclpy, make_executor
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
@@ -26,12 +27,10 @@ from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKe
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 SCENARIOS = ('profile', 'go_to_pose', 'teleop')
 GO_TO_POSE_START = (0.0, 0.0, -math.pi)
-EXIT_INTERRUPTED = 130
 NO_TTY_MESSAGE_DEMO = (
     'p3dx_demo teleop reads the keyboard and needs an interactive terminal (stdin is not '
     'a TTY): start it from a terminal')
@@ -121,10 +120,14 @@ class Scenario:
             if problem is not None:
                 raise InputError(problem)
             initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
+            # The simulator starts once its lockstep clients are there: path_plotter, and
+            # the scenario node unless it is teleop (which drives unsynchronised).
+            clients = [node for node in self.nodes if getattr(node, 'lockstep', None)]
             self.simulator = self._add(SimulatorNode(
                 context=context, parameter_overrides=_parameters(
                     real_time_factor=float(options.real_time_factor),
-                    initial_pose=[float(v) for v in initial_pose])))
+                    initial_pose=[float(v) for v in initial_pose],
+                    wait_for_clients=sum(node.lockstep.enabled for node in clients))))
         except BaseException:
             for node in self.nodes:
                 node.destroy_node()
@@ -213,16 +216,13 @@ def run_scenario(name, options, context, key_source=None):
     """
     Run one scenario to its end; return ``(exit code, metrics dict or None)``.
 
-    One SingleThreadedExecutor spins all three nodes in a worker thread; the main thread
-    keeps the live plot window (Qt wants it). It serves the callbacks in turn, so at
-    real_time_factor 0 the controller answers every odom message before the simulator
-    steps its next chunk. rclpy's MultiThreadedExecutor was measured here and is not used:
-    under Python's GIL its thread hand-offs cost so much that the paced simulator managed
-    3.1 s of sim time in 12 s of wall time (100 % CPU), against 11.9 s in 12 s at 37 %
-    CPU with one thread, and at real_time_factor 0 the simulator outran the controller.
+    One executor (``make_executor``) spins all three nodes in a worker thread; the main
+    thread keeps the live plot window (Qt wants it). The simulator waits for its lockstep
+    clients (path_plotter and the scenario node) before it starts and before every step,
+    so the run gives the same samples as under ``ros2 launch`` or in separate terminals.
     """
+    executor = make_executor(context=context)
     scenario = Scenario(name, options, context, key_source)
-    executor = SingleThreadedExecutor(context=context)
     for node in scenario.nodes:
         executor.add_node(node)
     spinner = _ScenarioSpinner(scenario, executor, options.timeout)

@@ -3,11 +3,14 @@ The ``go_to_pose`` node: drives the robot to a goal pose with Siegwart's polar c
 
 Assignment point 4. The start is the first ``odom`` pose; on every ``odom`` message (sim
 time, at most ``control_rate`` times per second) the control law of
-``p3dx_kinematics.polar_control`` gives the twist sent on ``cmd_vel``. Each command is also
-recorded in a ``CommandHistory`` whose exact pose is published on ``ideal_odom`` with the
-odom stamp. When the goal is reached (or ``timeout`` runs out) the robot is stopped, the
-final figures go out on ``scenario_info`` and ``p3dx_sim/stop`` is called, so that
-path_plotter saves the ``go_to_pose_*`` results.
+``p3dx_kinematics.polar_control`` gives the twist. As a lockstep client (parameter
+``lockstep``, default true) the node answers each odom sample with that twist as wheel
+speeds, so the command acts from the sample's own sim time on; unsynchronised, it publishes
+the twist on ``cmd_vel``. Each command is also recorded in a ``CommandHistory`` whose exact
+pose is published on ``ideal_odom`` with the odom stamp. When the goal is reached (or
+``timeout`` runs out) the robot is stopped, the final figures go out on ``scenario_info``
+and ``p3dx_sim/stop`` is called instead of an answer, so that the run ends on that very
+sample and path_plotter saves the ``go_to_pose_*`` results.
 
 Usage: ``go_to_pose [x y theta] [--ros-args -p k_rho:=1.0 ...]``; three positional numbers
 override the ``goal`` parameter.
@@ -23,9 +26,10 @@ from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import (
-    declare_parameter, EXIT_FAILURE, EXIT_OK, make_odometry, pose_from_odometry,
+    declare_parameter, EXIT_FAILURE, EXIT_OK, IDEAL_ODOM_QOS, make_odometry, pose_from_odometry,
     refuse_parameter_changes, run_node, stamp_to_seconds, with_sim_time_default,
     yaw_to_quaternion)
+from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
     DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
@@ -102,7 +106,7 @@ class GoToPoseNode(Node):
             self.get_logger().warning(self.controller.warning)
 
         self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
-        self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', 10)
+        self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
         self._info_pub = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
@@ -111,6 +115,7 @@ class GoToPoseNode(Node):
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
         refuse_parameter_changes(
             self, 'go_to_pose reads its parameters once, at start: restart it to change them')
+        self.lockstep = LockstepClient(self, enabled=self._lockstep)
 
         self.history = None
         self.start_time_s = None
@@ -120,6 +125,7 @@ class GoToPoseNode(Node):
         self._last_stamp_s = None
         self._next_control_s = None
         self._stop_timer = None
+        self._last_wheels = (0.0, 0.0)
         self._publish_goal_pose()
         self._publish_scenario_info({})
         x, y, theta = self.goal
@@ -186,6 +192,10 @@ class GoToPoseNode(Node):
         self._timeout = declare_parameter(
             self, 'timeout', 600.0,
             'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6))
+        self._lockstep = declare_parameter(
+            self, 'lockstep', True,
+            'answer every odom sample with the command (lockstep client of the simulator); '
+            'false: publish cmd_vel unsynchronised')
         self._stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
             'call p3dx_sim/stop when the goal is reached or the timeout runs out')
@@ -212,8 +222,9 @@ class GoToPoseNode(Node):
         return (f'goal [{x:.1f}, {y:.1f}, {math.degrees(theta):.0f} deg], {self._gains_text()}, '
                 f'max speed {self._max_linear_speed:g} m/s')
 
-    def _publish_scenario_info(self, metrics):
-        info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics}
+    def _publish_scenario_info(self, metrics, final=False):
+        info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics,
+                'final': final}
         self._info_pub.publish(String(data=json.dumps(info)))
 
     def _publish_goal_pose(self):
@@ -224,6 +235,15 @@ class GoToPoseNode(Node):
         msg.pose.position.y = float(self.goal[1])
         msg.pose.orientation = yaw_to_quaternion(self.goal[2])
         self._goal_pub.publish(msg)
+
+    def _command(self, stamp, linear_m_s, angular_rad_s):
+        """Send the twist that acts from the odom sample ``stamp`` on."""
+        if not self.lockstep.enabled:
+            self._publish_twist(linear_m_s, angular_rad_s)
+            return
+        right, left = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
+        self._last_wheels = (left, right)
+        self.lockstep.answer(stamp, self._last_wheels)
 
     def _publish_twist(self, linear_m_s, angular_rad_s):
         msg = Twist()
@@ -243,12 +263,21 @@ class GoToPoseNode(Node):
                 self._abort(f'the simulation was reset (sim time went back from '
                             f'{self._last_stamp_s:.3f} s to {stamp_s:.3f} s)', stamp_s)
             return
+        repeated = stamp_s == self._last_stamp_s
         self._last_stamp_s = stamp_s
-        if self.result is None and stamp_s + 1e-9 >= self._next_control_s:
-            self._control(stamp_s, pose, msg.twist.twist.linear.x, msg.twist.twist.angular.z)
+        # The exact pose at t does not depend on the command for t: publish it first, before
+        # a finishing run calls p3dx_sim/stop.
         velocity = self.history.body_velocity_at(stamp_s)
         self._ideal_pub.publish(make_odometry(
             msg.header.stamp, self.history.pose_at(stamp_s), velocity[0], velocity[2]))
+        if self.result is not None:
+            return
+        if not repeated and stamp_s + 1e-9 >= self._next_control_s:
+            self._control(msg.header.stamp, stamp_s, pose, msg.twist.twist.linear.x,
+                          msg.twist.twist.angular.z)
+        elif self.lockstep.enabled:
+            # Between control instants (or a sample sent again) the last command holds.
+            self.lockstep.answer(msg.header.stamp, self._last_wheels)
 
     def _on_sim_state(self, msg):
         # The sim clock stands still once stopped: the sim-time timeout would never come.
@@ -259,6 +288,7 @@ class GoToPoseNode(Node):
     def _abort(self, reason, stamp_s):
         """End the run without the goal: zero twist, exit code 1, no p3dx_sim/stop call."""
         self._publish_twist(0.0, 0.0)
+        self.lockstep.leave()
         self.result = {
             'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
             'aborted': reason, **self._gains_metrics(),
@@ -266,7 +296,7 @@ class GoToPoseNode(Node):
         self.exit_code = EXIT_FAILURE
         self.get_logger().error(
             f'{reason} after {stamp_s - self.start_time_s:.2f} s of sim time; robot stopped')
-        self._publish_scenario_info(self.result)
+        self._publish_scenario_info(self.result, final=True)
         self._complete()
 
     def _start(self, stamp_s, pose):
@@ -277,7 +307,7 @@ class GoToPoseNode(Node):
         self.get_logger().info(
             f'start [{pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f} rad] at t={stamp_s:.3f} s')
 
-    def _control(self, stamp_s, pose, measured_linear, measured_angular):
+    def _control(self, stamp, stamp_s, pose, measured_linear, measured_angular):
         period = 1.0 / self._control_rate
         # A fixed schedule: late messages do not shift the following control instants.
         while self._next_control_s <= stamp_s + 1e-9:
@@ -286,17 +316,22 @@ class GoToPoseNode(Node):
         self.last_command = command
         elapsed = stamp_s - self.start_time_s
         if command.done:
-            self._finish(stamp_s, pose, reached=True)
+            self._finish(stamp, stamp_s, pose, reached=True)
             return
         if elapsed >= self._timeout:
-            self._finish(stamp_s, pose, reached=False)
+            self._finish(stamp, stamp_s, pose, reached=False)
             return
         self.history.set_twist(stamp_s, command.linear_m_s, command.angular_rad_s)
-        self._publish_twist(command.linear_m_s, command.angular_rad_s)
+        self._command(stamp, command.linear_m_s, command.angular_rad_s)
 
-    def _finish(self, stamp_s, pose, reached):
+    def _finish(self, stamp, stamp_s, pose, reached):
+        """
+        Zero the command at ``stamp``, publish the final figures, stop the simulation.
+
+        In lockstep the p3dx_sim/stop call takes the place of the answer to ``stamp``: the
+        simulator takes no step past it, so the run ends on the sample that decided it.
+        """
         self.history.set_twist(stamp_s, 0.0, 0.0)
-        self._publish_twist(0.0, 0.0)
         elapsed = stamp_s - self.start_time_s
         distance = math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1])
         # Same sign and name as path_plotter's metric: theta - theta_goal. (Its
@@ -325,13 +360,17 @@ class GoToPoseNode(Node):
                 f'timeout: goal not reached after {elapsed:.2f} s of sim time (timeout '
                 f'{self._timeout:g} s); distance {distance:.4f} m, heading error '
                 f'{heading_error:.2f} deg; robot stopped')
-        self._publish_scenario_info(self.result)
+        self._publish_scenario_info(self.result, final=True)
         if not self._stop_sim_when_done:
+            self._command(stamp, 0.0, 0.0)
             self._complete()
         elif not self._stop_client.service_is_ready():
             self.get_logger().warning('p3dx_sim/stop is not available; not stopping the sim')
+            self._command(stamp, 0.0, 0.0)
             self._complete()
         else:
+            if not self.lockstep.enabled:
+                self._publish_twist(0.0, 0.0)
             self._stop_client.call_async(Trigger.Request()).add_done_callback(
                 lambda _future: self._complete())
             # The sim clock stops with the sim: wait on the wall clock for a lost answer.
@@ -344,15 +383,17 @@ class GoToPoseNode(Node):
         self._complete()
 
     def _complete(self):
+        self.lockstep.leave()
         if self._stop_timer is not None:
             self._stop_timer.cancel()
         if not self.finished.done():
             self.finished.set_result(self.exit_code)
 
     def shutdown(self):
-        """Send a zero twist (the robot must not keep the last command)."""
+        """Send a zero twist (the robot must not keep the last command) and leave lockstep."""
         if self.context.ok():
             self._publish_twist(0.0, 0.0)
+            self.lockstep.leave()
 
 
 def main(args=None):

@@ -3,10 +3,15 @@ ROS 2 node ``path_plotter``: live path plot, error over sim time, results at the
 
 Subscribes ``odom`` (the simulated robot), ``ideal_odom`` (the exact model, when the
 scenario publishes it), ``p3dx_sim/state``, and the project topics ``scenario_info`` and
-``goal_pose``. A sample's time is its header stamp (simulation time). When the sim reports
-``stopped`` and the run has unsaved data, and on shutdown (Ctrl-C, SIGTERM), it writes
-``<scenario>_trajectory.png``, ``<scenario>_error.png`` (not for teleop),
-``<scenario>_trajectory.csv`` and ``<scenario>_metrics.json`` into ``results_dir``.
+``goal_pose``. A sample's time is its header stamp (simulation time). It is a lockstep
+client (``p3dx_kinematics.nodes.lockstep``, parameter ``lockstep``): it answers every odom
+sample once it is recorded, so the simulator never runs ahead of it. When the sim reports
+``stopped`` (which it does only after this node answered the last sample) and the run is
+complete, that is the exact model has reached the last odom stamp and the scenario node's
+final ``scenario_info`` is in, it writes ``<scenario>_trajectory.png``,
+``<scenario>_error.png`` (not for teleop), ``<scenario>_trajectory.csv`` and
+``<scenario>_metrics.json`` into ``results_dir``; on shutdown (Ctrl-C, SIGTERM) it saves what
+it has. A run of fewer than two samples is never saved.
 
 An odom stamp older than the run's last one (a sim reset) starts a new run; the old run,
 if it has unsaved data, is saved first (the new run later overwrites the same files).
@@ -20,37 +25,41 @@ spins in a background thread; data cross over under a lock, as a copied snapshot
 from dataclasses import dataclass, field
 import json
 import math
-import signal
 import threading
-import traceback
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, pose_from_odometry, \
-    quaternion_to_yaw, run_node, stamp_to_seconds, with_sim_time_default
+    quaternion_to_yaw, run_node, spin_in_slices, stamp_to_seconds, with_sim_time_default
+from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
 from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
 SCENARIOS = ('teleop', 'profile', 'go_to_pose')
-# Wall-clock wait between ``stopped`` and the save: the last odom / ideal_odom /
-# scenario_info messages travel on other topics and may be delivered just after it.
-SAVE_DELAY_S = 0.2
+# Longest wall-clock wait [s] after ``stopped`` for the last ideal_odom sample and the final
+# scenario_info (other topics than odom, so they may arrive just after it): a scenario
+# node that died must not keep the results unsaved.
+COMPLETE_WAIT_LIMIT_S = 5.0
+# Wall-clock period [s] of the check for a complete run after ``stopped``.
+COMPLETE_CHECK_PERIOD_S = 0.05
 # ideal_odom samples older than the run's last one, held for the run after a reset.
 MAX_PENDING_EXACT = 10000
 
-# Best effort is compatible with both reliable and best-effort publishers; the deep queue
-# keeps every sample when the executor is briefly busy (e.g. while saving).
-POSE_STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
-                             reliability=ReliabilityPolicy.BEST_EFFORT,
-                             durability=DurabilityPolicy.VOLATILE)
+# Reliable, with a deep queue that keeps every sample when the executor is briefly busy
+# (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
+ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+IDEAL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -101,6 +110,10 @@ class PathPlotterNode(Node):
         self.redraw_rate_hz = declare_parameter(
             self, 'redraw_rate', 10.0, 'Live window redraw rate [Hz] (wall clock)',
             value_range=(0.5, 60.0), read_only=True)
+        lockstep = declare_parameter(
+            self, 'lockstep', True,
+            'Answer every odom sample (lockstep client): the simulator never runs ahead of '
+            'the recording', read_only=True)
         if self.scenario not in SCENARIOS:
             raise InputError(f'parameter scenario: {self.scenario!r} is not a scenario; '
                              f'expected one of {", ".join(SCENARIOS)}')
@@ -120,14 +133,16 @@ class PathPlotterNode(Node):
         self._saved_version = 0
         self._snapshot_key = None
         self._save_timer = None
+        self._stopped_at = None
         self._shut_down = False
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
 
-        self.create_subscription(Odometry, 'odom', self._on_odom, POSE_STREAM_QOS)
-        self.create_subscription(Odometry, 'ideal_odom', self._on_ideal_odom, POSE_STREAM_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
+        self.create_subscription(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(String, 'scenario_info', self._on_scenario_info, LATCHED_QOS)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS)
+        self.lockstep = LockstepClient(self, enabled=lockstep)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
             f'({"live window" if self.show else "headless"})')
@@ -165,6 +180,11 @@ class PathPlotterNode(Node):
     # ---- subscriptions ------------------------------------------------------------------
 
     def _on_odom(self, msg):
+        self._record_odom(msg)
+        self.lockstep.answer(msg.header.stamp)
+        self._save_if_complete()
+
+    def _record_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
         if not all(math.isfinite(v) for v in pose):
@@ -184,6 +204,7 @@ class PathPlotterNode(Node):
                     self._recording.add_exact_pose(pending_time_s, pending_pose)
                 self._pending_exact = []
                 self._cancel_save_timer()
+                self._stopped_at = None
                 self.get_logger().info(
                     f'odom time went back from {last:.3f} s to {time_s:.3f} s (sim reset): '
                     f'run {self._run_index} starts')
@@ -207,11 +228,14 @@ class PathPlotterNode(Node):
                 return
             if self._recording.add_exact_pose(time_s, pose):
                 self._version += 1
+        self._save_if_complete()
 
     def _on_state(self, msg):
         self.sim_state = msg.data
         if msg.data == 'stopped' and self.has_unsaved_data:
+            self._stopped_at = self._steady_clock.now()
             self._schedule_save()
+            self._save_if_complete()
 
     def _on_scenario_info(self, msg):
         try:
@@ -230,8 +254,10 @@ class PathPlotterNode(Node):
                 f'scenario_info is about {scenario!r} but parameter scenario is '
                 f'{self.scenario!r}; files keep the prefix {self.scenario!r}')
         with self._lock:
-            self._recording.set_info(title=info.get('title'), metrics=metrics)
+            self._recording.set_info(title=info.get('title'), metrics=metrics,
+                                     final=info.get('final'))
             self._version += 1
+        self._save_if_complete()
 
     def _on_goal(self, msg):
         position = msg.pose.position
@@ -244,11 +270,34 @@ class PathPlotterNode(Node):
 
     # ---- saving -------------------------------------------------------------------------
 
+    def _missing_for_save(self):
+        """Return what the stopped run still waits for (empty: complete), under the lock."""
+        recording = self._recording
+        missing = []
+        if recording.has_exact and recording.exact.last_time_s < recording.sim.last_time_s:
+            missing.append(f'ideal_odom up to {recording.sim.last_time_s:.3f} s (has '
+                           f'{recording.exact.last_time_s:.3f} s)')
+        if recording.final is False:
+            missing.append('the final scenario_info')
+        return missing
+
+    def _save_if_complete(self):
+        if self._stopped_at is None:
+            return
+        with self._lock:
+            missing = self._missing_for_save()
+        if missing:
+            return
+        self._stopped_at = None
+        with self._lock:
+            self._cancel_save_timer()
+        self.save_current_run(reason='stopped')
+
     def _schedule_save(self):
         with self._lock:
             if self._save_timer is not None:
                 return
-            self._save_timer = self.create_timer(SAVE_DELAY_S, self._on_save_timer,
+            self._save_timer = self.create_timer(COMPLETE_CHECK_PERIOD_S, self._on_save_timer,
                                                  clock=self._steady_clock)
 
     def _cancel_save_timer(self):
@@ -258,8 +307,21 @@ class PathPlotterNode(Node):
             self._save_timer = None
 
     def _on_save_timer(self):
+        if self._stopped_at is None:
+            with self._lock:
+                self._cancel_save_timer()
+            return
+        waited_s = (self._steady_clock.now() - self._stopped_at).nanoseconds * 1e-9
+        if waited_s < COMPLETE_WAIT_LIMIT_S:
+            self._save_if_complete()
+            return
         with self._lock:
+            missing = self._missing_for_save()
             self._cancel_save_timer()
+        self._stopped_at = None
+        self.get_logger().warning(
+            f'simulation stopped {COMPLETE_WAIT_LIMIT_S:g} s ago, still no '
+            f'{" and no ".join(missing)}: saving the run as it is')
         self.save_current_run(reason='stopped')
 
     def save_current_run(self, reason='request'):
@@ -272,10 +334,11 @@ class PathPlotterNode(Node):
         with self._lock:
             if not self._dirty_locked():
                 return None
-            if self._run_index > 0 and len(self._recording.sim) < 2:
+            if len(self._recording.sim) < 2:
+                kept = (f' (the files keep run {self._run_index - 1})' if self._run_index
+                        else '')
                 self.get_logger().info(
-                    f'run {self._run_index} has a single sample: not saved (the files keep '
-                    f'run {self._run_index - 1})')
+                    f'run {self._run_index} has a single sample: not saved{kept}')
                 return None
             run = (self._run_index, self._recording.copy(), self._version)
         return self._save(*run, reason=reason)
@@ -304,6 +367,27 @@ class PathPlotterNode(Node):
             + f', into {self.writer.results_dir}')
         return saved
 
+    def run_in_main_thread(self, executor, should_stop):
+        """
+        Spin until ``should_stop()``; with ``show``, the live window runs in this thread.
+
+        Qt wants the main thread, so rclpy then spins in a background thread; the window
+        closes when the spinning ends, and the spinning ends when the window is closed.
+        """
+        if not self.show:
+            spin_in_slices(executor, should_stop)
+            return
+        window_closed = threading.Event()
+        spinner = threading.Thread(
+            target=spin_in_slices, name='rclpy_spin', daemon=True,
+            args=(executor, lambda: should_stop() or window_closed.is_set()))
+        spinner.start()
+        try:
+            run_live_window(self, lambda: should_stop() or not spinner.is_alive())
+        finally:
+            window_closed.set()
+            spinner.join()
+
     def shutdown(self):
         """Save the current run if it has unsaved data (Ctrl-C, SIGTERM, window closed)."""
         if self._shut_down:
@@ -311,6 +395,8 @@ class PathPlotterNode(Node):
         self._shut_down = True
         with self._lock:
             self._cancel_save_timer()
+        if self.context.ok():
+            self.lockstep.leave()
         self.save_current_run(reason='shutdown')
 
 
@@ -333,48 +419,9 @@ def run_live_window(node, should_quit):
     return window
 
 
-class _LiveWindowExecutor(SingleThreadedExecutor):
-    """
-    An executor whose ``spin`` runs the Qt live window in this thread, rclpy in another.
-
-    Used by ``main`` through ``run_node``; a node with ``show`` false spins as usual.
-    """
-
-    def spin(self):
-        nodes = self.get_nodes()
-        node = nodes[0] if nodes else None
-        if node is None or not getattr(node, 'show', False):
-            super().spin()
-            return
-        quit_requested = threading.Event()
-        previous = {sig: signal.signal(sig, lambda *_: quit_requested.set())
-                    for sig in (signal.SIGINT, signal.SIGTERM)}
-        spinner = threading.Thread(target=self._spin_quietly, name='rclpy_spin', daemon=True)
-        spinner.start()
-        try:
-            run_live_window(node, lambda: (quit_requested.is_set() or not spinner.is_alive()
-                                           or not self.context.ok()))
-        finally:
-            self.shutdown(timeout_sec=2.0)
-            spinner.join(timeout=2.0)
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
-
-    def _spin_quietly(self):
-        # The window polls this thread: when it ends (shut down, or an error), it closes.
-        try:
-            super().spin()
-        except ExternalShutdownException:
-            pass
-        except Exception:  # noqa: B902 - reported here, the main thread only sees the end
-            traceback.print_exc()
-
-
 def main(args=None):
     """Run the path_plotter node on sim time (unless the arguments say); return the exit code."""
-    # rclpy's signal handlers may shut the context down: saving needs no ROS.
-    return run_node(lambda _args: PathPlotterNode(), with_sim_time_default(args),
-                    executor_factory=_LiveWindowExecutor, rclpy_signal_handlers=True)
+    return run_node(lambda _args: PathPlotterNode(), with_sim_time_default(args))
 
 
 if __name__ == '__main__':

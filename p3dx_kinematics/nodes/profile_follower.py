@@ -2,10 +2,14 @@
 The ``profile_follower`` node: drive a wheel-speed profile file on simulation time (point 3).
 
 It reads the profile at start-up (a bad file ends the node with exit code 2 before anything
-moves), waits until the simulator reports ``running`` and its clock has advanced, and then
-plays the profile from that simulation time t0. Segment ``i`` starts at exactly
-``t0 + d_0 + ... + d_(i-1)`` in simulation time: the switch is checked on every odom message
-and on every tick of a sim-time timer, never against the wall clock or a callback count.
+moves) and plays it from the sim time t0 of the first odom sample it is given. As a lockstep
+client (parameter ``lockstep``, default true) it answers every odom sample with the wheel
+speeds of the segment in force at that sample's time, and the simulator steps no further
+until it has: segment ``i`` acts from exactly ``t0 + d_0 + ... + d_(i-1)`` (a publish
+instant when the durations are multiples of the publish period), in every process layout.
+Unsynchronised (``lockstep`` false) it waits until the simulator reports ``running`` and its
+clock has advanced, and republishes ``wheel_cmd`` on a sim-time timer; the switch is then
+checked on every odom message and timer tick, never against the wall clock.
 
 Alongside, it publishes ``ideal_odom``: the exact pose of the kinematic model driven by the
 same profile, in closed form at the stamp of every simulator odom message
@@ -14,8 +18,8 @@ advance, so each segment is fed in at its nominal switch time). It cannot drift,
 the callback rate: this is the seed's "posicion exacta".
 
 After the last segment it commands zero, waits ``settle_time`` [s] of simulation time,
-publishes the final ``scenario_info`` and calls ``p3dx_sim/stop`` (``stop_sim_when_done``),
-which makes path_plotter save the results.
+publishes the final ``scenario_info`` and calls ``p3dx_sim/stop`` (``stop_sim_when_done``) in
+place of the answer to the last sample, which makes path_plotter save the results.
 
 Usage: ``profile_follower [profile] [--ros-args -p command_rate:=50.0 ...]``; a positional
 file name (as the seed passed it) overrides the ``profile`` parameter.
@@ -28,7 +32,9 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, EXIT_FAILURE, EXIT_OK, \
-    make_odometry, pose_from_odometry, refuse_parameter_changes, run_node, stamp_to_seconds
+    IDEAL_ODOM_QOS, make_odometry, pose_from_odometry, refuse_parameter_changes, run_node, \
+    stamp_to_seconds
+from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.profiles import load_profile
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
@@ -91,6 +97,10 @@ class ProfileFollowerNode(Node):
             self, 'settle_time', 1.0,
             'simulation time [s] to wait at zero command after the last segment before '
             'stopping the simulation', value_range=(0.0, 3600.0))
+        self.lockstep_enabled = declare_parameter(
+            self, 'lockstep', True,
+            'answer every odom sample with the wheel command (lockstep client of the '
+            'simulator); false: republish wheel_cmd unsynchronised at command_rate')
         self.stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
             'call p3dx_sim/stop when the profile is over (path_plotter then saves results)')
@@ -129,12 +139,14 @@ class ProfileFollowerNode(Node):
                          'profile_duration_s': self.profile.total_duration_s}
 
         self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
-        self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', COMMAND_QOS)
+        self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._info_publisher = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
-        self._command_timer = self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
+        self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled)
+        if not self.lockstep.enabled:
+            self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
         self._stop_timeout_timer = None
         self._last_odom_s = None
         refuse_parameter_changes(
@@ -164,7 +176,7 @@ class ProfileFollowerNode(Node):
             self.get_logger().error(
                 f'the simulation stopped at t={self._now_s:.3f} s, before the profile ended')
             self._metrics['profile_completed'] = False
-            self._publish_scenario_info()
+            self._publish_scenario_info(final=True)
             self._complete(EXIT_FAILURE)
 
     def _on_odom(self, msg):
@@ -176,14 +188,17 @@ class ProfileFollowerNode(Node):
         if self._metrics.get('aborted'):
             return
         if self.phase == WAITING:
-            if self.sim_state != 'running' or stamp_s <= 0.0:
+            if not self.lockstep.enabled and (self.sim_state != 'running' or stamp_s <= 0.0):
                 return
             self._start(stamp_s, pose_from_odometry(msg))
-        else:
-            self._tick(stamp_s)
+        # The exact pose at t does not depend on the command for t: publish it first, before
+        # the end of the profile calls p3dx_sim/stop.
         pose = self.history.pose_at(stamp_s)
         vx, _, omega = self.history.body_velocity_at(stamp_s)
         self._ideal_publisher.publish(make_odometry(msg.header.stamp, pose, vx, omega))
+        self._tick(stamp_s)
+        if self.phase in (RUNNING, SETTLING):
+            self.lockstep.answer(msg.header.stamp, self._wheel_command())
 
     def _abort_on_reset(self, stamp_s):
         # The exact model and the segment schedule belong to the old time line.
@@ -192,7 +207,7 @@ class ProfileFollowerNode(Node):
         self.get_logger().error(f'{reason}; wheels stopped; start the profile again')
         self._metrics['profile_completed'] = False
         self._metrics['aborted'] = reason
-        self._publish_scenario_info()
+        self._publish_scenario_info(final=True)
         self._complete(EXIT_FAILURE)
 
     def _on_timer(self):
@@ -232,7 +247,6 @@ class ProfileFollowerNode(Node):
         self.get_logger().info(
             f'simulator running: profile starts at t0={time_s:.3f} s from pose '
             f'[{pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f}]')
-        self._tick(time_s)
 
     def _tick(self, time_s):
         """Advance the profile to simulation time ``time_s`` [s] (never backwards)."""
@@ -282,7 +296,7 @@ class ProfileFollowerNode(Node):
         end_s = self._switch_times[-1]
         self._metrics['profile_completed'] = True
         self._metrics['exact_final_pose'] = [float(v) for v in self.history.pose_at(end_s)]
-        self._publish_scenario_info()
+        self._publish_scenario_info(final=True)
         if not (stop_sim and self.stop_sim_when_done):
             self._complete(EXIT_OK)
             return
@@ -299,6 +313,7 @@ class ProfileFollowerNode(Node):
     def _complete(self, exit_code):
         if self.finished.done():
             return
+        self.lockstep.leave()
         self.phase = DONE
         self.exit_code = exit_code
         self._publish_command()
@@ -307,23 +322,28 @@ class ProfileFollowerNode(Node):
         self.finished.set_result(exit_code)
 
     def shutdown(self):
-        """Command zero wheel speeds (run_node calls this before the node is destroyed)."""
+        """Command zero wheel speeds and leave lockstep (run_node calls this at the end)."""
         if self.context.ok():
             self._wheel_publisher.publish(Float64MultiArray(data=[0.0, 0.0]))
+            self.lockstep.leave()
 
     # ---- outputs ----------------------------------------------------------------------
 
-    def _publish_command(self):
-        right, left = (0.0, 0.0)
+    def _wheel_command(self):
+        """Return the command ``(left, right)`` [rad/s] in force: the segment's, or zero."""
         if self.phase == RUNNING and self._segment_index is not None:
             segment = self.profile[self._segment_index]
-            right, left = segment.right_rad_s, segment.left_rad_s
-        # The wheel_cmd topic is [left, right].
-        self._wheel_publisher.publish(Float64MultiArray(data=[float(left), float(right)]))
+            return float(segment.left_rad_s), float(segment.right_rad_s)
+        return 0.0, 0.0
 
-    def _publish_scenario_info(self):
+    def _publish_command(self):
+        # In lockstep the command travels in the answer to each odom sample instead.
+        if not self.lockstep.enabled:
+            self._wheel_publisher.publish(Float64MultiArray(data=list(self._wheel_command())))
+
+    def _publish_scenario_info(self, final=False):
         info = {'scenario': SCENARIO, 'title': f'profile {self.profile.name}',
-                'metrics': dict(self._metrics)}
+                'metrics': dict(self._metrics), 'final': final}
         self._info_publisher.publish(String(data=json.dumps(info)))
 
 

@@ -1,0 +1,289 @@
+"""
+Lockstep: the simulator steps past a state only when every synchronised client answered it.
+
+This is the synchronous mode of the simulators the course could have used (CoppeliaSim's
+synchronous mode, Gazebo's lockstep, CARLA's synchronous mode), spoken with standard
+messages. Topics, relative to the simulator's namespace:
+
+``p3dx_sim/lockstep/membership`` (std_msgs/String, reliable, transient local)
+    A client says ``join <id>`` when it starts and ``leave <id>`` when its task is done;
+    ``<id>`` is its node's fully qualified name. Transient local: a simulator started after
+    the client still learns of it.
+``p3dx_sim/lockstep/answer`` (sensor_msgs/JointState, reliable)
+    A client's answer to the odom sample of sim time t: ``header.stamp`` = t (the stamp of
+    that odom message), ``header.frame_id`` = ``<id>`` (a JointState has no frame, so the
+    field names the client). A controller adds its wheel command, ``name`` =
+    ``[left_wheel_joint, right_wheel_joint]`` and ``velocity`` = [left, right] rad/s, which
+    acts from t on: no added period of latency. A recorder sends the stamp alone (a receipt).
+
+The simulator (``LockstepServer``): after it publishes the odom sample of time t, it takes no
+step until every member has answered t. An answer from an unknown id is a join too. While
+it waits it publishes the sample again every ``RESEND_PERIOD_S`` of wall time, so that a
+client whose subscription was matched late still gets it; clients answer repeats again and
+ignore them otherwise. A member that has not answered within ``lockstep_timeout`` of wall
+time is dropped with one warning line and the run goes on (its next answer brings it back).
+A run therefore depends only on its inputs: the commands act at the same sim times whatever
+the process layout, the machine's load or ``real_time_factor``.
+
+Unsynchronised commands (``cmd_vel``, ``wheel_cmd``: teleop, ``ros2 topic pub``) keep
+working beside it; one robot should have at most one lockstep controller.
+"""
+
+import time
+
+from rclpy.clock import Clock, ClockType
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+MEMBERSHIP_TOPIC = 'p3dx_sim/lockstep/membership'
+ANSWER_TOPIC = 'p3dx_sim/lockstep/answer'
+WHEEL_JOINTS = ('left_wheel_joint', 'right_wheel_joint')
+JOIN, LEAVE = 'join', 'leave'
+DEFAULT_TIMEOUT_S = 5.0
+"""Default ``lockstep_timeout``: wall-clock wait [s] for a member before it is dropped."""
+RESEND_PERIOD_S = 0.2
+"""Wall-clock period [s] at which a waiting simulator publishes the awaited sample again."""
+CHECK_PERIOD_S = 0.05
+"""Wall-clock period [s] of the simulator's check for late members."""
+
+# Each client keeps its last word for a simulator that comes later; the simulator's reader
+# keeps many, because its history is shared by all the clients' writers.
+MEMBERSHIP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+MEMBERSHIP_READER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                                   reliability=ReliabilityPolicy.RELIABLE,
+                                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ANSWER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+
+
+def stamp_to_nanoseconds(stamp):
+    """Return a builtin_interfaces Time as integer nanoseconds (exact, unlike float s)."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class LockstepRoster:
+    """
+    Who takes part, and who still owes an answer for the awaited sample (no ROS inside).
+
+    Stamps are integer nanoseconds of sim time. A member that left is ignored until it
+    joins again: an answer it sent before leaving may still be on its way.
+    """
+
+    def __init__(self):
+        """Start with no members and no awaited sample."""
+        self._last_answer_ns = {}
+        self._left = set()
+        self.awaited_ns = None
+
+    def __len__(self):
+        """Return the number of members."""
+        return len(self._last_answer_ns)
+
+    @property
+    def members(self):
+        """Return the member ids, sorted."""
+        return sorted(self._last_answer_ns)
+
+    def join(self, client):
+        """Add ``client``; return whether it is new."""
+        self._left.discard(client)
+        if client in self._last_answer_ns:
+            return False
+        self._last_answer_ns[client] = None
+        return True
+
+    def leave(self, client):
+        """Remove ``client`` for good (until it joins again); return whether it was a member."""
+        self._left.add(client)
+        was_member = client in self._last_answer_ns
+        self._last_answer_ns.pop(client, None)
+        return was_member
+
+    def drop(self, clients):
+        """Remove ``clients`` that did not answer in time (their next answer rejoins them)."""
+        for client in clients:
+            self._last_answer_ns.pop(client, None)
+
+    def answer(self, client, stamp_ns):
+        """
+        Record that ``client`` answered the sample of ``stamp_ns``.
+
+        Returns ``'ignored'`` (the client left), ``'joined'`` (its first answer) or
+        ``'answered'``.
+        """
+        if client in self._left:
+            return 'ignored'
+        joined = self.join(client)
+        self._last_answer_ns[client] = stamp_ns
+        return 'joined' if joined else 'answered'
+
+    def await_sample(self, stamp_ns):
+        """Wait for every member's answer to the sample of ``stamp_ns``."""
+        self.awaited_ns = stamp_ns
+
+    def owing(self):
+        """Return the ids of the members that have not answered the awaited sample."""
+        if self.awaited_ns is None:
+            return []
+        return sorted(client for client, last in self._last_answer_ns.items()
+                      if last != self.awaited_ns)
+
+
+class LockstepServer:
+    """
+    The simulator's side: the roster, the wait for answers, the timeout and the resends.
+
+    ``on_command(left_rad_s, right_rad_s, client)`` applies a command carried by an answer;
+    ``on_release()`` is called when the awaited sample has every answer (or the late members
+    were dropped); ``on_resend()`` publishes the awaited sample again; ``on_roster()`` is
+    called when a client joins or leaves.
+    """
+
+    def __init__(self, node, timeout_s, on_command, on_release, on_resend, on_roster):
+        """Subscribe to the lockstep topics of ``node`` and start the wall-clock check."""
+        self._node = node
+        self.timeout_s = float(timeout_s)
+        self._on_command = on_command
+        self._on_release = on_release
+        self._on_resend = on_resend
+        self._on_roster = on_roster
+        self.roster = LockstepRoster()
+        self._waiting_since = None
+        self._last_send = None
+        node.create_subscription(String, MEMBERSHIP_TOPIC, self._on_membership,
+                                 MEMBERSHIP_READER_QOS)
+        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, ANSWER_QOS)
+        node.create_timer(CHECK_PERIOD_S, self._on_check,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def blocking(self):
+        """Return whether a member still owes an answer for the awaited sample."""
+        return self._waiting_since is not None
+
+    def await_sample(self, stamp):
+        """
+        Wait for every member's answer to the sample stamped ``stamp`` (just published).
+
+        Returns whether the simulator must wait (False: nobody owes an answer).
+        """
+        self.roster.await_sample(stamp_to_nanoseconds(stamp))
+        if not self.roster.owing():
+            self._waiting_since = None
+            return False
+        self._waiting_since = self._last_send = time.monotonic()
+        return True
+
+    def cancel(self):
+        """Stop waiting for the awaited sample (the simulator was reset or restarted)."""
+        self.roster.await_sample(None)
+        self._waiting_since = None
+
+    def _on_membership(self, msg):
+        word, _, client = msg.data.partition(' ')
+        if not client or word not in (JOIN, LEAVE):
+            self._node.get_logger().warning(
+                f'{MEMBERSHIP_TOPIC}: expected "join <id>" or "leave <id>", got '
+                f'{msg.data[:80]!r}', throttle_duration_sec=2.0)
+            return
+        if word == JOIN:
+            if self.roster.join(client):
+                self._node.get_logger().info(f'lockstep: {client} joined')
+                self._on_roster()
+        else:
+            self.roster.leave(client)
+            self._node.get_logger().info(f'lockstep: {client} left')
+            self._on_roster()
+            self._release_if_answered()
+
+    def _on_answer(self, msg):
+        client = msg.header.frame_id
+        outcome = self.roster.answer(client, stamp_to_nanoseconds(msg.header.stamp))
+        if outcome == 'ignored':
+            return
+        if outcome == 'joined':
+            self._node.get_logger().info(f'lockstep: {client} joined')
+            self._on_roster()
+        if len(msg.velocity):
+            if tuple(msg.name) != WHEEL_JOINTS or len(msg.velocity) != 2:
+                self._node.get_logger().warning(
+                    f'lockstep answer of {client}: a command needs name {list(WHEEL_JOINTS)} '
+                    f'and two velocities [rad/s], got {list(msg.name)} / '
+                    f'{list(msg.velocity)}; command ignored', throttle_duration_sec=2.0)
+            else:
+                self._on_command(msg.velocity[0], msg.velocity[1], client)
+        self._release_if_answered()
+
+    def _release_if_answered(self):
+        if self._waiting_since is not None and not self.roster.owing():
+            self._waiting_since = None
+            self._on_release()
+
+    def _on_check(self):
+        if self._waiting_since is None:
+            return
+        now = time.monotonic()
+        if now - self._waiting_since > self.timeout_s:
+            late = self.roster.owing()
+            self.roster.drop(late)
+            awaited_s = self.roster.awaited_ns * 1e-9
+            self._node.get_logger().warning(
+                f'lockstep: no answer for sim time {awaited_s:.3f} s from '
+                f'{", ".join(late)} within lockstep_timeout {self.timeout_s:g} s of wall '
+                'time: dropped, the run goes on')
+            self._on_roster()
+            self._release_if_answered()
+        elif now - self._last_send > RESEND_PERIOD_S:
+            self._last_send = now
+            self._on_resend()
+
+
+class LockstepClient:
+    """
+    A client's side: join at start, answer every odom sample, leave when done.
+
+    With ``enabled`` false every call does nothing (the node runs unsynchronised).
+    """
+
+    def __init__(self, node, enabled=True):
+        """Create the lockstep publishers of ``node`` and join."""
+        self.enabled = bool(enabled)
+        self.client_id = node.get_fully_qualified_name()
+        self._joined = False
+        if not self.enabled:
+            return
+        self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
+        self._answers = node.create_publisher(JointState, ANSWER_TOPIC, ANSWER_QOS)
+        self._answer = JointState()
+        self._answer.header.frame_id = self.client_id
+        self._membership.publish(String(data=f'{JOIN} {self.client_id}'))
+        self._joined = True
+
+    def answer(self, stamp, wheel_speeds_rad_s=None):
+        """
+        Answer the odom sample stamped ``stamp`` (a builtin_interfaces Time).
+
+        ``wheel_speeds_rad_s`` is the command ``(left, right)`` [rad/s] that acts from that
+        sim time on; None sends a receipt only.
+        """
+        if not self._joined:
+            return
+        answer = self._answer
+        answer.header.stamp = stamp
+        if wheel_speeds_rad_s is None:
+            answer.name, answer.velocity = [], []
+        else:
+            left, right = wheel_speeds_rad_s
+            answer.name, answer.velocity = list(WHEEL_JOINTS), [float(left), float(right)]
+        self._answers.publish(answer)
+
+    def leave(self):
+        """Tell the simulator not to wait for this client any more (idempotent)."""
+        if not self._joined:
+            return
+        self._joined = False
+        self._membership.publish(String(data=f'{LEAVE} {self.client_id}'))
