@@ -12,6 +12,7 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+from p3dx_kinematics.launch_support import end_launch_with
 
 
 def _argument(name, value_type):
@@ -25,6 +26,13 @@ def _display_configured():
 
 
 def generate_launch_description():
+    # The goal goes in as go_to_pose's three positional numbers: a launch list of
+    # substitutions would be joined into one string, not a list of doubles.
+    scenario_node = Node(
+        package='p3dx_kinematics', executable='go_to_pose', output='screen',
+        arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
+                   LaunchConfiguration('theta')],
+        parameters=[{'use_sim_time': True}])
     return LaunchDescription([
         DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
         DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
@@ -44,14 +52,10 @@ def generate_launch_description():
             parameters=[{
                 'initial_pose': [0.0, 0.0, -math.pi],
                 'real_time_factor': _argument('real_time_factor', float),
+                # path_plotter and the scenario node: the run starts when both are there.
+                'wait_for_clients': 2,
             }]),
-        # The goal goes in as go_to_pose's three positional numbers: a launch list of
-        # substitutions would be joined into one string, not a list of doubles.
-        Node(
-            package='p3dx_kinematics', executable='go_to_pose', output='screen',
-            arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
-                       LaunchConfiguration('theta')],
-            parameters=[{'use_sim_time': True}]),
+        scenario_node,
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
@@ -60,4 +64,5 @@ def generate_launch_description():
                 'results_dir': _argument('results_dir', str),
                 'show': _argument('show', bool),
             }]),
+        end_launch_with(scenario_node),
     ])

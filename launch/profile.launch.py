@@ -11,6 +11,7 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+from p3dx_kinematics.launch_support import end_launch_with
 
 
 def _argument(name, value_type):
@@ -24,6 +25,12 @@ def _display_configured():
 
 
 def generate_launch_description():
+    scenario_node = Node(
+        package='p3dx_kinematics', executable='profile_follower', output='screen',
+        parameters=[{
+            'use_sim_time': True,
+            'profile': _argument('profile', str),
+        }])
     return LaunchDescription([
         DeclareLaunchArgument(
             'profile', default_value='taller2_profile.txt',
@@ -41,13 +48,10 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
             parameters=[{
                 'real_time_factor': _argument('real_time_factor', float),
+                # path_plotter and the scenario node: the run starts when both are there.
+                'wait_for_clients': 2,
             }]),
-        Node(
-            package='p3dx_kinematics', executable='profile_follower', output='screen',
-            parameters=[{
-                'use_sim_time': True,
-                'profile': _argument('profile', str),
-            }]),
+        scenario_node,
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
@@ -56,4 +60,5 @@ def generate_launch_description():
                 'results_dir': _argument('results_dir', str),
                 'show': _argument('show', bool),
             }]),
+        end_launch_with(scenario_node),
     ])

@@ -52,6 +52,7 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
             parameters=[{
                 'real_time_factor': _argument('real_time_factor', float),
+                'wait_for_clients': 1,  # path_plotter: the recording starts at time 0
             }]),
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',

@@ -48,3 +48,39 @@ def ros_context(monkeypatch):
                 node.destroy_node()
         if context.ok():
             rclpy.shutdown(context=context)
+
+
+KIT_HINT = ('the real ros2 command line and launch are not installed in this venv: run '
+            '../shared/ros2-cli-kit/install.sh .venv (make test does it when the kit is '
+            'there), or use a ROS 2 Jazzy install')
+
+
+@pytest.fixture(scope='session')
+def ros2_env(tmp_path_factory):
+    """
+    Return the environment of a colcon-built workspace with the real ``ros2``, or skip.
+
+    The package is built from this checkout into a temporary workspace, as a Jazzy user
+    does, and ``install/local_setup.bash`` is sourced for the environment.
+    """
+    import importlib.util
+    from pathlib import Path
+    import subprocess
+    import sys
+
+    bin_dir = Path(sys.executable).parent
+    if not (bin_dir / 'ros2').exists() or importlib.util.find_spec('launch_ros') is None \
+            or not (bin_dir / 'colcon').exists():
+        pytest.skip(KIT_HINT)
+    root = Path(__file__).resolve().parent.parent
+    workspace = tmp_path_factory.mktemp('colcon_ws')
+    env = dict(os.environ, AMENT_PREFIX_PATH=sys.prefix,
+               PATH=f'{bin_dir}{os.pathsep}{os.environ["PATH"]}')
+    subprocess.run([str(bin_dir / 'colcon'), 'build', '--base-paths', str(root),
+                    '--build-base', str(workspace / 'build'),
+                    '--install-base', str(workspace / 'install')],
+                   cwd=workspace, env=env, check=True, capture_output=True, timeout=300)
+    sourced = subprocess.run(
+        ['bash', '-c', f'source {workspace}/install/local_setup.bash && env -0'],
+        env=env, check=True, capture_output=True, timeout=60).stdout.decode()
+    return dict(entry.split('=', 1) for entry in sourced.split('\0') if '=' in entry)

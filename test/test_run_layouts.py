@@ -1,0 +1,182 @@
+"""
+The same scenario gives the same samples in every process layout, run after run (lockstep).
+
+Each layout runs as a user starts it, in processes of its own: ``p3dx_demo`` (one process),
+three terminals (simulator, path_plotter, the scenario node), and ``ros2 launch`` where the
+real ROS 2 command line is installed. Every run has a namespace of its own; they run one
+after the other, so only one simulator publishes /clock at a time.
+"""
+
+import json
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+BIN = Path(sys.executable).parent
+SHORT_PROFILE = '3\n4 2 0.5\n-1 1 0.3   # a pivot\n6 6 0.2\n'
+RUN_TIMEOUT_S = 120.0
+pytestmark = pytest.mark.e2e
+
+
+def read_csv(path):
+    """Return the trajectory CSV as an array (NaN for missing values)."""
+    return np.genfromtxt(path, delimiter=',', skip_header=1)
+
+
+def same_samples(first, second):
+    """Return whether two trajectory CSVs hold the same samples, to 1e-9."""
+    a, b = read_csv(first), read_csv(second)
+    return a.shape == b.shape and np.allclose(a, b, rtol=0.0, atol=1e-9, equal_nan=True)
+
+
+def run(command, env=None, timeout_s=RUN_TIMEOUT_S):
+    """Run a command to its end; return the CompletedProcess (output captured)."""
+    return subprocess.run(command, env=env, capture_output=True, text=True, timeout=timeout_s)
+
+
+@pytest.fixture
+def profile_file(tmp_path):
+    path = tmp_path / 'short.txt'
+    path.write_text(SHORT_PROFILE)
+    return path
+
+
+def demo_profile(profile_file, results, namespace, real_time_factor=0.0):
+    done = run([str(BIN / 'p3dx_demo'), 'profile', f'profile:={profile_file}',
+                f'real_time_factor:={real_time_factor}', 'show:=false',
+                f'results_dir:={results}', '--ros-args', '-r', f'__ns:=/{namespace}'])
+    assert done.returncode == 0, done.stderr
+    return results / 'profile_trajectory.csv'
+
+
+def three_terminals(scenario_command, scenario, results, namespace, real_time_factor=0.0,
+                    initial_pose=None):
+    """Start the simulator and path_plotter, then run the scenario node to its end."""
+    ros_args = ['--ros-args', '-r', f'__ns:=/{namespace}']
+    sim_args = ['-p', 'wait_for_clients:=2', '-p', f'real_time_factor:={real_time_factor}']
+    if initial_pose is not None:
+        sim_args += ['-p', f'initial_pose:={list(initial_pose)}']
+    background = [
+        subprocess.Popen([str(BIN / 'simulator')] + ros_args + sim_args,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True),
+        subprocess.Popen([str(BIN / 'path_plotter')] + ros_args + [
+            '-p', f'scenario:={scenario}', '-p', f'results_dir:={results}', '-p', 'show:=false'],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)]
+    try:
+        done = run(scenario_command + ros_args)
+        assert done.returncode == 0, done.stderr
+        metrics = results / f'{scenario}_metrics.json'
+        deadline = time.monotonic() + 30.0
+        while not metrics.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert metrics.exists(), 'path_plotter saved nothing'
+    finally:
+        for process in background:
+            process.send_signal(signal.SIGINT)
+        for process in background:
+            assert process.wait(timeout=20) == 0
+            assert 'Traceback' not in process.stderr.read()
+            process.stderr.close()
+    return results / f'{scenario}_trajectory.csv'
+
+
+def test_profile_is_the_same_in_one_process_three_processes_and_at_real_time(
+        tmp_path, profile_file):
+    demo_first = demo_profile(profile_file, tmp_path / 'demo1', 'layout_demo1')
+    demo_second = demo_profile(profile_file, tmp_path / 'demo2', 'layout_demo2')
+    paced = demo_profile(profile_file, tmp_path / 'paced', 'layout_paced', 1.0)
+    terminals = three_terminals([str(BIN / 'profile_follower'), str(profile_file)], 'profile',
+                                tmp_path / 'terminals', 'layout_terminals')
+    samples = read_csv(demo_first)
+    # Every published sample from time 0: 50 Hz over the 1 s profile and 1 s of settling.
+    assert len(samples) == 101 and samples[0, 0] == 0.0 and samples[-1, 0] == 2.0
+    assert same_samples(demo_first, demo_second)
+    assert same_samples(demo_first, paced)
+    assert same_samples(demo_first, terminals)
+
+
+def test_go_to_pose_is_the_same_in_one_process_and_three_processes(tmp_path):
+    done = run([str(BIN / 'p3dx_demo'), 'go_to_pose', 'x:=1.0', 'y:=0.5', 'theta:=0.0',
+                'real_time_factor:=0', 'show:=false', f'results_dir:={tmp_path / "demo"}',
+                '--ros-args', '-r', '__ns:=/layout_goal_demo'])
+    assert done.returncode == 0, done.stderr
+    terminals = three_terminals(
+        [str(BIN / 'go_to_pose'), '1.0', '0.5', '0.0'], 'go_to_pose', tmp_path / 'terminals',
+        'layout_goal_terminals', initial_pose=(0.0, 0.0, -math.pi))
+    assert same_samples(tmp_path / 'demo' / 'go_to_pose_trajectory.csv', terminals)
+    metrics = json.loads((tmp_path / 'demo' / 'go_to_pose_metrics.json').read_text())
+    assert metrics['goal_reached'] is True and metrics['sim_start_time_s'] == 0.0
+    # The run ends on the sample on which go_to_pose decided: the file and its log agree.
+    assert f'distance {metrics["final_distance_to_goal_m"]:.4f} m' in done.stderr
+    assert metrics['sim_end_time_s'] == pytest.approx(metrics['time_to_goal_s'], abs=1e-9)
+
+
+NAMESPACED_LAUNCH = '''
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import GroupAction, IncludeLaunchDescription
+from launch.launch_description_sources import PythonLaunchDescriptionSource
+from launch_ros.actions import PushRosNamespace
+
+
+def generate_launch_description():
+    share = get_package_share_directory('p3dx_kinematics')
+    return LaunchDescription([GroupAction([
+        PushRosNamespace({namespace!r}),
+        IncludeLaunchDescription(
+            PythonLaunchDescriptionSource(share + '/launch/{launch_file}'),
+            launch_arguments={arguments!r}.items()),
+    ])])
+'''
+
+
+def ros2_launch_namespaced(ros2_env, tmp_path, namespace, launch_file, **arguments):
+    """Run one of the package's launch files inside PushRosNamespace(namespace)."""
+    wrapper = tmp_path / f'{namespace}.launch.py'
+    wrapper.write_text(NAMESPACED_LAUNCH.format(
+        namespace=namespace, launch_file=launch_file,
+        arguments={name: str(value) for name, value in arguments.items()}))
+    return run(['ros2', 'launch', str(wrapper)], env=ros2_env)
+
+
+def test_profile_under_ros2_launch_ends_by_itself_with_the_p3dx_demo_samples(
+        ros2_env, tmp_path, profile_file):
+    demo = demo_profile(profile_file, tmp_path / 'demo', 'launch_ref')
+    done = ros2_launch_namespaced(
+        ros2_env, tmp_path, 'launch_profile', 'profile.launch.py', profile=profile_file,
+        real_time_factor=0, show='false', results_dir=tmp_path / 'launched')
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert same_samples(demo, tmp_path / 'launched' / 'profile_trajectory.csv')
+
+
+def test_namespaced_go_to_pose_launch_reaches_its_goal_with_the_p3dx_demo_samples(
+        ros2_env, tmp_path):
+    done = run([str(BIN / 'p3dx_demo'), 'go_to_pose', 'x:=1.0', 'y:=0.5', 'theta:=0.0',
+                'real_time_factor:=0', 'show:=false', f'results_dir:={tmp_path / "demo"}',
+                '--ros-args', '-r', '__ns:=/launch_goal_ref'])
+    assert done.returncode == 0, done.stderr
+    done = ros2_launch_namespaced(
+        ros2_env, tmp_path, 'robot1', 'go_to_pose.launch.py', x=1.0, y=0.5, theta=0.0,
+        real_time_factor=0, show='false', results_dir=tmp_path / 'launched')
+    assert done.returncode == 0, done.stdout + done.stderr
+    metrics = json.loads((tmp_path / 'launched' / 'go_to_pose_metrics.json').read_text())
+    assert metrics['goal_reached'] is True
+    assert same_samples(tmp_path / 'demo' / 'go_to_pose_trajectory.csv',
+                        tmp_path / 'launched' / 'go_to_pose_trajectory.csv')
+
+
+def test_a_bad_profile_ends_the_launch_non_zero_and_writes_no_results(ros2_env, tmp_path):
+    results = tmp_path / 'results'
+    done = run(['ros2', 'launch', 'p3dx_kinematics', 'profile.launch.py',
+                'profile:=no_such_profile.txt', 'real_time_factor:=0', 'show:=false',
+                f'results_dir:={results}'], env=ros2_env, timeout_s=60.0)
+    assert done.returncode != 0
+    assert 'no_such_profile.txt' in done.stdout + done.stderr
+    assert not results.exists() or not any(results.iterdir())
