@@ -19,17 +19,17 @@ import sys
 import tempfile
 import time
 
+from nav_msgs.msg import Odometry
 from p3dx_kinematics.nodes.common import make_executor
 from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_sim.simulator_node import SimulatorNode
-from nav_msgs.msg import Odometry
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 SIM_SECONDS = 60.0
 BIN = Path(sys.executable).parent
-CLIENT_SCRIPT = '''
+CLIENT_SCRIPT = """
 import sys, rclpy
 sys.path.insert(0, {bench!r})
 from bench_lockstep import ReceiptClient
@@ -43,7 +43,7 @@ try:
         executor.spin_once(timeout_sec=0.1)
 except Exception:  # terminated by the benchmark
     pass
-'''
+"""
 
 
 class ReceiptClient(Node):

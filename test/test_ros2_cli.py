@@ -14,7 +14,7 @@ pytestmark = pytest.mark.e2e
 @pytest.fixture
 def simulator(ros2_env):
     """
-    Yield a running simulator (real time) in a namespace of its own; Ctrl-C it after.
+    Yield a real-time simulator process in a namespace of its own; stop it after.
 
     In a session of its own, so that SIGINT goes to the process group as a terminal's
     Ctrl-C does: ``ros2 run`` leaves its child to the signal.
@@ -65,7 +65,7 @@ def test_service_call_pauses_and_the_state_topic_says_so(ros2_env, simulator):
     state = ros2(ros2_env, 'topic', 'echo', '--once', '--qos-durability', 'transient_local',
                  '--qos-reliability', 'reliable', f'{NAMESPACE}/p3dx_sim/state',
                  'std_msgs/msg/String')
-    assert "data: paused" in state
+    assert 'data: paused' in state
 
 
 def test_param_set_changes_a_live_parameter_and_param_get_shows_it(ros2_env, simulator):

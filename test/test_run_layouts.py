@@ -9,7 +9,6 @@ after the other, so only one simulator publishes /clock at a time.
 
 import json
 import math
-import os
 from pathlib import Path
 import signal
 import subprocess
@@ -118,7 +117,7 @@ def test_go_to_pose_is_the_same_in_one_process_and_three_processes(tmp_path):
     assert metrics['sim_end_time_s'] == pytest.approx(metrics['time_to_goal_s'], abs=1e-9)
 
 
-NAMESPACED_LAUNCH = '''
+NAMESPACED_LAUNCH = """
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import GroupAction, IncludeLaunchDescription
@@ -134,7 +133,7 @@ def generate_launch_description():
             PythonLaunchDescriptionSource(share + '/launch/{launch_file}'),
             launch_arguments={arguments!r}.items()),
     ])])
-'''
+"""
 
 
 def ros2_launch_namespaced(ros2_env, tmp_path, namespace, launch_file, **arguments):
