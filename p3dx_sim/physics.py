@@ -4,8 +4,10 @@ The pymunk model of the Pioneer P3-DX: a chassis in a plane seen from above (no 
 The pymunk space has no gravity (gravity points into the plane); the weight only sets the
 normal loads of the tyres and the caster. The chassis is one pymunk body (mass and box
 inertia of the P3-DX footprint) whose origin and centre of mass are the point P midway
-between the wheels. Each step the tyre, motor and caster impulses of ``tyre_model`` are
-applied to the body at the contact points, then pymunk integrates the motion.
+between the wheels. Each step the commanded wheel speeds pass the firmware ramps of
+``velocity_ramp`` (if the parameters have any), the tyre, motor and caster impulses of
+``tyre_model`` are applied to the body at the contact points, then pymunk integrates the
+motion.
 
 Poses are ``[x, y, theta]`` in the inertial frame I [m, m, rad]; velocities in the robot
 frame R unless a name says otherwise. Wheel pairs are ``(left, right)`` here, as on the
@@ -20,10 +22,12 @@ from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_sim.tyre_model import solve_step
+from p3dx_sim.velocity_ramp import RampRates, WheelSetPointRamp
 import pymunk
 
 GRAVITY_M_S2 = 9.81
 DEFAULT_STEP_SIZE_S = 0.02
+RAMP_FIELDS = ('trans_accel_m_s2', 'trans_decel_m_s2', 'rot_accel_rad_s2', 'rot_decel_rad_s2')
 
 
 @dataclass(frozen=True)
@@ -38,15 +42,20 @@ class P3dxPhysicalParameters:
     - ``caster_load_share``: 0.2 of the weight rests on the caster, 0.4 on each tyre.
     - ``wheel_inertia_kg_m2``: spin inertia of a wheel with its motor rotor and gearbox
       reflected to the wheel shaft.
-    - ``max_acceleration_m_s2``: 1.0 m/s^2; the motor torque limit is sized so that both
-      motors at their limit accelerate the robot (and its wheels) at this rate on top of
-      the tyres' rolling resistance. The caster's drag is not in the sizing, so the robot
-      reaches about 0.95 m/s^2.
+    - ``max_acceleration_m_s2``: 1.0 m/s^2 (a modelling choice, not a datasheet figure);
+      the motor torque limit is sized so that both motors at their limit accelerate the
+      robot (and its wheels) at this rate on top of the tyres' rolling resistance. The
+      caster's drag is not in the sizing, so the robot reaches about 0.95 m/s^2.
     - ``friction_coefficient``: mu = 0.8, rubber on a hard floor.
     - ``slip_stiffness_n_s_m``, ``cornering_stiffness_n_s_m``: tyre force per m/s of
       longitudinal slip and of side slip, per tyre.
     - ``rolling_resistance``: C_rr = 0.015 of each tyre's normal load.
     - ``caster_drag``: 0.03 of the caster's normal load (rolling and swivel friction).
+    - ``trans_accel_m_s2``, ``trans_decel_m_s2``, ``rot_accel_rad_s2``,
+      ``rot_decel_rad_s2``: the firmware's acceleration ramps on the set points
+      (``velocity_ramp``); ``math.inf`` (the default) is no ramp.
+
+    ``motor_models`` names the sets of these figures that the simulator offers.
     """
 
     mass_kg: float = 9.0
@@ -61,17 +70,22 @@ class P3dxPhysicalParameters:
     cornering_stiffness_n_s_m: float = 2000.0
     rolling_resistance: float = 0.015
     caster_drag: float = 0.03
+    trans_accel_m_s2: float = math.inf
+    trans_decel_m_s2: float = math.inf
+    rot_accel_rad_s2: float = math.inf
+    rot_decel_rad_s2: float = math.inf
 
     def __post_init__(self):
-        """Refuse non-finite values, non-positive sizes and a load share outside [0, 1)."""
+        """Refuse NaN, infinite figures (but no-ramp rates), non-positive sizes and rates."""
         for field in fields(self):
             value = getattr(self, field.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
+                    or math.isnan(value) or (math.isinf(value) and not (
+                        field.name in RAMP_FIELDS and value > 0.0)):
                 raise InputError(f'{field.name} must be a finite number, got {value!r}')
         for name in ('mass_kg', 'chassis_length_m', 'chassis_width_m', 'wheel_inertia_kg_m2',
                      'max_acceleration_m_s2', 'friction_coefficient', 'slip_stiffness_n_s_m',
-                     'cornering_stiffness_n_s_m'):
+                     'cornering_stiffness_n_s_m') + RAMP_FIELDS:
             if getattr(self, name) <= 0.0:
                 raise InputError(f'{name} must be > 0, got {getattr(self, name)!r}')
         for name in ('caster_offset_m', 'rolling_resistance', 'caster_drag'):
@@ -80,6 +94,12 @@ class P3dxPhysicalParameters:
         if not 0.0 <= self.caster_load_share < 1.0:
             raise InputError(
                 f'caster_load_share must be in [0, 1), got {self.caster_load_share!r}')
+
+    @property
+    def ramp_rates(self):
+        """Return the firmware ramps as ``velocity_ramp.RampRates``."""
+        return RampRates(self.trans_accel_m_s2, self.trans_decel_m_s2, self.rot_accel_rad_s2,
+                         self.rot_decel_rad_s2)
 
     @property
     def yaw_inertia_kg_m2(self):
@@ -167,6 +187,8 @@ class P3dxPhysics:
         self._right_contact, self._left_contact = (0.0, -half), (0.0, half)
         self._caster_contact = (-self.constants.caster_offset, 0.0)
         self._left_target = self._right_target = 0.0
+        self._ramp = WheelSetPointRamp(self.parameters.ramp_rates, self.geometry.wheel_radius_m,
+                                       half)
         self.reset()
 
     def reset(self, pose=None):
@@ -180,13 +202,16 @@ class P3dxPhysics:
         self._space.reindex_shapes_for_body(body)
         self._step_count = 0
         self._left_target = self._right_target = 0.0
+        self._ramp.reset()
         self._left_speed = self._right_speed = 0.0
         self._left_angle = self._right_angle = 0.0
         self._left_torque = self._right_torque = 0.0
 
     def set_wheel_targets(self, left_rad_s, right_rad_s):
         """
-        Set the motor set points [rad/s]; clipped to +-max_wheel_speed.
+        Command the wheel speeds [rad/s]; clipped to +-max_wheel_speed.
+
+        The servos hold them at once or through the firmware ramps (``wheel_set_points``).
 
         Raises ValueError for a non-finite value: it never reaches pymunk.
         """
@@ -200,8 +225,13 @@ class P3dxPhysics:
 
     @property
     def wheel_targets(self):
-        """Return the motor set points (left, right) [rad/s] after clipping."""
+        """Return the commanded wheel speeds (left, right) [rad/s] after clipping."""
         return self._left_target, self._right_target
+
+    @property
+    def wheel_set_points(self):
+        """Return the set points (left, right) [rad/s] the servos held in the last step."""
+        return self._ramp.left, self._ramp.right
 
     def step(self):
         """Advance the simulation by one step."""
@@ -210,8 +240,10 @@ class P3dxPhysics:
         c, s = math.cos(angle), math.sin(angle)
         vx, vy = body.velocity
         u, v_lat = c * vx + s * vy, -s * vx + c * vy
+        left_set_point, right_set_point = self._ramp.step(self._left_target,
+                                                          self._right_target, h)
         result = solve_step(u, v_lat, body.angular_velocity, self._right_speed,
-                            self._left_speed, self._right_target, self._left_target,
+                            self._left_speed, right_set_point, left_set_point,
                             self.constants, h)
         apply_impulse = body.apply_impulse_at_local_point
         apply_impulse((result.right_forward, result.right_lateral), self._right_contact)
