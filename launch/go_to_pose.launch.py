@@ -42,6 +42,10 @@ def generate_launch_description():
             'real_time_factor', default_value='1.0',
             description='simulation speed: 1.0 real time, 0 as fast as possible'),
         DeclareLaunchArgument(
+            'motor_model', default_value='vrep',
+            description='simulator motor preset: vrep (wheels follow commands at once, as '
+                        'in V-REP), p3dx (the acceleration ramps of the real robot) or custom'),
+        DeclareLaunchArgument(
             'results_dir', default_value='',
             description='where the PNG/CSV/JSON results go (empty: the default results/)'),
         DeclareLaunchArgument(
@@ -52,6 +56,7 @@ def generate_launch_description():
             parameters=[{
                 'initial_pose': [0.0, 0.0, -math.pi],
                 'real_time_factor': _argument('real_time_factor', float),
+                'motor_model': _argument('motor_model', str),
                 # path_plotter and the scenario node: the run starts when both are there.
                 'wait_for_clients': 2,
             }]),

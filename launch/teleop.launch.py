@@ -43,6 +43,10 @@ def generate_launch_description():
             'real_time_factor', default_value='1.0',
             description='simulation speed (keep 1.0 for driving by hand)'),
         DeclareLaunchArgument(
+            'motor_model', default_value='vrep',
+            description='simulator motor preset: vrep (wheels follow commands at once, as '
+                        'in V-REP), p3dx (the acceleration ramps of the real robot) or custom'),
+        DeclareLaunchArgument(
             'results_dir', default_value='',
             description='where the PNG/CSV/JSON results go (empty: the default results/)'),
         DeclareLaunchArgument(
@@ -52,6 +56,7 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
             parameters=[{
                 'real_time_factor': _argument('real_time_factor', float),
+                'motor_model': _argument('motor_model', str),
                 'wait_for_clients': 1,  # path_plotter: the recording starts at time 0
             }]),
         Node(

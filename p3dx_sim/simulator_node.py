@@ -4,7 +4,9 @@ The ``p3dx_sim`` node: runs ``P3dxPhysics`` and speaks ROS 2 (the V-REP stand-in
 Publishes ``/clock`` at every physics step and ``odom``, ``joint_states`` (and, with
 ``vrep_compat``, ``/pioneerPosition`` and ``/simulationTime``) at ``publish_rate`` in
 simulation time; subscribes ``cmd_vel``, ``wheel_cmd`` [left, right] (and ``/motorsVel``).
-Services ``p3dx_sim/start|pause|stop|reset`` drive the state published on the
+The transient-local ``p3dx_sim/config`` (std_msgs/String, JSON) says once what the run
+simulates: ``motor_model`` (``p3dx_sim.motor_models``), step, rates and every physical
+parameter. Services ``p3dx_sim/start|pause|stop|reset`` drive the state published on the
 transient-local ``p3dx_sim/state`` topic:
 
 - ``start``: paused -> running; stopped -> a new run from ``initial_pose`` at time 0
@@ -22,6 +24,8 @@ of ``p3dx_kinematics.nodes.lockstep`` (path_plotter, profile_follower, go_to_pos
 past the sample of time t until each of them has answered t.
 """
 
+from dataclasses import fields
+import json
 import math
 import time
 
@@ -34,7 +38,8 @@ from p3dx_kinematics.nodes.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP
 from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
-from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysicalParameters, P3dxPhysics
+from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
+from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -57,6 +62,34 @@ MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
 MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
+# The physical parameters a user may set: ROS name, P3dxPhysicalParameters field,
+# description, range. Their defaults come from the motor_model preset; a ramp of 0 is none.
+MOTOR_PARAMETERS = (
+    ('mass', 'mass_kg', 'Robot mass [kg]', (0.1, 1000.0)),
+    ('max_acceleration', 'max_acceleration_m_s2',
+     'Acceleration at the motor torque limit [m/s^2] (sizes the torque limit)', (0.01, 100.0)),
+    ('friction_coefficient', 'friction_coefficient', 'Tyre-floor friction coefficient mu',
+     (0.01, 5.0)),
+    ('rolling_resistance', 'rolling_resistance', 'Rolling resistance coefficient of the tyres',
+     (0.0, 1.0)),
+    ('trans_accel', 'trans_accel_m_s2',
+     'Firmware ramp of the translation set point while it grows [m/s^2]; 0 = no ramp',
+     (0.0, 100.0)),
+    ('trans_decel', 'trans_decel_m_s2',
+     'Firmware ramp of the translation set point while it shrinks [m/s^2]; 0 = no ramp',
+     (0.0, 100.0)),
+    ('rot_accel', 'rot_accel_rad_s2',
+     'Firmware ramp of the rotation set point while it grows [rad/s^2]; 0 = no ramp',
+     (0.0, 1000.0)),
+    ('rot_decel', 'rot_decel_rad_s2',
+     'Firmware ramp of the rotation set point while it shrinks [rad/s^2]; 0 = no ramp',
+     (0.0, 1000.0)),
+)
+
+
+def ramp_parameter(value):
+    """Return a physical figure as a ROS parameter value: no ramp (inf) is 0.0."""
+    return 0.0 if math.isinf(value) else float(value)
 
 
 class SimulatorNode(Node):
@@ -76,6 +109,8 @@ class SimulatorNode(Node):
         self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
         self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
+        self._config_pub = self.create_publisher(String, 'p3dx_sim/config', STATE_QOS)
+        self._config_pub.publish(String(data=json.dumps(self.config())))
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
         self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
         self._vrep_pose_pub = self._vrep_time_pub = None
@@ -108,15 +143,35 @@ class SimulatorNode(Node):
         waiting = (f', waiting for {self.wait_for_clients} lockstep client(s)'
                    if self._waiting_for_clients else '')
         self.get_logger().info(
-            f'P3-DX simulator {self.state}{waiting}: step {self.step_size_s * 1e3:g} ms, '
+            f'P3-DX simulator {self.state}{waiting}: motor_model {self.motor_model}, '
+            f'step {self.step_size_s * 1e3:g} ms, '
             f'publish {self.publish_rate_hz:g} Hz, real_time_factor '
             f'{self.real_time_factor:g}, initial_pose {list(self.initial_pose)}')
 
     # ------------------------------------------------------------------ parameters
 
+    def config(self):
+        """
+        Return what a run's results should say about the simulator (JSON-ready).
+
+        The motor model, the physics step, the odom rate, the geometry and every physical
+        parameter in SI units (``null``: no ramp).
+        """
+        parameters = {}
+        for field in fields(self.physical_parameters):
+            value = getattr(self.physical_parameters, field.name)
+            parameters[field.name] = None if math.isinf(value) else value
+        return {
+            'motor_model': self.motor_model, 'step_size_s': self.step_size_s,
+            'publish_rate_hz': self.publish_rate_hz,
+            'wheel_radius_m': self.geometry.wheel_radius_m,
+            'wheel_separation_m': self.geometry.wheel_separation_m,
+            'max_wheel_speed_rad_s': self.geometry.max_wheel_speed_rad_s,
+            'physical_parameters': parameters,
+        }
+
     def _declare_parameters(self):
         defaults = DifferentialDriveGeometry()
-        body = P3dxPhysicalParameters()
         radius = declare_parameter(self, 'wheel_radius', defaults.wheel_radius_m,
                                    'Wheel radius r [m]', value_range=(1e-3, 1.0))
         separation = declare_parameter(self, 'wheel_separation', defaults.wheel_separation_m,
@@ -154,16 +209,17 @@ class SimulatorNode(Node):
         self.vrep_compat = declare_parameter(
             self, 'vrep_compat', False,
             'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
-        mass = declare_parameter(self, 'mass', body.mass_kg, 'Robot mass [kg]',
-                                 value_range=(0.1, 1000.0))
-        acceleration = declare_parameter(self, 'max_acceleration', body.max_acceleration_m_s2,
-                                         'Acceleration at the motor torque limit [m/s^2]',
-                                         value_range=(0.01, 100.0))
-        mu = declare_parameter(self, 'friction_coefficient', body.friction_coefficient,
-                               'Tyre-floor friction coefficient mu', value_range=(0.01, 5.0))
-        rolling = declare_parameter(self, 'rolling_resistance', body.rolling_resistance,
-                                    'Rolling resistance coefficient of the tyres',
-                                    value_range=(0.0, 1.0))
+        self.motor_model = declare_parameter(
+            self, 'motor_model', DEFAULT_MOTOR_MODEL,
+            f'Motor preset, one of {", ".join(MOTOR_MODELS)}: the default of the motor and '
+            'ramp parameters below (see docs/simulator.md)')
+        preset = physical_parameters(self.motor_model)
+        figures = {}
+        for name, field, description, value_range in MOTOR_PARAMETERS:
+            value = declare_parameter(self, name, ramp_parameter(getattr(preset, field)),
+                                      description, value_range=value_range)
+            figures[field] = float(value) if field not in RAMP_FIELDS or value > 0.0 \
+                else math.inf
         self.geometry = DifferentialDriveGeometry(float(radius), float(separation),
                                                   float(max_speed))
         if len(pose) != 3 or not all(math.isfinite(value) for value in pose):
@@ -176,9 +232,7 @@ class SimulatorNode(Node):
                 f'parameter publish_rate: 1/publish_rate must be a whole number of steps of '
                 f'step_size {self.step_size_s} s, got publish_rate {self.publish_rate_hz} Hz')
         self.steps_per_publish = int(steps)
-        self.physical_parameters = P3dxPhysicalParameters(
-            mass_kg=float(mass), max_acceleration_m_s2=float(acceleration),
-            friction_coefficient=float(mu), rolling_resistance=float(rolling))
+        self.physical_parameters = physical_parameters(self.motor_model, **figures)
 
     def _on_set_parameters(self, parameters):
         for parameter in parameters:

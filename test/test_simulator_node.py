@@ -1,5 +1,6 @@
 """Specification of the p3dx_sim node, run in-process through an rclpy executor."""
 
+import json
 import math
 import os
 from pathlib import Path
@@ -140,8 +141,11 @@ def test_driving_straight_at_v_for_t_moves_about_v_t(make_sim):
     call(executor, probe, 'start')
     run_until(executor, sim, 5.0)
     x, y, theta = sim.physics.pose
-    # v T minus the ramp at ~0.95 m/s^2 (v^2 / 2a) and up to one step of command latency.
-    assert x == pytest.approx(0.4 * 5.0 - 0.4 ** 2 / (2 * 0.95), abs=0.02)
+    # v T minus the spin-up at the tyres' friction limit (motor_model vrep: about
+    # mu g (1 - caster share) = 6.3 m/s^2, so v^2 / 2a = 0.013 m) and one to three odom
+    # periods of command latency (0.008 m each: the probe is no lockstep client).
+    spin_up_m = 0.4 ** 2 / (2 * 0.8 * 9.81 * 0.8)
+    assert 0.4 * 5.0 - spin_up_m - 3 * 0.008 - 1e-3 < x < 0.4 * 5.0 - spin_up_m - 0.008
     assert abs(y) < 1e-9 and abs(theta) < 1e-9
     assert probe.odoms[-1].twist.twist.linear.x == pytest.approx(0.4, rel=1e-3)
 
@@ -250,6 +254,33 @@ def test_late_subscriber_still_receives_the_state(make_sim, ros_context):
         late.destroy_node()
 
 
+@pytest.mark.parametrize('motor_model, overrides, expected', [
+    ('vrep', {}, {'max_acceleration_m_s2': 20.0, 'trans_accel_m_s2': None}),
+    ('p3dx', {}, {'max_acceleration_m_s2': 1.0, 'trans_accel_m_s2': 0.3,
+                  'rot_decel_rad_s2': pytest.approx(math.radians(100.0))}),
+    ('p3dx', {'trans_accel': 0.0, 'max_acceleration': 2.0},
+     {'max_acceleration_m_s2': 2.0, 'trans_accel_m_s2': None, 'trans_decel_m_s2': 0.3}),
+])
+def test_config_topic_says_the_motor_model_and_its_parameters_to_late_joiners(
+        make_sim, ros_context, motor_model, overrides, expected):
+    sim, probe, executor = make_sim(motor_model=motor_model, **overrides)
+    assert sim.get_parameter('max_acceleration').value == expected['max_acceleration_m_s2']
+    late = Node('late_config', context=ros_context)
+    received = []
+    late.create_subscription(String, 'p3dx_sim/config',
+                             lambda m: received.append(json.loads(m.data)), STATE_QOS)
+    executor.add_node(late)
+    try:
+        assert spin_until(executor, lambda: received, 5.0)
+    finally:
+        executor.remove_node(late)
+        late.destroy_node()
+    config = received[0]
+    assert config['motor_model'] == motor_model and config['step_size_s'] == 0.02
+    for name, value in expected.items():
+        assert config['physical_parameters'][name] == value, name
+
+
 def test_vrep_compat_topics_carry_the_odom_pose_and_clock_time(make_sim):
     sim, probe, executor = make_sim(vrep=True, cmd_timeout=0.0)
     assert spin_until(executor, lambda: probe.motors_vel.get_subscription_count() > 0, 2.0)
@@ -340,6 +371,7 @@ def test_events_executor_runs_the_node_unpaced_then_paced(ros_context):
     ('wheel_radius', -0.1), ('wheel_separation', 0.0), ('step_size', 0.003),
     ('initial_pose', [0.0, 0.0]), ('initial_pose', [0.0, math.nan, 0.0]),
     ('publish_rate', 'fast'), ('real_time_factor', -1.0), ('mass', 0.0),
+    ('motor_model', 'vrpe'), ('trans_accel', -0.3),
 ])
 def test_invalid_parameters_raise_input_error(ros_context, name, value):
     with pytest.raises(InputError, match=name):

@@ -25,6 +25,7 @@ from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
 from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
 from rclpy.parameter import Parameter
@@ -54,6 +55,8 @@ def build_argument_parser():
     parser.add_argument('--speed', type=float, default=0.5, help='teleop speed [m/s]')
     parser.add_argument('--real_time_factor', type=float, default=1.0,
                         help='1.0 real time, 0 as fast as possible')
+    parser.add_argument('--motor_model', choices=tuple(MOTOR_MODELS), default=DEFAULT_MOTOR_MODEL,
+                        help='simulator motor preset (see docs/simulator.md)')
     parser.add_argument('--results_dir', default='',
                         help='results folder (empty: the default results/)')
     parser.add_argument('--show', type=str.lower, choices=('true', 'false', 'auto'),
@@ -126,6 +129,7 @@ class Scenario:
             self.simulator = self._add(SimulatorNode(
                 context=context, parameter_overrides=_parameters(
                     real_time_factor=float(options.real_time_factor),
+                    motor_model=options.motor_model,
                     initial_pose=[float(v) for v in initial_pose],
                     wait_for_clients=sum(node.lockstep.enabled for node in clients))))
         except BaseException:
