@@ -52,12 +52,16 @@ def figure_title(recording, subject):
     """
     Return the wrapped title: the scenario's name and ``subject``, then its parameters.
 
-    The scenario's own title (profile file, goal, gains, speed) starts a new line.
+    The scenario's own title (profile file, goal, gains, speed) starts a new line, which
+    ends with the simulator's motor model when the recording knows it.
     """
     name = SCENARIO_NAMES.get(recording.scenario, recording.scenario)
     lines = textwrap.wrap(f'{name}: {subject}', TITLE_WIDTH_CHARS)
-    if recording.title:
-        lines += textwrap.wrap(recording.title, TITLE_WIDTH_CHARS)
+    details = [recording.title] if recording.title else []
+    if recording.motor_model:
+        details.append(f'simulator motor model {recording.motor_model}')
+    if details:
+        lines += textwrap.wrap(', '.join(details), TITLE_WIDTH_CHARS)
     return '\n'.join(lines)
 
 

@@ -134,14 +134,17 @@ class RunRecording:
     ``scenario`` is the file-name prefix (``teleop``, ``profile``, ``go_to_pose``); ``title``
     and ``scenario_metrics`` come from the scenario node (``scenario_info``), and so does
     ``final`` (True once the node has published its last info, False before, None when the
-    node does not say); ``goal`` is ``[x, y, theta]`` in frame I (``goal_pose``) or None.
+    node does not say); ``goal`` is ``[x, y, theta]`` in frame I (``goal_pose``) or None;
+    ``simulator`` is what the simulator said of itself (``p3dx_sim/config``: motor model,
+    step, physical parameters), a dict, or None.
     """
 
-    def __init__(self, scenario, title='', goal=None):
+    def __init__(self, scenario, title='', goal=None, simulator=None):
         """Start an empty run of ``scenario``."""
         self.scenario = str(scenario)
         self.title = str(title)
         self.goal = None if goal is None else _pose3(goal)
+        self.simulator = None if simulator is None else dict(simulator)
         self.scenario_metrics = {}
         self.final = None
         self.sim = PoseSeries()
@@ -178,9 +181,18 @@ class RunRecording:
         if final is not None:
             self.final = bool(final)
 
+    def set_simulator(self, config):
+        """Set what the simulator said of itself (a dict), or None."""
+        self.simulator = None if config is None else dict(config)
+
+    @property
+    def motor_model(self):
+        """Return the simulator's motor model (``vrep``, ``p3dx``, ...), or None if unknown."""
+        return None if self.simulator is None else self.simulator.get('motor_model')
+
     def copy(self):
         """Return an independent duplicate: a snapshot another thread may read or plot."""
-        duplicate = RunRecording(self.scenario, self.title, self.goal)
+        duplicate = RunRecording(self.scenario, self.title, self.goal, self.simulator)
         duplicate.scenario_metrics = dict(self.scenario_metrics)
         duplicate.final = self.final
         duplicate.sim = self.sim.copy()
@@ -189,11 +201,11 @@ class RunRecording:
 
     def new_run(self):
         """
-        Return an empty run of the same scenario that keeps the title and the goal.
+        Return an empty run of the same scenario that keeps the title, goal and simulator.
 
         The scenario's metrics describe the finished run, so they are not carried over.
         """
-        return RunRecording(self.scenario, self.title, self.goal)
+        return RunRecording(self.scenario, self.title, self.goal, self.simulator)
 
     def exact_at_sim_times(self):
         """Return the exact pose interpolated to every odom stamp, (N, 3), NaN outside."""
@@ -261,6 +273,7 @@ class RunRecording:
             'final_heading_error_rad': None,
             'final_heading_error_deg': None,
             'max_abs_heading_error_deg': None,
+            'simulator': self.simulator,
         })
         if valid.any():
             last = np.flatnonzero(valid)[-1]

@@ -52,9 +52,11 @@ def test_profile_and_go_to_pose_write_their_results_and_sane_metrics(tmp_path, c
         for suffix in ('trajectory.png', 'error.png', 'trajectory.csv', 'metrics.json'):
             assert (tmp_path / f'{scenario}_{suffix}').stat().st_size > 0
     profile = read_metrics(tmp_path, 'profile')
-    # Table 1 lasts 38 s; the simulator's physics stay within half a metre of the model.
+    # Table 1 lasts 38 s; the default motor model (vrep) ends within 0.04 m of the model.
     assert 38.0 < profile['sim_duration_s'] < 42.0
-    assert profile['max_position_error_m'] < 0.5
+    assert profile['final_position_error_m'] < 0.04
+    assert profile['simulator']['motor_model'] == 'vrep'
+    assert profile['simulator']['physical_parameters']['max_acceleration_m_s2'] == 20.0
     go_to_pose = read_metrics(tmp_path, 'go_to_pose')
     assert go_to_pose['goal_reached'] is True
     assert go_to_pose['final_distance_to_goal_m'] < 0.05

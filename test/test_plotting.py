@@ -46,6 +46,16 @@ def test_trajectory_plot_shows_both_paths_current_poses_start_and_goal():
     assert x_low < 0.0 and x_high > 2.0
 
 
+def test_titles_name_the_simulator_motor_model_when_the_recording_knows_it():
+    recording = make_recording()
+    assert 'motor model' not in plotting.figure_title(recording, 'trajectory')
+    recording.set_simulator({'motor_model': 'p3dx', 'step_size_s': 0.02})
+    title = plotting.figure_title(recording, 'trajectory')
+    assert title.endswith('k_rho=0.3, simulator motor model p3dx')
+    assert recording.copy().motor_model == recording.new_run().motor_model == 'p3dx'
+    assert recording.metrics()['simulator'] == {'motor_model': 'p3dx', 'step_size_s': 0.02}
+
+
 def test_update_reuses_the_same_artists():
     recording = make_recording(samples=10)
     plot = plotting.TrajectoryPlot()

@@ -390,14 +390,14 @@ def test_more_than_one_positional_argument_is_refused(capsys):
 
 # ---- end to end: the real simulator (real_time_factor 0) and path_plotter -------------
 
-# Measured by bench/bench_profile_error.py (section 3, through ROS, physics step 20 ms):
-# over Table 1 the simulated P3-DX ends 0.18 m (50 Hz odom) / 0.15 m (25 Hz) from the exact
-# model and strays at most 0.44 m / 0.46 m. The physics core alone, with the commands at the
-# nominal instants, gives 0.20 m / 0.43 m: the error is the physics (the right wheel spins
-# up from rest at the acceleration limit, so the first pivot lags 0.77 rad in heading, which
-# turns the rest of the path), not the timing. The bounds leave a margin for physics tuning.
-FINAL_POSITION_BOUND_M = 0.3
-MAX_POSITION_BOUND_M = 0.6
+# Measured by bench/bench_motors.py (physics step 20 ms, motor_model vrep, the default):
+# over Table 1 the simulated P3-DX ends 0.013 m from the exact model, through ROS as on the
+# physics core, and strays at most 0.097 m. The wheels follow their commands at once, but
+# the tyres' friction (mu 0.8) limits the first pivot's spin-up to about 18 rad/s^2: it lags
+# 5.7 deg in heading, which turns the following arcs. Bounds: the issue's 0.04 m for the end,
+# 1.5x the measured maximum.
+FINAL_POSITION_BOUND_M = 0.04
+MAX_POSITION_BOUND_M = 0.15
 
 
 def run_scenario(context, tmp_path, publish_rate_hz, namespace, profile='short.txt',

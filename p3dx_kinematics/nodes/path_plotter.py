@@ -2,7 +2,8 @@
 ROS 2 node ``path_plotter``: live path plot, error over sim time, results at the end.
 
 Subscribes ``odom`` (the simulated robot), ``ideal_odom`` (the exact model, when the
-scenario publishes it), ``p3dx_sim/state``, and the project topics ``scenario_info`` and
+scenario publishes it), ``p3dx_sim/state``, ``p3dx_sim/config`` (the simulator's motor
+model and parameters, recorded with the run), and the project topics ``scenario_info`` and
 ``goal_pose``. A sample's time is its header stamp (simulation time). It is a lockstep
 client (``p3dx_kinematics.nodes.lockstep``, parameter ``lockstep``): it answers every odom
 sample once it is recorded, so the simulator never runs ahead of it. When the sim reports
@@ -141,6 +142,8 @@ class PathPlotterNode(Node):
         self.create_subscription(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(String, 'scenario_info', self._on_scenario_info, LATCHED_QOS)
+        self.create_subscription(String, 'p3dx_sim/config', self._on_simulator_config,
+                                 LATCHED_QOS)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS)
         self.lockstep = LockstepClient(self, enabled=lockstep)
         self.get_logger().info(
@@ -258,6 +261,18 @@ class PathPlotterNode(Node):
                                      final=info.get('final'))
             self._version += 1
         self._save_if_complete()
+
+    def _on_simulator_config(self, msg):
+        try:
+            config = json.loads(msg.data)
+            if not isinstance(config, dict):
+                raise ValueError('not a JSON object')
+        except ValueError as error:
+            self.get_logger().warning(f'p3dx_sim/config ignored ({error}): {msg.data[:200]!r}')
+            return
+        with self._lock:
+            self._recording.set_simulator(config)
+            self._version += 1
 
     def _on_goal(self, msg):
         position = msg.pose.position
