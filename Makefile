@@ -52,6 +52,7 @@ docs: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/bench_simulator.py
 	$(BIN)/python bench/bench_lockstep.py
+	$(BIN)/python bench/bench_motors.py
 	$(BIN)/python bench/bench_profile_error.py
 	$(BIN)/python bench/bench_go_to_pose.py
 	QT_QPA_PLATFORM=offscreen $(BIN)/python bench/bench_live_window.py

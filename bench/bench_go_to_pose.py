@@ -56,7 +56,7 @@ def main():
     print(f'task [0, 0, -pi] -> [40, 40, pi/2]: distance {distance:.3f} m, bound '
           f'{distance / DEFAULT_MAX_LINEAR_SPEED_M_S:.2f} s at '
           f'{DEFAULT_MAX_LINEAR_SPEED_M_S} m/s; control {options.rate:g} Hz')
-    models = ['kinematic', 'physics']
+    models = ['kinematic', 'physics', 'physics vrep']
     if P3dxPhysics is None:
         print('(p3dx_sim.physics not importable: "physics" is a 0.1 s lag stand-in)')
     print('| gains | model | stable (local / strong) | reached | time to goal [s] | ratio '

@@ -3,7 +3,8 @@ Print how far the simulated P3-DX and the seed's Euler model stray from the exac
 
 Run from the repository root: ``.venv/bin/python bench/bench_profile_error.py [--ros]``.
 
-1. The physics core (``p3dx_sim.physics.P3dxPhysics``, no ROS) driven by each shipped
+1. The physics core (``p3dx_sim.physics.P3dxPhysics``, no ROS, the simulator's default
+   motor model; ``bench_motors.py`` compares the models) driven by each shipped
    profile, against the closed-form pose of the kinematic model
    (``CommandHistory``): final and max position error, final heading error. The wheel
    set points switch at the nominal times, then 20 ms and 40 ms late (one and two odom
@@ -46,8 +47,9 @@ def exact_history(profile, kinematics, start_pose=(0.0, 0.0, 0.0), start_time_s=
 
 def physics_errors(profile, delay_s=0.0):
     """Drive the physics core through ``profile``; return (final, max, heading) errors."""
+    from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, physical_parameters
     from p3dx_sim.physics import P3dxPhysics
-    physics = P3dxPhysics()
+    physics = P3dxPhysics(parameters=physical_parameters(DEFAULT_MOTOR_MODEL))
     history = exact_history(profile, DifferentialDriveKinematics(physics.geometry))
     switches = profile.switch_times(0.0)
     commands = [(s.left_rad_s, s.right_rad_s) for s in profile] + [(0.0, 0.0)]
@@ -137,7 +139,7 @@ def ros_errors(profile_name, publish_rate_hz):
     sim_poses, ideal_poses = {}, {}
     try:
         sim = SimulatorNode(context=context, parameter_overrides=[
-            Parameter('real_time_factor', value=0.0),
+            Parameter('real_time_factor', value=0.0), Parameter('wait_for_clients', value=1),
             Parameter('publish_rate', value=float(publish_rate_hz))])
         follower = ProfileFollowerNode(context=context, parameter_overrides=[
             Parameter('use_sim_time', value=True), Parameter('profile', value=profile_name)])

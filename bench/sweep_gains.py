@@ -11,8 +11,9 @@ P3-DX wheel limit) with control at ``--rate`` Hz, on two models:
 
 * ``kinematic``: the exact kinematic model (``simulate_kinematic``: the commanded twist
   held along exact arcs), the model of the seed's "exact position";
-* ``physics``: the simulator's pymunk core ``p3dx_sim.physics.P3dxPhysics`` (motors with
-  a torque limit, 9 kg, tyre friction), which coasts past the goal if it is approached
+* ``physics``: the simulator's pymunk core ``p3dx_sim.physics.P3dxPhysics`` under the motor
+  model ``custom`` (motors with a torque limit for 1 m/s^2, 9 kg, tyre friction; harsher
+  than the default ``vrep``), which coasts past the goal if it is approached
   too fast. If it cannot be imported, a first-order lag of 0.1 s on the kinematic model
   stands in for it.
 
@@ -42,6 +43,7 @@ from p3dx_kinematics.polar_control import (  # noqa: E402
     simulate_kinematic)
 
 try:
+    from p3dx_sim.motor_models import physical_parameters
     from p3dx_sim.physics import P3dxPhysics
 except ImportError:  # the physics core is optional for this script
     P3dxPhysics = None
@@ -65,9 +67,14 @@ NO_OVERSHOOT_M = 1e-3
 LAG_STAND_IN_S = 0.1
 
 
-def simulate_physics(controller, start_pose, control_rate_hz=50.0, timeout_s=600.0):
+def simulate_physics(controller, start_pose, control_rate_hz=50.0, timeout_s=600.0,
+                     motor_model='custom'):
     """
     Run ``controller`` in closed loop on the pymunk physics core; return a KinematicRun.
+
+    ``motor_model`` is the simulator's preset; the sweep uses ``custom``, whose torque limit
+    (1 m/s^2) makes a fast approach overshoot: gains that stop without overshoot there do so
+    under the default ``vrep`` too, whose wheels follow their commands within 0.1 s.
 
     The controller sees the physics pose and twist every control period; its twist goes to
     the motors as wheel set points through the inverse kinematics, as the simulator node
@@ -77,7 +84,8 @@ def simulate_physics(controller, start_pose, control_rate_hz=50.0, timeout_s=600
         return simulate_kinematic(controller, start_pose, control_rate_hz, timeout_s,
                                   response_time_s=LAG_STAND_IN_S)
     kinematics = controller.limits.kinematics
-    physics = P3dxPhysics(kinematics.geometry, initial_pose=start_pose)
+    physics = P3dxPhysics(kinematics.geometry, initial_pose=start_pose,
+                          parameters=physical_parameters(motor_model))
     period = 1.0 / control_rate_hz
     goal = controller.goal
     pose = [float(value) for value in physics.pose]
@@ -108,7 +116,11 @@ def simulate_physics(controller, start_pose, control_rate_hz=50.0, timeout_s=600
                         final_distance, heading_error, path_length, overshoot)
 
 
-MODELS = {'kinematic': simulate_kinematic, 'physics': simulate_physics}
+MODELS = {
+    'kinematic': simulate_kinematic,
+    'physics': simulate_physics,
+    'physics vrep': lambda *args: simulate_physics(*args, motor_model='vrep'),
+}
 
 
 def evaluate(gains, rate_hz, model='kinematic', tasks=TASKS,
