@@ -15,9 +15,12 @@ import threading
 import time
 
 import matplotlib
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.legend_handler import HandlerTuple
+from matplotlib.patches import Polygon
 import numpy as np
+from p3dx_kinematics.robot_footprint import footprint_in_robot_frame, place
 
 # Held while a figure renders: matplotlib shares its FreeType font objects between figures,
 # so the live window (Qt thread) and a save (ROS thread) must not render at the same time.
@@ -36,11 +39,34 @@ OUTSIDE_LEGEND_SUPPORTED = tuple(
 MIN_POSITION_SPAN_M = 0.01
 MIN_HEADING_SPAN_DEG = 1.0
 MIN_DISTANCE_SPAN_M = 0.1
+# Time marks along the paths and ghost footprints: the first of these intervals [s] that
+# gives at most MAX_TIME_MARKS of them over the run.
+TIME_MARK_INTERVALS_S = (1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0, 600.0)
+MAX_TIME_MARKS = 12
+MAX_GHOSTS = 6
+EVENT_COLOUR = '0.25'
 SCENARIO_NAMES = {
     'teleop': 'Keyboard teleoperation',
     'profile': 'Wheel-speed profile',
     'go_to_pose': 'Go to pose (polar control law)',
 }
+
+
+def time_mark_interval_s(duration_s):
+    """Return the spacing [s] of the time marks for a run of ``duration_s`` seconds."""
+    for interval in TIME_MARK_INTERVALS_S:
+        if duration_s / interval <= MAX_TIME_MARKS:
+            return interval
+    return duration_s / MAX_TIME_MARKS
+
+
+def event_key(events, start_s, limit=MAX_TIME_MARKS):
+    """Return the numbered list of ``events`` ((time [s], label) pairs) for a figure."""
+    lines = [f'{number}  {label} (t = {time_s - start_s:g} s)'
+             for number, (time_s, label) in enumerate(events[:limit], start=1)]
+    if len(events) > limit:
+        lines.append(f'... and {len(events) - limit} more (metrics JSON)')
+    return '\n'.join(lines)
 
 
 def new_figure():
@@ -105,6 +131,17 @@ class TrajectoryPlot:
         self.sim_arrow = self._arrow(SIM_COLOUR, width=0.010, zorder=6)
         self.exact_arrow = self._arrow(EXACT_COLOUR, width=0.005, zorder=8)
         self.goal_arrow = self._arrow(GOAL_COLOUR, width=0.007, zorder=6)
+        # The robots drawn to scale: the simulated one filled, the exact one in outline,
+        # and faint ghosts of the simulated one at the time marks.
+        self._footprint = footprint_in_robot_frame()
+        self.sim_body = self._body(SIM_COLOUR, filled=True, zorder=5.5)
+        self.exact_body = self._body(EXACT_COLOUR, filled=False, zorder=5.6)
+        self.ghosts = PolyCollection([], facecolors='none', edgecolors=SIM_COLOUR,
+                                     alpha=0.45, linewidths=0.7, zorder=2.5)
+        ax.add_collection(self.ghosts)
+        self.time_marks, = ax.plot([], [], '|', color='black', markersize=7,
+                                   markeredgewidth=1.2, linestyle='none', zorder=4.5)
+        self._labels = []
         self._legend_key = None
         self._title = None
 
@@ -115,11 +152,76 @@ class TrajectoryPlot:
                                  headaxislength=4.0, edgecolor='black', linewidth=0.4,
                                  zorder=zorder)
         arrow.set_visible(False)
+        arrow.set_clip_on(False)  # a pose at the edge keeps its whole arrow
         return arrow
+
+    def _body(self, colour, filled, zorder):
+        """Return the chassis, wheel and nose patches of one robot (hidden until placed)."""
+        patches = {}
+        for name, corners in self._footprint.items():
+            if name.endswith('wheel'):
+                style = {'facecolor': '0.15', 'edgecolor': '0.15'}
+            elif filled:
+                style = {'facecolor': colour, 'edgecolor': 'black', 'alpha': 0.35,
+                         'linewidth': 0.8}
+            else:
+                style = {'facecolor': 'none', 'edgecolor': colour, 'linewidth': 1.4,
+                         'linestyle': '--'}
+            if name.endswith('wheel') and not filled:
+                style = {'facecolor': 'none', 'edgecolor': colour, 'linewidth': 0.8}
+            patch = Polygon(corners, closed=True, zorder=zorder, visible=False, **style)
+            self.axes.add_patch(patch)
+            patches[name] = patch
+        return patches
+
+    def _place_body(self, patches, pose):
+        placed = None if pose is None else place(self._footprint, pose)
+        for name, patch in patches.items():
+            patch.set_visible(placed is not None)
+            if placed is not None:
+                patch.set_xy(placed[name])
+
+    def _update_marks(self, recording):
+        """Time marks, ghosts and numbered events along the simulated path."""
+        for label in self._labels:
+            label.remove()
+        self._labels = []
+        times, poses = recording.sim.times_s, recording.sim.poses
+        if len(times) < 2:
+            self.time_marks.set_data([], [])
+            self.ghosts.set_verts([])
+            return
+        interval = time_mark_interval_s(times[-1] - times[0])
+        marks = np.arange(times[0] + interval, times[-1], interval)
+        indices = np.searchsorted(times, marks)
+        self.time_marks.set_data(poses[indices, 0], poses[indices, 1])
+        # At most half a dozen ghosts (every other mark on a long run): outlines with the
+        # nose, so each shows where the robot was and which way it faced.
+        every = max(1, int(math.ceil(len(indices) / MAX_GHOSTS)))
+        ghosts = [place(self._footprint, poses[i]) for i in indices[every - 1::every]]
+        self.ghosts.set_verts([ghost[name] for ghost in ghosts for name in ('chassis', 'nose')])
+        for mark, i in zip(marks, indices):
+            self._labels.append(self.axes.annotate(
+                f'{mark - times[0]:g} s', (poses[i, 0], poses[i, 1]), xytext=(4, 4),
+                textcoords='offset points', fontsize=7, color='0.2', zorder=9))
+        for number, (event_s, _) in enumerate(recording.events, start=1):
+            i = min(int(np.searchsorted(times, event_s)), len(times) - 1)
+            self._labels.append(self.axes.annotate(
+                str(number), (poses[i, 0], poses[i, 1]), xytext=(-10, -12),
+                textcoords='offset points', fontsize=8, color='white', weight='bold',
+                ha='center', va='center', zorder=10,
+                bbox={'boxstyle': 'circle,pad=0.2', 'facecolor': EVENT_COLOUR,
+                      'edgecolor': 'none'}))
+        if recording.events:
+            self._labels.append(self.axes.text(
+                0.01, 0.99, event_key(recording.events, times[0]),
+                transform=self.axes.transAxes, va='top', ha='left', fontsize=7, zorder=11,
+                bbox={'boxstyle': 'round', 'facecolor': 'white', 'alpha': 0.85,
+                      'edgecolor': '0.7'}))
 
     def update(self, recording, rescale=True):
         """
-        Show ``recording`` (a RunRecording): paths, current poses, start, goal, title.
+        Show ``recording`` (a RunRecording): paths, robots, start, goal, marks, title.
 
         With ``rescale`` false the view limits stay (the live window rescales itself).
         """
@@ -129,6 +231,9 @@ class TrajectoryPlot:
         self.exact_line.set_data(exact[:, 0], exact[:, 1])
         _set_pose(self.sim_pose, self.sim_arrow, sim[-1] if len(sim) else None)
         _set_pose(self.exact_pose, self.exact_arrow, exact[-1] if len(exact) else None)
+        self._place_body(self.sim_body, sim[-1] if len(sim) else None)
+        self._place_body(self.exact_body, exact[-1] if len(exact) else None)
+        self._update_marks(recording)
         if len(sim):
             self.start_marker.set_data([sim[0, 0]], [sim[0, 1]])
         elif len(exact):
@@ -145,16 +250,17 @@ class TrajectoryPlot:
         if title != self._title:
             self.axes.set_title(title, fontsize=11)
             self._title = title
-        self._update_legend()
+        self._update_legend(recording.exact_label, len(recording.events))
         if rescale:
             self.rescale()
 
     @property
     def dynamic_artists(self):
         """Return the artists that change with every new sample (drawn on top when blitting)."""
-        return [self.sim_line, self.exact_line, self.start_marker, self.goal_marker,
-                self.sim_pose, self.exact_pose, self.sim_arrow, self.exact_arrow,
-                self.goal_arrow]
+        return [self.ghosts, self.sim_line, self.exact_line, self.time_marks,
+                *self.sim_body.values(), *self.exact_body.values(), self.start_marker,
+                self.goal_marker, self.sim_pose, self.exact_pose, self.sim_arrow,
+                self.exact_arrow, self.goal_arrow, *self._labels]
 
     @property
     def layout_key(self):
@@ -185,13 +291,14 @@ class TrajectoryPlot:
             return False
         return _outside(self.axes, np.concatenate(points))
 
-    def _update_legend(self):
-        entries = [((self.sim_line, self.sim_pose), 'simulated robot (odom), current pose'),
-                   ((self.exact_line, self.exact_pose), 'exact model (ideal_odom), current pose'),
+    def _update_legend(self, exact_label, event_count):
+        entries = [((self.sim_line, self.sim_pose), 'simulated robot (odom), drawn to scale'),
+                   ((self.exact_line, self.exact_pose), exact_label),
                    ((self.start_marker,), 'start'),
-                   ((self.goal_marker,), 'goal')]
+                   ((self.goal_marker,), 'goal'),
+                   ((self.time_marks,), 'time since start (marks, ghosts)')]
         shown = [(handles, label) for handles, label in entries if len(handles[0].get_xdata())]
-        key = tuple(label for _, label in shown)
+        key = (tuple(label for _, label in shown), event_count)
         if key == self._legend_key:
             return
         self._legend_key = key
@@ -222,11 +329,12 @@ class ErrorPlot:
     carries a box with the final, max and RMS position error.
     """
 
-    def __init__(self, figure=None, with_goal=False):
+    def __init__(self, figure=None, with_goal=False, with_wheels=False):
         """Build the panels on ``figure`` (a new 8 x 6 in figure by default)."""
         self.figure = figure if figure is not None else new_figure()
         self.with_goal = bool(with_goal)
-        rows = 3 if self.with_goal else 2
+        self.with_wheels = bool(with_wheels)
+        rows = 2 + self.with_goal + self.with_wheels
         self.axes = self.figure.subplots(rows, 1, sharex=True, squeeze=True)
         position_ax, heading_ax = self.axes[0], self.axes[1]
         self.position_line, = position_ax.plot([], [], '-', color=SIM_COLOUR, linewidth=1.6)
@@ -239,6 +347,17 @@ class ErrorPlot:
             goal_ax = self.axes[2]
             self.goal_line, = goal_ax.plot([], [], '-', color=GOAL_COLOUR, linewidth=1.6)
             goal_ax.set_ylabel('distance to goal [m]')
+        self.wheel_lines = {}
+        if self.with_wheels:
+            wheel_ax = self.axes[-1]
+            for side, colour in (('left', 'tab:green'), ('right', 'tab:red')):
+                self.wheel_lines[f'{side}_cmd'], = wheel_ax.plot(
+                    [], [], '--', color='black', linewidth=0.9, drawstyle='steps-post')
+                self.wheel_lines[side], = wheel_ax.plot(
+                    [], [], '-', color=colour, linewidth=1.5, label=f'{side} wheel')
+            self.wheel_lines['left_cmd'].set_label('commanded')
+            wheel_ax.set_ylabel('wheel speed [rad/s]')
+            wheel_ax.legend(loc='best', fontsize=8, ncol=3, framealpha=0.85)
         for ax in self.axes:
             ax.grid(True, alpha=0.4)
         self.axes[-1].set_xlabel('simulation time [s]')
@@ -246,7 +365,29 @@ class ErrorPlot:
             0.01, 0.95, '', transform=position_ax.transAxes, va='top', ha='left', fontsize=9,
             bbox={'boxstyle': 'round', 'facecolor': 'white', 'alpha': 0.85,
                   'edgecolor': '0.7'})
+        self._event_artists = []
+        self._events_key = None
         self._title = None
+
+    def _update_events(self, recording):
+        """Draw a numbered vertical line at each event (the trajectory figure's numbers)."""
+        key = tuple(recording.events)
+        if key == self._events_key:
+            return
+        self._events_key = key
+        for artist in self._event_artists:
+            artist.remove()
+        self._event_artists = []
+        for number, (time_s, _) in enumerate(recording.events, start=1):
+            for ax in self.axes:
+                self._event_artists.append(ax.axvline(
+                    time_s, color=EVENT_COLOUR, linewidth=0.9, linestyle=':', zorder=1))
+            self._event_artists.append(self.axes[0].annotate(
+                str(number), (time_s, 1.0), xycoords=('data', 'axes fraction'),
+                xytext=(0, 2), textcoords='offset points', ha='center', va='bottom',
+                fontsize=8, color='white', weight='bold',
+                bbox={'boxstyle': 'circle,pad=0.2', 'facecolor': EVENT_COLOUR,
+                      'edgecolor': 'none'}))
 
     def update(self, recording, rescale=True):
         """
@@ -260,6 +401,12 @@ class ErrorPlot:
         self.heading_line.set_data(times, np.degrees(heading))
         if self.goal_line is not None:
             self.goal_line.set_data(times, recording.distance_to_goal_m())
+        if self.with_wheels:
+            measured = recording.wheel_speeds.at(times)
+            commanded = recording.wheel_commands.at(times)
+            for column, side in enumerate(('left', 'right')):
+                self.wheel_lines[side].set_data(times, measured[:, column])
+                self.wheel_lines[f'{side}_cmd'].set_data(times, commanded[:, column])
         valid = ~np.isnan(position)
         if valid.any():
             last = np.flatnonzero(valid)[-1]
@@ -269,7 +416,9 @@ class ErrorPlot:
             self.summary.set_visible(True)
         else:
             self.summary.set_visible(False)
-        title = figure_title(recording, 'error of the simulation against the exact model')
+        self._update_events(recording)
+        title = figure_title(recording, f'error of the simulation against the '
+                                        f'{recording.exact_label}')
         if title != self._title:
             self.figure.suptitle(title, fontsize=11)
             self._title = title
@@ -282,12 +431,12 @@ class ErrorPlot:
         lines = [self.position_line, self.heading_line]
         if self.goal_line is not None:
             lines.append(self.goal_line)
-        return lines + [self.summary]
+        return lines + list(self.wheel_lines.values()) + [self.summary]
 
     @property
     def layout_key(self):
-        """Return what needs a full redraw when it changes: the title."""
-        return self._title
+        """Return what needs a full redraw when it changes: the title and the events."""
+        return (self._title, self._events_key)
 
     def rescale(self, headroom=0.0):
         """Fit the views to the data, then widen them by ``headroom`` (time and up only)."""
@@ -353,8 +502,15 @@ def trajectory_figure(recording):
 
 
 def error_figure(recording):
-    """Return a new error Figure of ``recording`` (a goal panel when it has a goal)."""
-    plot = ErrorPlot(with_goal=recording.goal is not None)
+    """
+    Return a new error Figure of ``recording``.
+
+    A panel of the distance to the goal when it has a goal; else, when the scenario's wheel
+    commands were recorded (profile), a panel of commanded against measured wheel speeds.
+    """
+    with_goal = recording.goal is not None
+    plot = ErrorPlot(with_goal=with_goal,
+                     with_wheels=not with_goal and len(recording.wheel_commands) > 0)
     plot.update(recording)
     return plot.figure
 

@@ -114,10 +114,11 @@ class ResultsWriter:
 
     def write_run(self, recording, error_plot=True, metrics=None):
         """
-        Write the four result files of a run; return ``{kind: path}``.
+        Write the result files of a run; return ``{kind: path}``.
 
         ``recording`` is a RunRecording; ``error_plot`` false (teleop) skips
-        ``<scenario>_error.png``; ``metrics`` defaults to ``recording.metrics()``. The data
+        ``<scenario>_error.png``; a run with a goal and an ideal twin (go_to_pose) also gets
+        ``<scenario>_controller.png``; ``metrics`` defaults to ``recording.metrics()``. The data
         (CSV, then JSON) are written before the figures, so a plotting failure cannot
         lose them.
         """
@@ -136,6 +137,10 @@ class ResultsWriter:
             if error_plot:
                 figure = plotting.error_figure(recording)
                 paths['error_png'] = self.write_figure(f'{scenario}_error.png', figure)
+            if recording.goal is not None and recording.has_exact:
+                from p3dx_kinematics.controller_plot import controller_figure
+                paths['controller_png'] = self.write_figure(
+                    f'{scenario}_controller.png', controller_figure(recording))
         return paths
 
     def write_figure(self, name, figure, dpi=130):

@@ -8,6 +8,9 @@ from p3dx_kinematics.errors import InputError
 P3DX_WHEEL_RADIUS_M = 0.0975
 P3DX_WHEEL_SEPARATION_M = 0.33
 P3DX_MAX_WHEEL_SPEED_RAD_S = 12.3
+# The P3-DX body seen from above, centred on P (the simulator's chassis and the plots' robot).
+P3DX_CHASSIS_LENGTH_M = 0.455
+P3DX_CHASSIS_WIDTH_M = 0.381
 
 
 @dataclass(frozen=True)

@@ -18,11 +18,17 @@ import math
 
 import numpy as np
 from p3dx_kinematics.angles import wrap_angle
+from p3dx_kinematics.robot_geometry import P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 
+# What the exact pose stream is when the scenario node does not say.
+DEFAULT_EXACT_LABEL = 'exact model (ideal_odom)'
 CSV_COLUMNS = (
     't_s', 'sim_x_m', 'sim_y_m', 'sim_theta_rad',
     'exact_x_m', 'exact_y_m', 'exact_theta_rad',
     'position_error_m', 'heading_error_rad', 'distance_to_goal_m',
+    'sim_v_m_s', 'sim_omega_rad_s', 'left_wheel_rad_s', 'right_wheel_rad_s',
+    'left_wheel_cmd_rad_s', 'right_wheel_cmd_rad_s', 'v_cmd_m_s', 'omega_cmd_rad_s',
+    'phase',
 )
 
 
@@ -90,6 +96,38 @@ class PoseSeries:
         return view
 
 
+class StampedPairs:
+    """
+    Pairs of numbers keyed by sim-time stamp, read back at the odom stamps.
+
+    For the streams that come with each odom sample on other topics: the measured twist
+    ``(v [m/s], omega [rad/s])``, the measured wheel speeds and the commanded ones
+    ``(left, right)`` [rad/s]. Stamps are matched to the nanosecond.
+    """
+
+    def __init__(self, values=None):
+        """Start empty (or with a copy of ``values``, a dict of stamp [ns] -> pair)."""
+        self._values = dict(values or {})
+
+    def __len__(self):
+        """Return the number of stamps held."""
+        return len(self._values)
+
+    def add(self, time_s, first, second):
+        """Hold the pair for ``time_s`` (a later pair for the same stamp replaces it)."""
+        self._values[round(float(time_s) * 1e9)] = (float(first), float(second))
+
+    def at(self, times_s):
+        """Return an (N, 2) array of the pairs at ``times_s``; NaN where there is none."""
+        missing = (math.nan, math.nan)
+        return np.array([self._values.get(round(t * 1e9), missing) for t in times_s],
+                        dtype=float).reshape(-1, 2)
+
+    def copy(self):
+        """Return an independent duplicate."""
+        return StampedPairs(self._values)
+
+
 def interpolate_poses(times_s, poses, query_times_s):
     """
     Return the poses of a time-ordered series interpolated to ``query_times_s``.
@@ -136,19 +174,28 @@ class RunRecording:
     ``final`` (True once the node has published its last info, False before, None when the
     node does not say); ``goal`` is ``[x, y, theta]`` in frame I (``goal_pose``) or None;
     ``simulator`` is what the simulator said of itself (``p3dx_sim/config``: motor model,
-    step, physical parameters), a dict, or None.
+    step, physical parameters), a dict, or None; ``exact_label`` says what the exact pose
+    stream is (the scenario node's ``exact_label``: an ideal twin, an open-loop replay);
+    ``events`` are the scenario's moments worth marking, ``(sim time [s], label)`` in time
+    order (a profile segment starts, the controller turns in place).
     """
 
-    def __init__(self, scenario, title='', goal=None, simulator=None):
+    def __init__(self, scenario, title='', goal=None, simulator=None,
+                 exact_label=DEFAULT_EXACT_LABEL):
         """Start an empty run of ``scenario``."""
         self.scenario = str(scenario)
         self.title = str(title)
+        self.exact_label = str(exact_label)
         self.goal = None if goal is None else _pose3(goal)
         self.simulator = None if simulator is None else dict(simulator)
         self.scenario_metrics = {}
         self.final = None
+        self.events = []
         self.sim = PoseSeries()
         self.exact = PoseSeries()
+        self.sim_twists = StampedPairs()
+        self.wheel_speeds = StampedPairs()
+        self.wheel_commands = StampedPairs()
 
     @property
     def has_data(self):
@@ -172,10 +219,14 @@ class RunRecording:
         """Set the goal pose ``[x, y, theta]`` (frame I), or None for no goal."""
         self.goal = None if goal is None else _pose3(goal)
 
-    def set_info(self, title=None, metrics=None, final=None):
-        """Update the title, the scenario's own metrics (replacing them) and ``final``."""
+    def set_info(self, title=None, metrics=None, final=None, exact_label=None, events=None):
+        """Update the title, the metrics and the events (replacing them), final, the label."""
         if title is not None:
             self.title = str(title)
+        if exact_label is not None:
+            self.exact_label = str(exact_label)
+        if events is not None:
+            self.events = sorted((float(time_s), str(label)) for time_s, label in events)
         if metrics is not None:
             self.scenario_metrics = dict(metrics)
         if final is not None:
@@ -192,11 +243,16 @@ class RunRecording:
 
     def copy(self):
         """Return an independent duplicate: a snapshot another thread may read or plot."""
-        duplicate = RunRecording(self.scenario, self.title, self.goal, self.simulator)
+        duplicate = RunRecording(self.scenario, self.title, self.goal, self.simulator,
+                                 self.exact_label)
         duplicate.scenario_metrics = dict(self.scenario_metrics)
         duplicate.final = self.final
+        duplicate.events = list(self.events)
         duplicate.sim = self.sim.copy()
         duplicate.exact = self.exact.copy()
+        duplicate.sim_twists = self.sim_twists.copy()
+        duplicate.wheel_speeds = self.wheel_speeds.copy()
+        duplicate.wheel_commands = self.wheel_commands.copy()
         return duplicate
 
     def new_run(self):
@@ -205,7 +261,8 @@ class RunRecording:
 
         The scenario's metrics describe the finished run, so they are not carried over.
         """
-        return RunRecording(self.scenario, self.title, self.goal, self.simulator)
+        return RunRecording(self.scenario, self.title, self.goal, self.simulator,
+                            self.exact_label)
 
     def exact_at_sim_times(self):
         """Return the exact pose interpolated to every odom stamp, (N, 3), NaN outside."""
@@ -228,16 +285,39 @@ class RunRecording:
             return np.full(len(sim), np.nan)
         return np.hypot(sim[:, 0] - self.goal[0], sim[:, 1] - self.goal[1])
 
+    def commanded_twists(self):
+        """
+        Return the commanded ``(v [m/s], omega [rad/s])`` per odom sample, (N, 2), NaN: none.
+
+        From the commanded wheel speeds with the simulator's r and 2l (its
+        ``p3dx_sim/config``; the P3-DX figures when it did not say).
+        """
+        geometry = self.simulator or {}
+        radius = geometry.get('wheel_radius_m', P3DX_WHEEL_RADIUS_M)
+        separation = geometry.get('wheel_separation_m', P3DX_WHEEL_SEPARATION_M)
+        wheels = self.wheel_commands.at(self.sim.times_s)
+        left, right = wheels[:, 0], wheels[:, 1]
+        return np.column_stack((radius * (right + left) / 2.0,
+                                radius * (right - left) / separation))
+
+    def phases(self):
+        """Return the number of the latest event at each odom sample (0 before the first)."""
+        event_times = [time_s for time_s, _ in self.events]
+        return np.searchsorted(event_times, self.sim.times_s + 1e-9, side='right')
+
     def csv_rows(self):
         """
         Return the rows of the trajectory CSV (columns ``CSV_COLUMNS``), one per odom sample.
 
-        Missing values (no exact pose at that stamp, no goal) are NaN.
+        Missing values (no exact pose at that stamp, no goal, no wheel command) are NaN.
         """
+        times = self.sim.times_s
         exact = self.exact_at_sim_times()
         position, heading = self.errors()
-        table = np.column_stack((self.sim.times_s, self.sim.poses, exact, position, heading,
-                                 self.distance_to_goal_m()))
+        table = np.column_stack((times, self.sim.poses, exact, position, heading,
+                                 self.distance_to_goal_m(), self.sim_twists.at(times),
+                                 self.wheel_speeds.at(times), self.wheel_commands.at(times),
+                                 self.commanded_twists(), self.phases()))
         return table.tolist()
 
     def metrics(self):
@@ -273,6 +353,8 @@ class RunRecording:
             'final_heading_error_rad': None,
             'final_heading_error_deg': None,
             'max_abs_heading_error_deg': None,
+            'exact_model': self.exact_label,
+            'events': [{'t_s': time_s, 'label': label} for time_s, label in self.events],
             'simulator': self.simulator,
         })
         if valid.any():

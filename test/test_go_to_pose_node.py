@@ -154,6 +154,18 @@ def test_ideal_odom_starts_at_the_first_odom_and_tracks_the_exact_model(ros_cont
     assert stamps == sorted(stamps) and stamps[0] == pytest.approx(STEP_S)
 
 
+def test_replay_ideal_model_replays_the_commands_open_loop(ros_context):
+    params = [Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [1.0, 0.5, 0.0]),
+              Parameter('ideal_model', value='replay')]
+    node, fake = run_scenario(ros_context, {'parameter_overrides': params}, (0.3, 0.2, -0.5))
+    assert node.twin is None
+    assert fake.infos[-1]['exact_label'].startswith('open-loop replay')
+    assert fake.infos[-1]['metrics']['ideal_model'] == 'replay'
+    # The fake robot follows its commands exactly, so the replay is its own path.
+    last = pose_from_odometry(fake.ideal[-1])
+    assert last[:2] == pytest.approx(fake.pose[:2], abs=1e-6)
+
+
 def test_timeout_stops_the_robot_and_exits_1(ros_context):
     params = [Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [30.0, 0.0, 0.0]),
               Parameter('timeout', Parameter.Type.DOUBLE, 1.0)]
@@ -264,6 +276,7 @@ def test_positional_goal_ignores_ros_arguments():
 
 
 @pytest.mark.parametrize('name, value, fragment', [
+    ('ideal_model', 'exact', 'twin, replay'),
     ('k_beta', 0.5, 'k_beta < 0'),
     ('k_alpha', 0.5, 'k_alpha - k_rho'),
     ('goal', [1.0, 2.0], 'goal'),
@@ -357,6 +370,16 @@ def test_default_task_reaches_the_goal_on_the_simulator(ros_context, tmp_path):
     assert metrics['time_to_goal_s'] <= 1.2 * math.hypot(40.0, 40.0) / 1.2
     assert (tmp_path / 'go_to_pose_trajectory.png').exists()
     assert (tmp_path / 'go_to_pose_error.png').exists()
+    assert (tmp_path / 'go_to_pose_controller.png').exists()
+    # ideal_odom is the closed-loop twin: it reaches the goal too, and the robot ends
+    # within centimetres of it (measured 0.003 m under the default motor model vrep).
+    assert metrics['ideal_model'] == 'twin' and metrics['twin_goal_reached'] is True
+    assert metrics['twin_final_distance_to_goal_m'] < 0.05
+    assert metrics['exact_model'].startswith('ideal twin')
+    assert metrics['final_position_error_m'] < 0.05
+    # The events mark the phases: reverse approach from the start, then the final turn.
+    labels = [event['label'] for event in metrics['events']]
+    assert labels[0] == 'approach, driving backwards' and 'turn in place' in labels[-1]
 
 
 @pytest.mark.e2e

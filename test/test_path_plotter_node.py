@@ -133,10 +133,13 @@ def test_stopped_saves_files_whose_figures_equal_an_independent_computation(rig,
 
     results = tmp_path / 'results'
     assert sorted(p.name for p in results.iterdir()) == [
-        'go_to_pose_error.png', 'go_to_pose_metrics.json', 'go_to_pose_trajectory.csv',
-        'go_to_pose_trajectory.png']
+        'go_to_pose_controller.png', 'go_to_pose_error.png', 'go_to_pose_metrics.json',
+        'go_to_pose_trajectory.csv', 'go_to_pose_trajectory.png']
     for name in ('go_to_pose_error.png', 'go_to_pose_trajectory.png'):
         assert matplotlib.image.imread(results / name).shape[:2] == (780, 1040)
+    # The controller figure is taller: 8 x 10 in.
+    assert matplotlib.image.imread(results / 'go_to_pose_controller.png').shape[:2] == (
+        1300, 1040)
 
     # Independent calculation: the exact pose is known in closed form at every odom stamp.
     inside = sim_times <= exact_times[-1]

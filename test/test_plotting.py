@@ -41,7 +41,7 @@ def test_trajectory_plot_shows_both_paths_current_poses_start_and_goal():
     assert plot.axes.get_aspect() == 1.0
     assert 'Go to pose' in plot.axes.get_title() and 'k_rho=0.3' in plot.axes.get_title()
     labels = [text.get_text() for text in plot.figure.legends[0].get_texts()]
-    assert len(labels) == 4 and 'goal' in labels
+    assert len(labels) == 5 and 'goal' in labels and 'exact model (ideal_odom)' in labels
     x_low, x_high = plot.axes.get_xlim()
     assert x_low < 0.0 and x_high > 2.0
 
@@ -90,7 +90,8 @@ def test_pngs_are_valid_images_of_the_report_size(tmp_path):
     recording = make_recording()
     writer = ResultsWriter(tmp_path)
     paths = writer.write_run(recording)
-    assert set(paths) == {'trajectory_png', 'error_png', 'trajectory_csv', 'metrics_json'}
+    assert set(paths) == {'trajectory_png', 'error_png', 'controller_png', 'trajectory_csv',
+                          'metrics_json'}
     for key in ('trajectory_png', 'error_png'):
         image = matplotlib.image.imread(paths[key])
         assert image.shape[:2] == EXPECTED_PNG_SHAPE

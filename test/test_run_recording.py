@@ -147,11 +147,42 @@ def test_csv_rows_hold_the_documented_columns_per_odom_sample():
     assert rows.shape == (len(sim_times), len(CSV_COLUMNS))
     assert CSV_COLUMNS == ('t_s', 'sim_x_m', 'sim_y_m', 'sim_theta_rad', 'exact_x_m',
                            'exact_y_m', 'exact_theta_rad', 'position_error_m',
-                           'heading_error_rad', 'distance_to_goal_m')
+                           'heading_error_rad', 'distance_to_goal_m', 'sim_v_m_s',
+                           'sim_omega_rad_s', 'left_wheel_rad_s', 'right_wheel_rad_s',
+                           'left_wheel_cmd_rad_s', 'right_wheel_cmd_rad_s', 'v_cmd_m_s',
+                           'omega_cmd_rad_s', 'phase')
     np.testing.assert_allclose(rows[:, 0], sim_times)
     np.testing.assert_allclose(rows[:, 1:3], sim[:, :2])
     position, _ = recording.errors()
     np.testing.assert_array_equal(np.isnan(rows[:, 7]), np.isnan(position))
+    # No twist, wheel or command streams in this run: NaN; no events: phase 0.
+    assert np.isnan(rows[:, 10:18]).all() and (rows[:, 18] == 0).all()
+
+
+def test_wheel_streams_are_matched_to_odom_stamps_and_commands_become_v_and_omega():
+    recording = RunRecording('profile')
+    recording.set_simulator({'wheel_radius_m': 0.1, 'wheel_separation_m': 0.4})
+    for k in range(5):
+        recording.add_sim_pose(0.02 * k, [0.0, 0.0, 0.0])
+    recording.sim_twists.add(0.02, 0.5, 0.25)
+    recording.wheel_speeds.add(0.04, 1.0, 2.0)
+    recording.wheel_commands.add(0.06, 3.0, 5.0)
+    recording.wheel_commands.add(7.0, 9.0, 9.0)  # no odom sample at 7 s: never shown
+    recording.set_info(events=[(0.04, 'second'), (0.0, 'first')])
+    rows = np.array(recording.csv_rows())
+    column = {name: rows[:, index] for index, name in enumerate(CSV_COLUMNS)}
+    np.testing.assert_array_equal(column['sim_v_m_s'], [np.nan, 0.5, np.nan, np.nan, np.nan])
+    np.testing.assert_array_equal(column['right_wheel_rad_s'],
+                                  [np.nan, np.nan, 2.0, np.nan, np.nan])
+    # v = r (R + L) / 2 = 0.1 * 8 / 2, omega = r (R - L) / 2l = 0.1 * 2 / 0.4.
+    assert column['v_cmd_m_s'][3] == pytest.approx(0.4)
+    assert column['omega_cmd_rad_s'][3] == pytest.approx(0.5)
+    # Events are sorted; the phase is the number of the latest event at each sample.
+    assert recording.events == [(0.0, 'first'), (0.04, 'second')]
+    np.testing.assert_array_equal(column['phase'], [1, 1, 2, 2, 2])
+    copied = recording.copy()
+    recording.wheel_speeds.add(0.0, 7.0, 7.0)
+    assert np.isnan(copied.wheel_speeds.at([0.0])).all()
 
 
 def test_copy_is_independent_of_later_samples():

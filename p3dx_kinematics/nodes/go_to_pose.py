@@ -6,8 +6,10 @@ time, at most ``control_rate`` times per second) the control law of
 ``p3dx_kinematics.polar_control`` gives the twist. As a lockstep client (parameter
 ``lockstep``, default true) the node answers each odom sample with that twist as wheel
 speeds, so the command acts from the sample's own sim time on; unsynchronised, it publishes
-the twist on ``cmd_vel``. Each command is also recorded in a ``CommandHistory`` whose exact
-pose is published on ``ideal_odom`` with the odom stamp. When the goal is reached (or
+the twist on ``cmd_vel``. ``ideal_odom`` (with the odom stamp) is the exact kinematic robot:
+by default (``ideal_model`` ``twin``) the closed-loop twin of ``p3dx_kinematics.ideal_twin``,
+the same controller driving the exact model on the same control instants; with ``replay``
+the robot's own commands replayed open loop on the exact model. When the goal is reached (or
 ``timeout`` runs out) the robot is stopped, the final figures go out on ``scenario_info``
 and ``p3dx_sim/stop`` is called instead of an answer, so that the run ends on that very
 sample and path_plotter saves the ``go_to_pose_*`` results.
@@ -25,6 +27,7 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.ideal_twin import ClosedLoopTwin
 from p3dx_kinematics.nodes.common import (
     declare_parameter, EXIT_FAILURE, EXIT_OK, IDEAL_ODOM_QOS, make_odometry, pose_from_odometry,
     refuse_parameter_changes, run_node, stamp_to_seconds, with_sim_time_default,
@@ -33,8 +36,8 @@ from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
     DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
-    DEFAULT_POSITION_TOLERANCE_M, DEFAULT_TURN_GAIN, parse_goal, PolarController, PolarGains,
-    TwistLimits)
+    DEFAULT_POSITION_TOLERANCE_M, DEFAULT_TURN_GAIN, MODE_APPROACH, parse_goal, PolarController,
+    PolarGains, TwistLimits)
 from p3dx_kinematics.robot_geometry import (
     DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
     P3DX_WHEEL_SEPARATION_M)
@@ -52,6 +55,11 @@ from std_srvs.srv import Trigger
 
 DEFAULT_GOAL = [40.0, 40.0, math.pi / 2.0]
 SCENARIO = 'go_to_pose'
+# What ideal_odom is, by the ideal_model parameter; the plots name the curve with it.
+IDEAL_MODEL_LABELS = {
+    'twin': 'ideal twin: the same controller on the exact model',
+    'replay': 'open-loop replay of the commands, ideal kinematics',
+}
 # Wall-clock seconds to wait for the p3dx_sim/stop answer before finishing anyway.
 STOP_SERVICE_WAIT_S = 5.0
 
@@ -96,12 +104,7 @@ class GoToPoseNode(Node):
             max_wheel_speed_rad_s=self._max_wheel_speed))
         self.kinematics = kinematics
         self.gains = PolarGains(self._k_rho, self._k_alpha, self._k_beta)
-        self.controller = PolarController(
-            self.goal, self.gains,
-            TwistLimits(self._max_linear_speed, self._max_angular_speed, kinematics),
-            position_tolerance_m=self._position_tolerance,
-            heading_tolerance_rad=self._heading_tolerance,
-            allow_reverse=self._allow_reverse, turn_gain=self._turn_gain)
+        self.controller = self._make_controller()
         if self.controller.warning:
             self.get_logger().warning(self.controller.warning)
 
@@ -118,6 +121,8 @@ class GoToPoseNode(Node):
         self.lockstep = LockstepClient(self, enabled=self._lockstep)
 
         self.history = None
+        self.twin = None
+        self._events = []
         self.start_time_s = None
         self.start_pose = None
         self.last_command = None
@@ -131,6 +136,15 @@ class GoToPoseNode(Node):
         x, y, theta = self.goal
         self.get_logger().info(
             f'goal [{x:.3f}, {y:.3f}, {theta:.3f} rad]; {self._gains_text()}; waiting for odom')
+
+    def _make_controller(self):
+        """Return a new PolarController with this node's goal, gains, limits, tolerances."""
+        return PolarController(
+            self.goal, self.gains,
+            TwistLimits(self._max_linear_speed, self._max_angular_speed, self.kinematics),
+            position_tolerance_m=self._position_tolerance,
+            heading_tolerance_rad=self._heading_tolerance,
+            allow_reverse=self._allow_reverse, turn_gain=self._turn_gain)
 
     # -- parameters ---------------------------------------------------------------------
 
@@ -192,6 +206,13 @@ class GoToPoseNode(Node):
         self._timeout = declare_parameter(
             self, 'timeout', 600.0,
             'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6))
+        self._ideal_model = declare_parameter(
+            self, 'ideal_model', 'twin',
+            'what ideal_odom is: twin (the same controller driving the exact kinematic '
+            'model) or replay (these commands replayed open loop on the exact model)')
+        if self._ideal_model not in IDEAL_MODEL_LABELS:
+            raise InputError(f'parameter ideal_model must be one of '
+                             f'{", ".join(IDEAL_MODEL_LABELS)}, got {self._ideal_model!r}')
         self._lockstep = declare_parameter(
             self, 'lockstep', True,
             'answer every odom sample with the command (lockstep client of the simulator); '
@@ -214,6 +235,20 @@ class GoToPoseNode(Node):
     def _gains_metrics(self):
         return {'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta}
 
+    def _twin_metrics(self, stamp_s):
+        """Return the twin's figures at ``stamp_s`` (none without a twin)."""
+        if self.twin is None:
+            return {}
+        x, y, theta = self.twin.pose_at(stamp_s)
+        done = self.twin.done_time_s
+        return {
+            'twin_goal_reached': self.twin.done,
+            'twin_time_to_goal_s': None if done is None else round(done - self.start_time_s, 6),
+            'twin_final_distance_to_goal_m': math.hypot(self.goal[0] - x, self.goal[1] - y),
+            'twin_final_heading_error_to_goal_deg': math.degrees(
+                wrap_angle(theta - self.goal[2])),
+        }
+
     def _gains_text(self):
         return f'k_rho={self._k_rho:g}, k_alpha={self._k_alpha:g}, k_beta={self._k_beta:g}'
 
@@ -224,7 +259,8 @@ class GoToPoseNode(Node):
 
     def _publish_scenario_info(self, metrics, final=False):
         info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics,
-                'final': final}
+                'final': final, 'exact_label': IDEAL_MODEL_LABELS[self._ideal_model],
+                'events': list(self._events)}
         self._info_pub.publish(String(data=json.dumps(info)))
 
     def _publish_goal_pose(self):
@@ -267,9 +303,10 @@ class GoToPoseNode(Node):
         self._last_stamp_s = stamp_s
         # The exact pose at t does not depend on the command for t: publish it first, before
         # a finishing run calls p3dx_sim/stop.
-        velocity = self.history.body_velocity_at(stamp_s)
+        ideal = self.twin if self.twin is not None else self.history
+        velocity = ideal.body_velocity_at(stamp_s)
         self._ideal_pub.publish(make_odometry(
-            msg.header.stamp, self.history.pose_at(stamp_s), velocity[0], velocity[2]))
+            msg.header.stamp, ideal.pose_at(stamp_s), velocity[0], velocity[2]))
         if self.result is not None:
             return
         if not repeated and stamp_s + 1e-9 >= self._next_control_s:
@@ -304,6 +341,8 @@ class GoToPoseNode(Node):
         self.start_pose = pose
         self._next_control_s = stamp_s
         self.history = CommandHistory(pose, stamp_s, self.kinematics)
+        if self._ideal_model == 'twin':
+            self.twin = ClosedLoopTwin(self._make_controller(), pose, stamp_s, self.kinematics)
         self.get_logger().info(
             f'start [{pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f} rad] at t={stamp_s:.3f} s')
 
@@ -312,7 +351,10 @@ class GoToPoseNode(Node):
         # A fixed schedule: late messages do not shift the following control instants.
         while self._next_control_s <= stamp_s + 1e-9:
             self._next_control_s += period
+        if self.twin is not None:
+            self.twin.control(stamp_s)
         command = self.controller.update(pose, measured_linear, measured_angular)
+        self._note_phase(stamp_s, command)
         self.last_command = command
         elapsed = stamp_s - self.start_time_s
         if command.done:
@@ -323,6 +365,20 @@ class GoToPoseNode(Node):
             return
         self.history.set_twist(stamp_s, command.linear_m_s, command.angular_rad_s)
         self._command(stamp, command.linear_m_s, command.angular_rad_s)
+
+    def _note_phase(self, stamp_s, command):
+        """Record an event when the controller's mode or driving direction changes."""
+        previous = self.last_command
+        if command.done:
+            return  # the end of the run: the figures mark it anyway
+        if previous is None or command.mode != previous.mode or (
+                command.mode == MODE_APPROACH and command.reverse != previous.reverse):
+            if command.mode == MODE_APPROACH:
+                label = 'approach, driving ' + ('backwards' if command.reverse else 'forwards')
+            else:
+                label = 'at the goal position: turn in place to the goal heading'
+            self._events.append({'t_s': stamp_s, 'label': label})
+            self._publish_scenario_info({})
 
     def _finish(self, stamp, stamp_s, pose, reached):
         """
@@ -348,6 +404,8 @@ class GoToPoseNode(Node):
             'final_heading_error_to_goal_deg': heading_error,
             'straight_line_bound_s': bound,
             'time_to_goal_ratio': elapsed / bound if reached and bound > 0.0 else None,
+            'ideal_model': self._ideal_model,
+            **self._twin_metrics(stamp_s),
             **self._gains_metrics(),
         }
         self.exit_code = EXIT_OK if reached else EXIT_FAILURE

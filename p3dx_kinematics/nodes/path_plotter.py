@@ -2,15 +2,17 @@
 ROS 2 node ``path_plotter``: live path plot, error over sim time, results at the end.
 
 Subscribes ``odom`` (the simulated robot), ``ideal_odom`` (the exact model, when the
-scenario publishes it), ``p3dx_sim/state``, ``p3dx_sim/config`` (the simulator's motor
-model and parameters, recorded with the run), and the project topics ``scenario_info`` and
-``goal_pose``. A sample's time is its header stamp (simulation time). It is a lockstep
-client (``p3dx_kinematics.nodes.lockstep``, parameter ``lockstep``): it answers every odom
-sample once it is recorded, so the simulator never runs ahead of it. When the sim reports
-``stopped`` (which it does only after this node answered the last sample) and the run is
-complete, that is the exact model has reached the last odom stamp and the scenario node's
-final ``scenario_info`` is in, it writes ``<scenario>_trajectory.png``,
-``<scenario>_error.png`` (not for teleop), ``<scenario>_trajectory.csv`` and
+scenario publishes it), ``joint_states`` (measured wheel speeds), the lockstep answers
+(the scenario node's wheel command for each sample), ``p3dx_sim/state``, ``p3dx_sim/config``
+(the simulator's motor model and parameters, recorded with the run), and the project topics
+``scenario_info`` and ``goal_pose``. A sample's time is its header stamp (simulation time).
+It is a lockstep client (``p3dx_kinematics.nodes.lockstep``, parameter ``lockstep``): it
+answers every odom sample once it is recorded, so the simulator never runs ahead of it.
+When the sim reports ``stopped`` (which it does only after this node answered the last
+sample) and the run is complete, that is the exact model has reached the last odom stamp
+and the scenario node's final ``scenario_info`` is in, it writes
+``<scenario>_trajectory.png``, ``<scenario>_error.png`` (not for teleop),
+``<scenario>_controller.png`` (go_to_pose), ``<scenario>_trajectory.csv`` and
 ``<scenario>_metrics.json`` into ``results_dir``; on shutdown (Ctrl-C, SIGTERM) it saves what
 it has. A run of fewer than two samples is never saved.
 
@@ -33,7 +35,8 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, pose_from_odometry, \
     quaternion_to_yaw, run_node, spin_in_slices, stamp_to_seconds, with_sim_time_default
-from p3dx_kinematics.nodes.lockstep import LockstepClient
+from p3dx_kinematics.nodes.lockstep import ANSWER_QOS, ANSWER_TOPIC, LockstepClient, \
+    WHEEL_JOINTS
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
@@ -41,6 +44,7 @@ from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 SCENARIOS = ('teleop', 'profile', 'go_to_pose')
@@ -145,6 +149,10 @@ class PathPlotterNode(Node):
         self.create_subscription(String, 'p3dx_sim/config', self._on_simulator_config,
                                  LATCHED_QOS)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_states, ODOM_QOS)
+        # The scenario node's lockstep answers carry its wheel command for each sample.
+        self.create_subscription(JointState, ANSWER_TOPIC, self._on_lockstep_answer,
+                                 ANSWER_QOS)
         self.lockstep = LockstepClient(self, enabled=lockstep)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
@@ -212,9 +220,24 @@ class PathPlotterNode(Node):
                     f'odom time went back from {last:.3f} s to {time_s:.3f} s (sim reset): '
                     f'run {self._run_index} starts')
             if self._recording.add_sim_pose(time_s, pose):
+                twist = msg.twist.twist
+                self._recording.sim_twists.add(time_s, twist.linear.x, twist.angular.z)
                 self._version += 1
         if previous_run is not None:
             self._save(*previous_run, reason='reset')
+
+    def _on_joint_states(self, msg):
+        speeds = dict(zip(msg.name, msg.velocity))
+        if all(name in speeds for name in WHEEL_JOINTS):
+            with self._lock:
+                self._recording.wheel_speeds.add(stamp_to_seconds(msg.header.stamp),
+                                                 *(speeds[name] for name in WHEEL_JOINTS))
+
+    def _on_lockstep_answer(self, msg):
+        if list(msg.name) == list(WHEEL_JOINTS) and len(msg.velocity) == 2:
+            with self._lock:
+                self._recording.wheel_commands.add(stamp_to_seconds(msg.header.stamp),
+                                                   *msg.velocity)
 
     def _on_ideal_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
@@ -248,7 +271,10 @@ class PathPlotterNode(Node):
             metrics = info.get('metrics', {})
             if not isinstance(metrics, dict):
                 raise ValueError('"metrics" is not a JSON object')
-        except ValueError as error:
+            events = info.get('events')
+            if events is not None:
+                events = [(float(event['t_s']), str(event['label'])) for event in events]
+        except (ValueError, TypeError, KeyError) as error:
             self.get_logger().warning(f'scenario_info ignored ({error}): {msg.data[:200]!r}')
             return
         scenario = info.get('scenario')
@@ -258,7 +284,8 @@ class PathPlotterNode(Node):
                 f'{self.scenario!r}; files keep the prefix {self.scenario!r}')
         with self._lock:
             self._recording.set_info(title=info.get('title'), metrics=metrics,
-                                     final=info.get('final'))
+                                     final=info.get('final'),
+                                     exact_label=info.get('exact_label'), events=events)
             self._version += 1
         self._save_if_complete()
 

@@ -129,6 +129,7 @@ class ProfileFollowerNode(Node):
         self.start_time_s = None
         self.history = None
         self.segment_starts = []
+        self._events = []
         self.finished = Future()
         self.exit_code = EXIT_OK
         self._switch_times = []
@@ -273,6 +274,10 @@ class ProfileFollowerNode(Node):
         segment = self.profile[index]
         nominal_s = self._switch_times[index]
         self.segment_starts.append((index, nominal_s, time_s))
+        self._events.append({'t_s': time_s, 'label': (
+            f'line {segment.line_number}: R {segment.right_rad_s:g}, L {segment.left_rad_s:g} '
+            f'rad/s for {segment.duration_s:g} s')})
+        self._publish_scenario_info()
         linear, angular = self.kinematics.twist_from_wheel_speeds(
             segment.right_rad_s, segment.left_rad_s)
         self.get_logger().info(
@@ -283,6 +288,7 @@ class ProfileFollowerNode(Node):
 
     def _end_profile(self, time_s):
         self.phase = SETTLING
+        self._events.append({'t_s': time_s, 'label': 'profile over: wheels at 0'})
         delays = [actual - nominal for _, nominal, actual in self.segment_starts]
         self._metrics['max_switch_delay_s'] = max(delays + [time_s - self._switch_times[-1]])
         self._publish_command()
@@ -343,7 +349,7 @@ class ProfileFollowerNode(Node):
 
     def _publish_scenario_info(self, final=False):
         info = {'scenario': SCENARIO, 'title': f'profile {self.profile.name}',
-                'metrics': dict(self._metrics), 'final': final}
+                'metrics': dict(self._metrics), 'final': final, 'events': list(self._events)}
         self._info_publisher.publish(String(data=json.dumps(info)))
 
 
