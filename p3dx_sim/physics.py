@@ -20,7 +20,8 @@ import math
 import numpy as np
 from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.robot_geometry import (
+    DifferentialDriveGeometry, P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M)
 from p3dx_sim.tyre_model import solve_step
 from p3dx_sim.velocity_ramp import RampRates, WheelSetPointRamp
 import pymunk
@@ -59,8 +60,8 @@ class P3dxPhysicalParameters:
     """
 
     mass_kg: float = 9.0
-    chassis_length_m: float = 0.455
-    chassis_width_m: float = 0.381
+    chassis_length_m: float = P3DX_CHASSIS_LENGTH_M
+    chassis_width_m: float = P3DX_CHASSIS_WIDTH_M
     caster_offset_m: float = 0.20
     caster_load_share: float = 0.2
     wheel_inertia_kg_m2: float = 0.005
