@@ -6,7 +6,7 @@ Usage: ``QT_QPA_PLATFORM=offscreen python bench/bench_live_window.py [SAMPLES ..
 
 The path_plotter live window (``p3dx_kinematics.plotting.LiveWindow``) must stay smooth at
 about 10 Hz with tens of thousands of points while rclpy callbacks run in another thread.
-This drives its redraw directly on a go_to_pose-like recording (both windows: trajectory
+This drives its redraw directly on a go_to_pose-like recording (both panes: trajectory
 with sim and exact paths, error with three panels) that grows by 50 samples per frame, as
 at 50 Hz odom and a 1 s redraw, and prints the median and 95th-percentile frame times.
 Run it under ``xvfb-run`` instead of offscreen to include the X server's share.
@@ -41,8 +41,7 @@ def measure(sample_count):
     recording = RunRecording('go_to_pose', title='bench', goal=[50.0, 50.0, 0.0])
     next_index = grow(recording, 0, sample_count)
     window = LiveWindow(lambda: None, lambda: True, with_error=True, with_goal=True)
-    for window_widget in window.windows:
-        window_widget.show()
+    window.window.show()
     window._redraw(recording.copy(), time.monotonic())  # the first, full draw
     blit_ms, full_ms = [], []
     for _ in range(FRAMES):
@@ -52,8 +51,7 @@ def measure(sample_count):
         window._redraw(recording.copy(), start)
         elapsed_ms = 1000.0 * (time.monotonic() - start)
         (full_ms if window.full_redraw_count > fulls_before else blit_ms).append(elapsed_ms)
-    for window_widget in window.windows:
-        window_widget.close()
+    window.window.close()
     p95 = sorted(blit_ms)[int(0.95 * (len(blit_ms) - 1))] if blit_ms else math.nan
     return (statistics.median(blit_ms) if blit_ms else math.nan, p95,
             statistics.median(full_ms) if full_ms else math.nan, len(blit_ms), len(full_ms))

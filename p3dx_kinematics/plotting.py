@@ -530,12 +530,16 @@ def _set_pose(marker, arrow, pose):
 
 class LiveWindow:
     """
-    Qt windows (trajectory, and error unless teleop) redrawn by a timer from a snapshot.
+    One Qt window of the run: trajectory and errors side by side, and a status line.
+
+    The error pane is left out for teleop; the status line gives sim time, v and omega. The
+    panes are redrawn by a timer from a snapshot.
 
     ``get_snapshot()`` returns the current RunRecording copy, or None when nothing changed;
     it is called in the Qt thread about ``redraw_rate_hz`` times a second. ``should_quit()``
-    is polled at the same rate and closes the windows when true. Build and run it in the
-    main thread.
+    is polled at the same rate: when it turns true the window closes, or, with ``hold``,
+    stays open (the status line says the run is over) until the user closes it. Build and
+    run it in the main thread.
 
     Keeping it smooth with tens of thousands of points, without starving the ROS thread
     (both share the GIL): the artists are updated with ``set_data`` and blitted over a saved
@@ -550,32 +554,40 @@ class LiveWindow:
     HEADROOM = 0.3
 
     def __init__(self, get_snapshot, should_quit, with_error=True, with_goal=False,
-                 redraw_rate_hz=10.0, title='path_plotter'):
-        """Create the Qt application, the canvases and the timer (nothing shown yet)."""
+                 redraw_rate_hz=10.0, title='path_plotter', hold=False):
+        """Create the Qt application, the window, its canvases and the timer (not shown)."""
         from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
         from PyQt5 import QtCore, QtWidgets
 
         self._app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([title])
         self._get_snapshot = get_snapshot
         self._should_quit = should_quit
+        self.hold = bool(hold)
+        self.holding = False
         self._period_ms = max(1, int(round(1000.0 / redraw_rate_hz)))
         self.plots = [TrajectoryPlot()]
         if with_error:
             self.plots.append(ErrorPlot(with_goal=with_goal))
-        self.windows = []
+        self.window = QtWidgets.QMainWindow()
+        self.window.setWindowTitle(title)
+        panes = QtWidgets.QSplitter(QtCore.Qt.Horizontal)
         self.canvases = []
         self.toolbars = []
-        for plot, name in zip(self.plots, ('trajectory', 'error')):
-            window = QtWidgets.QMainWindow()
-            window.setWindowTitle(f'{title}: {name}')
+        for index, plot in enumerate(self.plots):
             canvas = FigureCanvasQTAgg(plot.figure)
-            window.setCentralWidget(canvas)
-            toolbar = _following_toolbar(canvas, window, self, len(self.windows))
-            window.addToolBar(toolbar)
+            pane = QtWidgets.QWidget()
+            column = QtWidgets.QVBoxLayout(pane)
+            column.setContentsMargins(0, 0, 0, 0)
+            toolbar = _following_toolbar(canvas, pane, self, index)
+            column.addWidget(toolbar)
+            column.addWidget(canvas)
+            panes.addWidget(pane)
             self.toolbars.append(toolbar)
-            window.resize(900, 720)
-            self.windows.append(window)
             self.canvases.append(canvas)
+        self.window.setCentralWidget(panes)
+        self.status = QtWidgets.QLabel('waiting for the first odom sample')
+        self.window.statusBar().addWidget(self.status)
+        self.window.resize(900 * len(self.plots), 760)
         # Blitting: a full draw (ticks, labels, legend) only when the layout or the view
         # limits change; otherwise the saved background plus the dynamic artists.
         self._backgrounds = [None] * len(self.plots)
@@ -595,15 +607,20 @@ class LiveWindow:
         self._timer.timeout.connect(self._tick)
 
     def _tick(self):
-        if self._should_quit():
-            for window in self.windows:
-                window.close()
-            self._app.quit()
-            return
+        if not self.holding and self._should_quit():
+            if not self.hold:
+                self.window.close()
+                self._app.quit()
+                return
+            self.holding = True
+            self.status.setText(self.status.text() + '   |   run over, results saved: '
+                                'close this window to go on')
         start = time.monotonic()
         snapshot = self._get_snapshot()
         if snapshot is not None:
             self._redraw(snapshot, start)
+            if not self.holding:
+                self.status.setText(status_line(snapshot))
         elapsed_ms = 1000.0 * (time.monotonic() - start)
         # Drawing holds the GIL: leave the ROS thread at least as much time as it took.
         self._timer.start(int(max(self._period_ms - elapsed_ms, elapsed_ms)))
@@ -654,12 +671,23 @@ class LiveWindow:
                 plot.figure.draw_artist(artist)
 
     def run(self):
-        """Show the windows and run the Qt event loop until they close or quit is asked."""
-        for window in self.windows:
-            window.show()
+        """Show the window and run the Qt event loop until it closes or quit is asked."""
+        self.window.show()
         self._timer.start(0)
         self._app.exec_()
         self._timer.stop()
+
+
+def status_line(recording):
+    """Return the live window's status text: sim time, v and omega of the last sample."""
+    times = recording.sim.times_s
+    if not len(times):
+        return 'waiting for the first odom sample'
+    v, omega = recording.sim_twists.at(times[-1:])[0]
+    text = f'sim time {times[-1]:8.2f} s'
+    if math.isfinite(v):
+        text += f'    v {v:+.3f} m/s    omega {omega:+.3f} rad/s'
+    return text
 
 
 def _following_toolbar(canvas, window, live_window, index):

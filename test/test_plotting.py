@@ -169,3 +169,33 @@ def test_the_trajectory_legend_works_without_outside_placement(monkeypatch, tmp_
     figure = plotting.trajectory_figure(make_recording(with_goal=True))
     assert not figure.legends and figure.axes[0].get_legend() is not None
     figure.savefig(tmp_path / 'inside.png')
+
+
+def test_live_window_holds_after_the_run_until_closed_and_shows_the_status():
+    from PyQt5 import QtCore
+    recording = make_recording(samples=50)
+    recording.sim_twists.add(recording.sim.times_s[-1], 0.25, -0.5)
+    polls = []
+
+    def run_over():
+        polls.append(1)
+        return len(polls) >= 3
+
+    window = plotting.LiveWindow(lambda: recording, run_over, with_error=True, hold=True,
+                                 redraw_rate_hz=50.0)
+    # The user closes the window once it holds (or after 10 s): that ends run().
+    started = time.monotonic()
+
+    def user():
+        if window.holding and len(polls) == 3 or time.monotonic() - started > 10.0:
+            window.window.close()
+            window._app.quit()
+    closer = QtCore.QTimer()
+    closer.timeout.connect(user)
+    closer.start(50)
+    window.run()
+    closer.stop()
+    assert window.holding and len(polls) == 3  # no more polls once held
+    status = window.status.text()
+    assert 'sim time    10.00 s' in status and 'v +0.250 m/s' in status
+    assert 'omega -0.500 rad/s' in status and 'run over' in status

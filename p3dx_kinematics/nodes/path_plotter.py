@@ -112,6 +112,10 @@ class PathPlotterNode(Node):
             self.show = False
         elif display_available() and window_problem is not None:
             self.get_logger().warning(f'no live window: {window_problem}')
+        self.hold = declare_parameter(
+            self, 'hold', True,
+            'With the live window: keep it open when the run is over (p3dx_demo) until it '
+            'is closed; false closes it at once', read_only=True)
         self.redraw_rate_hz = declare_parameter(
             self, 'redraw_rate', 10.0, 'Live window redraw rate [Hz] (wall clock)',
             value_range=(0.5, 60.0), read_only=True)
@@ -456,7 +460,7 @@ def run_live_window(node, should_quit):
                         with_error=node.scenario != 'teleop',
                         with_goal=node.scenario == 'go_to_pose',
                         redraw_rate_hz=node.redraw_rate_hz,
-                        title=f'path_plotter ({node.scenario})')
+                        title=f'path_plotter ({node.scenario})', hold=node.hold)
     window.run()
     return window
 
