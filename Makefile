@@ -45,8 +45,11 @@ test: $(STAMP)
 docs: $(STAMP)
 	rm -rf $(DOCS_RUN)
 	$(BIN)/p3dx_demo $(DEMO_SCENARIOS) results_dir:=$(DOCS_RUN)
-	cp $(DOCS_RUN)/profile_trajectory.png $(DOCS_RUN)/profile_error.png \
-	   $(DOCS_RUN)/go_to_pose_trajectory.png $(DOCS_RUN)/go_to_pose_error.png docs/
+	cp $(DOCS_RUN)/profile/latest/profile_trajectory.png \
+	   $(DOCS_RUN)/profile/latest/profile_error.png \
+	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_trajectory.png \
+	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_error.png \
+	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_controller.png docs/
 	QT_QPA_PLATFORM=offscreen $(BIN)/python docs/grab_speed_gui.py docs/speed_gui.png
 
 bench: $(STAMP)

@@ -47,7 +47,11 @@ def generate_launch_description():
                         'in V-REP), p3dx (the acceleration ramps of the real robot) or custom'),
         DeclareLaunchArgument(
             'results_dir', default_value='',
-            description='where the PNG/CSV/JSON results go (empty: the default results/)'),
+            description='where the PNG/CSV/JSON results go (empty: the default results/); '
+                        'each run gets its folder <results_dir>/<scenario>/<time>[_<run_name>]'),
+        DeclareLaunchArgument(
+            'run_name', default_value='',
+            description='suffix of the run folder (letters, digits, ".", "_", "-")'),
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
@@ -67,6 +71,7 @@ def generate_launch_description():
                 'use_sim_time': True,
                 'scenario': 'go_to_pose',
                 'results_dir': _argument('results_dir', str),
+                'run_name': _argument('run_name', str),
                 'show': _argument('show', bool),
             }]),
         end_launch_with(scenario_node),

@@ -537,8 +537,9 @@ class LiveWindow:
 
     ``get_snapshot()`` returns the current RunRecording copy, or None when nothing changed;
     it is called in the Qt thread about ``redraw_rate_hz`` times a second. ``should_quit()``
-    is polled at the same rate: when it turns true the window closes, or, with ``hold``,
-    stays open (the status line says the run is over) until the user closes it. Build and
+    is polled at the same rate and closes the window when true (a signal, the end of the
+    node). ``run_over()``, if given, says the run has ended: with ``hold`` the window then
+    stays open (the status line says so) until the user closes it, else it closes. Build and
     run it in the main thread.
 
     Keeping it smooth with tens of thousands of points, without starving the ROS thread
@@ -554,7 +555,7 @@ class LiveWindow:
     HEADROOM = 0.3
 
     def __init__(self, get_snapshot, should_quit, with_error=True, with_goal=False,
-                 redraw_rate_hz=10.0, title='path_plotter', hold=False):
+                 redraw_rate_hz=10.0, title='path_plotter', run_over=None, hold=False):
         """Create the Qt application, the window, its canvases and the timer (not shown)."""
         from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
         from PyQt5 import QtCore, QtWidgets
@@ -562,6 +563,7 @@ class LiveWindow:
         self._app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([title])
         self._get_snapshot = get_snapshot
         self._should_quit = should_quit
+        self._run_over = run_over or (lambda: False)
         self.hold = bool(hold)
         self.holding = False
         self._period_ms = max(1, int(round(1000.0 / redraw_rate_hz)))
@@ -607,11 +609,11 @@ class LiveWindow:
         self._timer.timeout.connect(self._tick)
 
     def _tick(self):
-        if not self.holding and self._should_quit():
-            if not self.hold:
-                self.window.close()
-                self._app.quit()
-                return
+        if self._should_quit() or (not self.hold and self._run_over()):
+            self.window.close()
+            self._app.quit()
+            return
+        if not self.holding and self._run_over():
             self.holding = True
             self.status.setText(self.status.text() + '   |   run over, results saved: '
                                 'close this window to go on')

@@ -2,6 +2,7 @@
 
 import time
 
+from p3dx_kinematics.run_folders import latest_run_folder
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
@@ -39,3 +40,10 @@ def spin_until(executor, predicate, timeout_s=10.0):
             return False
         executor.spin_once(timeout_sec=0.01)
     return True
+
+
+def latest_run(results_dir, scenario):
+    """Return the newest run folder of ``scenario`` under ``results_dir`` (asserts one)."""
+    folder = latest_run_folder(results_dir, scenario)
+    assert folder is not None, f'no {scenario} run folder in {results_dir}'
+    return folder

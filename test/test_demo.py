@@ -6,6 +6,7 @@ import math
 from p3dx_kinematics.nodes import demo
 from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_UP
 import pytest
+from ros_harness import latest_run
 
 FAST_HEADLESS = ['real_time_factor:=0', 'show:=false']
 
@@ -17,7 +18,8 @@ def run_demo(results_dir, *arguments, key_source=None):
 
 
 def read_metrics(results_dir, scenario):
-    return json.loads((results_dir / f'{scenario}_metrics.json').read_text())
+    return json.loads((latest_run(results_dir, scenario) / f'{scenario}_metrics.json')
+                      .read_text())
 
 
 class ScriptedKeys:
@@ -50,7 +52,7 @@ def test_profile_and_go_to_pose_write_their_results_and_sane_metrics(tmp_path, c
     assert run_demo(tmp_path, 'profile', 'go_to_pose') == 0
     for scenario in ('profile', 'go_to_pose'):
         for suffix in ('trajectory.png', 'error.png', 'trajectory.csv', 'metrics.json'):
-            assert (tmp_path / f'{scenario}_{suffix}').stat().st_size > 0
+            assert (latest_run(tmp_path, scenario) / f'{scenario}_{suffix}').stat().st_size > 0
     profile = read_metrics(tmp_path, 'profile')
     # Table 1 lasts 38 s; the default motor model (vrep) ends within 0.04 m of the model.
     assert 38.0 < profile['sim_duration_s'] < 42.0
@@ -72,9 +74,10 @@ def test_teleop_drives_with_injected_keys_and_saves_on_quit(tmp_path):
     keys = ScriptedKeys(hold_polls=10)
     assert run_demo(tmp_path, 'teleop', 'speed:=0.5', key_source=keys) == 0
     assert keys.polls > keys.hold_polls
-    assert (tmp_path / 'teleop_trajectory.png').stat().st_size > 0
-    assert (tmp_path / 'teleop_trajectory.csv').stat().st_size > 0
-    assert not (tmp_path / 'teleop_error.png').exists()
+    run = latest_run(tmp_path, 'teleop')
+    assert (run / 'teleop_trajectory.png').stat().st_size > 0
+    assert (run / 'teleop_trajectory.csv').stat().st_size > 0
+    assert not (run / 'teleop_error.png').exists()
     metrics = read_metrics(tmp_path, 'teleop')
     assert metrics['path_length_sim_m'] > 0.1
 

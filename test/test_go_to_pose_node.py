@@ -18,7 +18,8 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import end_process, make_executor, sim_time_override, spin_until
+from ros_harness import end_process, latest_run, make_executor, sim_time_override, \
+    spin_until
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -362,15 +363,16 @@ def test_default_task_reaches_the_goal_on_the_simulator(ros_context, tmp_path):
     assert math.hypot(x - 40.0, y - 40.0) < 0.05
     assert abs(math.remainder(theta - math.pi / 2, 2 * math.pi)) < math.radians(2.0)
     assert sim.state == 'stopped'
-    metrics = json.loads((tmp_path / 'go_to_pose_metrics.json').read_text())
+    run = latest_run(tmp_path, 'go_to_pose')
+    metrics = json.loads((run / 'go_to_pose_metrics.json').read_text())
     assert metrics['goal_reached'] is True and metrics['timed_out'] is False
     assert metrics['final_distance_to_goal_m'] < 0.05
     assert abs(metrics['final_heading_error_to_goal_deg']) < 2.0
     # The benchmark target: at most 1.2 times the straight-line bound.
     assert metrics['time_to_goal_s'] <= 1.2 * math.hypot(40.0, 40.0) / 1.2
-    assert (tmp_path / 'go_to_pose_trajectory.png').exists()
-    assert (tmp_path / 'go_to_pose_error.png').exists()
-    assert (tmp_path / 'go_to_pose_controller.png').exists()
+    assert (run / 'go_to_pose_trajectory.png').exists()
+    assert (run / 'go_to_pose_error.png').exists()
+    assert (run / 'go_to_pose_controller.png').exists()
     # ideal_odom is the closed-loop twin: it reaches the goal too, and the robot ends
     # within centimetres of it (measured 0.003 m under the default motor model vrep).
     assert metrics['ideal_model'] == 'twin' and metrics['twin_goal_reached'] is True

@@ -19,7 +19,7 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros_harness import make_executor, sim_time_override, spin_until
+from ros_harness import latest_run, make_executor, sim_time_override, spin_until
 from std_msgs.msg import String
 
 GOAL = (2.0, 1.5, math.pi / 2)
@@ -131,7 +131,8 @@ def test_stopped_saves_files_whose_figures_equal_an_independent_computation(rig,
     fake.publish_state('stopped')
     assert spin_until(executor, lambda: len(plotter.saved_runs) == 1, 10.0)
 
-    results = tmp_path / 'results'
+    results = latest_run(tmp_path / 'results', 'go_to_pose')
+    assert plotter.saved_runs[0].folder == results
     assert sorted(p.name for p in results.iterdir()) == [
         'go_to_pose_controller.png', 'go_to_pose_error.png', 'go_to_pose_metrics.json',
         'go_to_pose_trajectory.csv', 'go_to_pose_trajectory.png']
@@ -190,7 +191,8 @@ def test_stopped_saves_files_whose_figures_equal_an_independent_computation(rig,
 
 
 @pytest.mark.e2e
-def test_second_stopped_after_a_reset_writes_the_new_run(rig, tmp_path):
+def test_second_stopped_after_a_reset_writes_the_new_run_into_a_folder_of_its_own(rig,
+                                                                                  tmp_path):
     executor, fake, add_plotter = rig
     plotter = add_plotter()
     fake.publish_state('running')
@@ -211,9 +213,15 @@ def test_second_stopped_after_a_reset_writes_the_new_run(rig, tmp_path):
 
     saved = plotter.saved_runs[1]
     assert saved.run_index == 1 and saved.reason == 'stopped'
-    metrics = json.loads((tmp_path / 'results' / 'go_to_pose_metrics.json').read_text())
+    assert saved.folder == latest_run(tmp_path / 'results', 'go_to_pose')
+    metrics = json.loads((saved.folder / 'go_to_pose_metrics.json').read_text())
     assert metrics['samples'] == len(second)
     assert metrics['sim_duration_s'] == pytest.approx(second[-1])
+    # The first run is still there, untouched, in its own folder.
+    first_folder = plotter.saved_runs[0].folder
+    assert first_folder != saved.folder and first_folder.parent == saved.folder.parent
+    first_metrics = json.loads((first_folder / 'go_to_pose_metrics.json').read_text())
+    assert first_metrics['samples'] == len(first)
 
 
 @pytest.mark.e2e
@@ -244,7 +252,7 @@ def test_shutdown_saves_unsaved_teleop_data_without_error_plot(rig, tmp_path):
     assert spin_until(executor, lambda: received(plotter, len(times), 0))
     plotter.shutdown()
     assert [run.reason for run in plotter.saved_runs] == ['shutdown']
-    assert sorted(p.name for p in (tmp_path / 'results').iterdir()) == [
+    assert sorted(p.name for p in latest_run(tmp_path / 'results', 'teleop').iterdir()) == [
         'teleop_metrics.json', 'teleop_trajectory.csv', 'teleop_trajectory.png']
     assert plotter.saved_runs[0].metrics['final_position_error_m'] is None
 
@@ -260,7 +268,9 @@ def test_a_single_sample_after_a_reset_does_not_replace_the_saved_run(rig, tmp_p
     assert plotter.saved_runs[0].reason == 'reset' and plotter.run_index == 1
     plotter.shutdown()
     assert len(plotter.saved_runs) == 1
-    metrics = json.loads((tmp_path / 'results' / 'teleop_metrics.json').read_text())
+    run = latest_run(tmp_path / 'results', 'teleop')
+    assert run == plotter.saved_runs[0].folder
+    metrics = json.loads((run / 'teleop_metrics.json').read_text())
     assert metrics['samples'] == len(first)
 
 

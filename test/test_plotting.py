@@ -181,8 +181,8 @@ def test_live_window_holds_after_the_run_until_closed_and_shows_the_status():
         polls.append(1)
         return len(polls) >= 3
 
-    window = plotting.LiveWindow(lambda: recording, run_over, with_error=True, hold=True,
-                                 redraw_rate_hz=50.0)
+    window = plotting.LiveWindow(lambda: recording, lambda: False, with_error=True,
+                                 run_over=run_over, hold=True, redraw_rate_hz=50.0)
     # The user closes the window once it holds (or after 10 s): that ends run().
     started = time.monotonic()
 

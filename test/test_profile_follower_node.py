@@ -24,7 +24,7 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import make_executor, sim_time_override, spin_until
+from ros_harness import latest_run, make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
@@ -454,6 +454,7 @@ def test_end_to_end_table_1_with_the_simulator_and_plotter(ros_context, tmp_path
     assert math.hypot(*(simulated[:2] - expected[:2])) < FINAL_POSITION_BOUND_M
     names = {'profile_trajectory.png', 'profile_error.png', 'profile_trajectory.csv',
              'profile_metrics.json'}
+    results = latest_run(results, 'profile')
     assert names <= {p.name for p in results.iterdir()}
     metrics = json.loads((results / 'profile_metrics.json').read_text())
     assert metrics['profile_completed'] is True and metrics['segments'] == 4

@@ -16,7 +16,9 @@ import sys
 import time
 
 import numpy as np
+from p3dx_kinematics.run_folders import latest_run_folder
 import pytest
+from ros_harness import latest_run
 
 BIN = Path(sys.executable).parent
 SHORT_PROFILE = '3\n4 2 0.5\n-1 1 0.3   # a pivot\n6 6 0.2\n'
@@ -52,7 +54,7 @@ def demo_profile(profile_file, results, namespace, real_time_factor=0.0):
                 f'real_time_factor:={real_time_factor}', 'show:=false',
                 f'results_dir:={results}', '--ros-args', '-r', f'__ns:=/{namespace}'])
     assert done.returncode == 0, done.stderr
-    return results / 'profile_trajectory.csv'
+    return latest_run(results, 'profile') / 'profile_trajectory.csv'
 
 
 def three_terminals(scenario_command, scenario, results, namespace, real_time_factor=0.0,
@@ -71,11 +73,15 @@ def three_terminals(scenario_command, scenario, results, namespace, real_time_fa
     try:
         done = run(scenario_command + ros_args)
         assert done.returncode == 0, done.stderr
-        metrics = results / f'{scenario}_metrics.json'
+
+        def saved():
+            folder = latest_run_folder(results, scenario)
+            return folder is not None and (folder / f'{scenario}_metrics.json').exists()
+
         deadline = time.monotonic() + 30.0
-        while not metrics.exists() and time.monotonic() < deadline:
+        while not saved() and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert metrics.exists(), 'path_plotter saved nothing'
+        assert saved(), 'path_plotter saved nothing'
     finally:
         for process in background:
             process.send_signal(signal.SIGINT)
@@ -83,7 +89,7 @@ def three_terminals(scenario_command, scenario, results, namespace, real_time_fa
             assert process.wait(timeout=20) == 0
             assert 'Traceback' not in process.stderr.read()
             process.stderr.close()
-    return results / f'{scenario}_trajectory.csv'
+    return latest_run(results, scenario) / f'{scenario}_trajectory.csv'
 
 
 def test_profile_is_the_same_in_one_process_three_processes_and_at_real_time(
@@ -109,8 +115,9 @@ def test_go_to_pose_is_the_same_in_one_process_and_three_processes(tmp_path):
     terminals = three_terminals(
         [str(BIN / 'go_to_pose'), '1.0', '0.5', '0.0'], 'go_to_pose', tmp_path / 'terminals',
         'layout_goal_terminals', initial_pose=(0.0, 0.0, -math.pi))
-    assert same_samples(tmp_path / 'demo' / 'go_to_pose_trajectory.csv', terminals)
-    metrics = json.loads((tmp_path / 'demo' / 'go_to_pose_metrics.json').read_text())
+    demo = latest_run(tmp_path / 'demo', 'go_to_pose')
+    assert same_samples(demo / 'go_to_pose_trajectory.csv', terminals)
+    metrics = json.loads((demo / 'go_to_pose_metrics.json').read_text())
     assert metrics['goal_reached'] is True and metrics['sim_start_time_s'] == 0.0
     # The run ends on the sample on which go_to_pose decided: the file and its log agree.
     assert f'distance {metrics["final_distance_to_goal_m"]:.4f} m' in done.stderr
@@ -152,7 +159,8 @@ def test_profile_under_ros2_launch_ends_by_itself_with_the_p3dx_demo_samples(
         ros2_env, tmp_path, 'launch_profile', 'profile.launch.py', profile=profile_file,
         real_time_factor=0, show='false', results_dir=tmp_path / 'launched')
     assert done.returncode == 0, done.stdout + done.stderr
-    assert same_samples(demo, tmp_path / 'launched' / 'profile_trajectory.csv')
+    assert same_samples(demo, latest_run(tmp_path / 'launched', 'profile')
+                        / 'profile_trajectory.csv')
 
 
 def test_namespaced_go_to_pose_launch_reaches_its_goal_with_the_p3dx_demo_samples(
@@ -165,10 +173,11 @@ def test_namespaced_go_to_pose_launch_reaches_its_goal_with_the_p3dx_demo_sample
         ros2_env, tmp_path, 'robot1', 'go_to_pose.launch.py', x=1.0, y=0.5, theta=0.0,
         real_time_factor=0, show='false', results_dir=tmp_path / 'launched')
     assert done.returncode == 0, done.stdout + done.stderr
-    metrics = json.loads((tmp_path / 'launched' / 'go_to_pose_metrics.json').read_text())
+    launched = latest_run(tmp_path / 'launched', 'go_to_pose')
+    metrics = json.loads((launched / 'go_to_pose_metrics.json').read_text())
     assert metrics['goal_reached'] is True
-    assert same_samples(tmp_path / 'demo' / 'go_to_pose_trajectory.csv',
-                        tmp_path / 'launched' / 'go_to_pose_trajectory.csv')
+    assert same_samples(latest_run(tmp_path / 'demo', 'go_to_pose') / 'go_to_pose_trajectory.csv',
+                        launched / 'go_to_pose_trajectory.csv')
 
 
 def test_a_bad_profile_ends_the_launch_non_zero_and_writes_no_results(ros2_env, tmp_path):

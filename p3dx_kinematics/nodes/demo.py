@@ -59,6 +59,8 @@ def build_argument_parser():
                         help='simulator motor preset (see docs/simulator.md)')
     parser.add_argument('--results_dir', default='',
                         help='results folder (empty: the default results/)')
+    parser.add_argument('--run_name', default='',
+                        help='suffix of the run folders: results/<scenario>/<time>_<run_name>')
     parser.add_argument('--show', type=str.lower, choices=('true', 'false', 'auto'),
                         default='auto',
                         help='live plot window (auto: when a display exists)')
@@ -118,7 +120,7 @@ class Scenario:
             self.plotter = self._add(PathPlotterNode(
                 context=context, parameter_overrides=_parameters(
                     scenario=name, results_dir=options.results_dir, use_sim_time=True,
-                    **shown)))
+                    run_name=options.run_name, **shown)))
             problem = self.plotter.writer.check_writable()
             if problem is not None:
                 raise InputError(problem)
@@ -218,7 +220,7 @@ class _ScenarioSpinner(threading.Thread):
 
 def run_scenario(name, options, context, key_source=None):
     """
-    Run one scenario to its end; return ``(exit code, metrics dict or None)``.
+    Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
 
     One executor (``make_executor``) spins all three nodes in a worker thread; the main
     thread keeps the live plot window (Qt wants it). The simulator waits for its lockstep
@@ -234,7 +236,8 @@ def run_scenario(name, options, context, key_source=None):
     try:
         spinner.start()
         if scenario.plotter.show:
-            run_live_window(scenario.plotter, lambda: not spinner.is_alive())
+            run_live_window(scenario.plotter, lambda: False,
+                            run_over=lambda: not spinner.is_alive())
         spinner.join()
     except KeyboardInterrupt:
         interrupted = True
@@ -255,14 +258,16 @@ def run_scenario(name, options, context, key_source=None):
     else:
         code = scenario.exit_code()
     saved = scenario.plotter.saved_runs
-    return code, (saved[-1].metrics if saved else None)
+    return code, (saved[-1] if saved else None)
 
 
 def format_metrics_table(results):
     """Return a short text table of the scenarios' main figures."""
     rows = [('scenario', 'sim time [s]', 'path [m]', 'final err [m]', 'max err [m]',
              'rms err [m]', 'to goal [m]')]
-    for name, metrics in results:
+    for name, saved in results:
+        metrics = saved.metrics if saved else None
+
         def cell(key, digits=3):
             value = metrics.get(key) if metrics else None
             return '-' if value is None else f'{value:.{digits}f}'
@@ -298,8 +303,8 @@ def main(args=None, key_source=None):
             if 'teleop' in options.scenarios and key_source is None:
                 key_source = stack.enter_context(TerminalKeySource(sys.stdin))
             for name in options.scenarios:
-                scenario_code, metrics = run_scenario(name, options, context, key_source)
-                results.append((name, metrics))
+                scenario_code, saved = run_scenario(name, options, context, key_source)
+                results.append((name, saved))
                 code = code or scenario_code
                 if scenario_code == EXIT_INTERRUPTED:
                     break
@@ -312,6 +317,9 @@ def main(args=None, key_source=None):
             rclpy.shutdown(context=context)
     print()
     print(f'Results in {results_dir}:')
+    for name, saved in results:
+        if saved is not None:
+            print(f'  {name}: {saved.folder}')
     print(format_metrics_table(results))
     return code
 

@@ -13,11 +13,13 @@ sample) and the run is complete, that is the exact model has reached the last od
 and the scenario node's final ``scenario_info`` is in, it writes
 ``<scenario>_trajectory.png``, ``<scenario>_error.png`` (not for teleop),
 ``<scenario>_controller.png`` (go_to_pose), ``<scenario>_trajectory.csv`` and
-``<scenario>_metrics.json`` into ``results_dir``; on shutdown (Ctrl-C, SIGTERM) it saves what
-it has. A run of fewer than two samples is never saved.
+``<scenario>_metrics.json`` into the run's own folder,
+``results_dir/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (``p3dx_kinematics.run_folders``;
+``results_dir/<scenario>/latest`` points at the newest); on shutdown (Ctrl-C, SIGTERM) it
+saves what it has. A run of fewer than two samples is never saved.
 
 An odom stamp older than the run's last one (a sim reset) starts a new run; the old run,
-if it has unsaved data, is saved first (the new run later overwrites the same files).
+if it has unsaved data, is saved first; the new run gets a folder of its own.
 ideal_odom samples that go back in time before that first odom of the new run are held
 and handed to the new run; stamps repeated within a stream are ignored.
 
@@ -40,6 +42,7 @@ from p3dx_kinematics.nodes.lockstep import ANSWER_QOS, ANSWER_TOPIC, LockstepCli
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
+from p3dx_kinematics.run_folders import RunFolders
 from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -72,10 +75,11 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 
 @dataclass
 class SavedRun:
-    """One save of a run: its index (0, 1, ... per reset), why, the files and the figures."""
+    """One save of a run: its index (0, 1, ... per reset), why, its folder, files, figures."""
 
     run_index: int
     reason: str
+    folder: object = None
     paths: dict = field(default_factory=dict)
     metrics: dict = field(default_factory=dict)
 
@@ -126,7 +130,12 @@ class PathPlotterNode(Node):
         if self.scenario not in SCENARIOS:
             raise InputError(f'parameter scenario: {self.scenario!r} is not a scenario; '
                              f'expected one of {", ".join(SCENARIOS)}')
+        run_name = declare_parameter(
+            self, 'run_name', '',
+            'Suffix of the run folders (results_dir/<scenario>/<YYYYmmdd-HHMMSS>_<run_name>): '
+            'letters, digits, ".", "_", "-"', read_only=True)
         self.writer = ResultsWriter(self.results_dir)
+        self.run_folders = RunFolders(self.results_dir, self.scenario, run_name)
         problem = self.writer.check_writable()
         if problem is not None:
             self.get_logger().error(f'{problem}: results will not be saved')
@@ -392,8 +401,10 @@ class PathPlotterNode(Node):
     def _save(self, run_index, recording, version, reason):
         try:
             metrics = recording.metrics()
-            paths = self.writer.write_run(recording, error_plot=self.scenario != 'teleop',
-                                          metrics=metrics)
+            folder = self.run_folders.folder(run_index)
+            paths = ResultsWriter(folder).write_run(
+                recording, error_plot=self.scenario != 'teleop', metrics=metrics)
+            self.run_folders.point_latest(folder)
         except Exception as error:  # noqa: B902 - a failed save must not end the recording
             detail = str(error) if isinstance(error, InputError) else repr(error)
             message = f'results of run {run_index} not (all) saved: {detail}'
@@ -403,14 +414,15 @@ class PathPlotterNode(Node):
         with self._lock:
             if run_index == self._run_index:
                 self._saved_version = max(self._saved_version, version)
-        saved = SavedRun(run_index=run_index, reason=reason, paths=paths, metrics=metrics)
+        saved = SavedRun(run_index=run_index, reason=reason, folder=folder, paths=paths,
+                         metrics=metrics)
         self.saved_runs.append(saved)
         error_m = metrics.get('final_position_error_m')
         self.get_logger().info(
             f'run {run_index} saved ({reason}): {metrics["samples"]} samples, '
             f'{metrics["sim_duration_s"]:.2f} s'
             + ('' if error_m is None else f', final position error {error_m:.4f} m')
-            + f', into {self.writer.results_dir}')
+            + f', into {folder}')
         return saved
 
     def run_in_main_thread(self, executor, should_stop):
@@ -446,9 +458,12 @@ class PathPlotterNode(Node):
         self.save_current_run(reason='shutdown')
 
 
-def run_live_window(node, should_quit):
+def run_live_window(node, should_quit, run_over=None):
     """
-    Show the live windows of a PathPlotterNode until they are closed or ``should_quit()``.
+    Show the live window of a PathPlotterNode until it is closed or ``should_quit()``.
+
+    ``run_over()`` (optional) says the scenario has ended: the window then holds (the
+    node's ``hold``) or closes.
 
     Call it in the main thread while an executor spins ``node`` in another thread (that is
     what ``main`` does with ``show`` true; an in-process demo can do the same). Returns the
@@ -460,7 +475,8 @@ def run_live_window(node, should_quit):
                         with_error=node.scenario != 'teleop',
                         with_goal=node.scenario == 'go_to_pose',
                         redraw_rate_hz=node.redraw_rate_hz,
-                        title=f'path_plotter ({node.scenario})', hold=node.hold)
+                        title=f'path_plotter ({node.scenario})', run_over=run_over,
+                        hold=node.hold)
     window.run()
     return window
 
