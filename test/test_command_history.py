@@ -2,10 +2,10 @@
 
 import math
 
+import numpy as np
 from p3dx_kinematics.command_history import CommandHistory
-from p3dx_kinematics.se2 import pose_after_constant_twist
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
+from reference_kinematics import arc_end_pose, HALF_AXLE_M, WHEEL_RADIUS_M
 
 
 TABLE_1 = [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0), (6.0, 2.0, 10.0), (-4.0, -2.0, 10.0)]
@@ -21,21 +21,51 @@ def table_1_history(start_time_s=0.0):
     return history
 
 
-def composed_small_steps(step_s):
-    """Compose many small exact steps through Table 1, independently of CommandHistory."""
-    model = DifferentialDriveKinematics()
-    pose = (0.0, 0.0, 0.0)
-    for right, left, duration in TABLE_1:
-        velocity = model.body_velocity(right, left)
+# Table 1 from [0, 0, 0] with r 0.0975 m, l 0.165 m: worked out arc by arc in closed form
+# (test/reference_kinematics.py) and checked by an RK4 integration of the unicycle at 1 ms
+# steps, which agrees to 1e-11.
+TABLE_1_END_POSE = [0.49625377, -0.49919418, 0.27634968]
+
+
+def unicycle_rk4(pose, segments, step_s):
+    """Integrate x' = v cos(theta), y' = v sin(theta), theta' = omega with RK4 (numpy)."""
+    state = np.asarray(pose, dtype=float)
+    for right, left, duration in segments:
+        v = WHEEL_RADIUS_M * (right + left) / 2.0
+        omega = WHEEL_RADIUS_M * (right - left) / (2.0 * HALF_AXLE_M)
+
+        def rate(s, v=v, omega=omega):
+            return np.array([v * math.cos(s[2]), v * math.sin(s[2]), omega])
         for _ in range(round(duration / step_s)):
-            pose = pose_after_constant_twist(pose, velocity, step_s)
-    return pose
+            k1 = rate(state)
+            k2 = rate(state + step_s / 2.0 * k1)
+            k3 = rate(state + step_s / 2.0 * k2)
+            k4 = rate(state + step_s * k3)
+            state = state + step_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return state
 
 
-def test_table_1_end_pose_equals_composition_of_small_steps():
+def test_table_1_end_pose_is_the_worked_out_literal():
     end = table_1_history().pose_at(38.0)
-    expected = composed_small_steps(0.01)
-    assert end == pytest.approx(expected, abs=1e-9)
+    assert end == pytest.approx(TABLE_1_END_POSE, abs=5e-9)
+
+
+def test_table_1_agrees_with_a_fine_numerical_integration_at_every_switch():
+    history = table_1_history()
+    elapsed = 0.0
+    for count in range(1, len(TABLE_1) + 1):
+        elapsed += TABLE_1[count - 1][2]
+        expected = unicycle_rk4((0.0, 0.0, 0.0), TABLE_1[:count], 0.01)
+        pose = history.pose_at(elapsed)
+        assert pose[:2] == pytest.approx(expected[:2], abs=1e-9)
+        assert math.remainder(pose[2] - expected[2], 2 * math.pi) == pytest.approx(0, abs=1e-9)
+
+
+def test_an_arc_from_a_moved_start_is_the_closed_form_circle():
+    history = CommandHistory((0.5, -1.0, 2.0), start_time_s=1.0)
+    history.set_wheel_speeds(1.0, 5.0, -3.0)
+    expected = arc_end_pose((0.5, -1.0, 2.0), 5.0, -3.0, 2.5)
+    assert history.pose_at(3.5) == pytest.approx(expected, abs=1e-12)
 
 
 def test_pose_is_independent_of_the_query_pattern():

@@ -1,7 +1,6 @@
 """Specification of the figures: artists follow the recording, PNGs have the report size."""
 
 import math
-import time
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 import matplotlib.image
@@ -70,10 +69,24 @@ def test_error_plot_has_a_goal_panel_only_with_a_goal():
     assert len(without.axes) == 2
 
 
-def test_empty_recording_plots_without_errors():
+def test_an_empty_recording_shows_nothing_and_then_the_first_sample():
     recording = RunRecording('teleop')
-    plotting.TrajectoryPlot().update(recording)
-    plotting.ErrorPlot().update(recording)
+    trajectory, error = plotting.TrajectoryPlot(), plotting.ErrorPlot()
+    trajectory.update(recording)
+    error.update(recording)
+    for line in (trajectory.sim_line, trajectory.exact_line, trajectory.start_marker,
+                 trajectory.goal_marker, error.position_line, error.heading_line):
+        assert len(line.get_xdata()) == 0
+    assert not any(arrow.get_visible() for arrow in
+                   (trajectory.sim_arrow, trajectory.exact_arrow, trajectory.goal_arrow))
+    assert not trajectory.figure.legends and not error.summary.get_visible()
+    assert not trajectory.data_outside_view() and not error.data_outside_view()
+    # The same artists then show the first sample.
+    recording.add_sim_pose(0.0, [1.0, 2.0, 0.0])
+    trajectory.update(recording)
+    np.testing.assert_allclose(trajectory.start_marker.get_xydata(), [[1.0, 2.0]])
+    np.testing.assert_allclose(trajectory.sim_pose.get_xydata(), [[1.0, 2.0]])
+    assert trajectory.sim_arrow.get_visible() and not trajectory.exact_arrow.get_visible()
 
 
 def test_pngs_are_valid_images_of_the_report_size(tmp_path):
@@ -113,18 +126,33 @@ def test_live_window_blits_offscreen_and_quits():
 
     window = plotting.LiveWindow(snapshot, lambda: len(ticks) >= 5, with_error=True,
                                  with_goal=True, redraw_rate_hz=50.0)
-    start = time.monotonic()
+    # No periodic re-layout during this test, however slow the machine: that one is
+    # specified below with explicit times.
+    window.LAYOUT_PERIOD_S = math.inf
     window.run()
+    assert len(ticks) == 5  # it quits at the first poll after the fifth snapshot
     assert window.redraw_count == 3
     assert window.full_redraw_count == 1  # then only the dynamic artists, blitted
-    assert time.monotonic() - start < 10.0
     np.testing.assert_allclose(window.plots[0].sim_line.get_xdata()[-1], 2.0)
+
+
+def test_live_window_lays_out_again_only_after_the_layout_period():
+    recording = make_recording(samples=100)
+    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=True, with_goal=True)
+    period = window.LAYOUT_PERIOD_S
+    # Redraw times [s] on the caller's clock: the first redraw lays out, the next ones within
+    # the period blit, the first one past it lays out (and draws in full) again.
+    for start, full_count in ((100.0, 1), (100.5, 1), (100.0 + period, 1),
+                              (100.0 + period + 0.01, 2), (100.0 + 1.5 * period, 2)):
+        window._redraw(recording, start)
+        assert window.full_redraw_count == full_count, start
+    assert window.redraw_count == 5
 
 
 def test_live_window_keeps_the_users_view_until_home():
     recording = make_recording(samples=100)
     window = plotting.LiveWindow(lambda: None, lambda: True, with_error=False)
-    window._redraw(recording, time.monotonic())
+    window._redraw(recording, 10.0)  # redraw times [s] well within the layout period
     assert window.full_redraw_count == 1
     trajectory = window.plots[0]
     window.toolbars[0].back()  # any toolbar navigation: the user takes over the view
@@ -132,10 +160,10 @@ def test_live_window_keeps_the_users_view_until_home():
     limits = trajectory.axes.get_xlim()
     far = recording.copy()
     far.add_sim_pose(50.0, [100.0, 100.0, 0.0])
-    window._redraw(far, time.monotonic())
+    window._redraw(far, 10.1)
     assert window.full_redraw_count == 1 and trajectory.axes.get_xlim() == limits
     window.toolbars[0].home()  # follow the data again
-    window._redraw(far, time.monotonic())
+    window._redraw(far, 10.2)
     assert window.full_redraw_count == 2 and trajectory.axes.get_xlim()[1] > 100.0
 
 

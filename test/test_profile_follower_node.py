@@ -2,8 +2,10 @@
 Specification of the profile_follower node, against a tiny scripted stand-in of the simulator.
 
 The fake simulator publishes /clock, a transient-local ``p3dx_sim/state`` and ``odom`` (the
-robot integrated from the received wheel_cmd, so it moves), serves ``p3dx_sim/stop``, and
-records what the follower publishes. The test advances its clock step by step.
+robot moved by the received wheel_cmd along the arcs of ``reference_kinematics``, not with
+the package's own model), serves ``p3dx_sim/stop``, and records what the follower
+publishes. The test advances its clock step by step. Expected poses come from
+``reference_kinematics`` too: an independent closed form, never the follower's model.
 """
 
 import json
@@ -12,18 +14,16 @@ import math
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 import numpy as np
-from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import make_odometry, pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.nodes.profile_follower import main, positional_profile, \
     ProfileFollowerNode
 from p3dx_kinematics.package_paths import resources_directory
-from p3dx_kinematics.se2 import pose_after_constant_twist
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from reference_kinematics import pose_after_segments, WheelSpeedLog
 from ros_harness import make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
@@ -31,8 +31,8 @@ from std_srvs.srv import Trigger
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-TABLE_1 = [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0), (6.0, 2.0, 10.0), (-4.0, -2.0, 10.0)]
 SHORT_PROFILE = '3\n4 2 0.5\n-1 1 0.3   # a pivot\n6 6 0.2\n'
+SHORT_SEGMENTS = [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)]
 
 
 def to_stamp(time_s):
@@ -47,7 +47,7 @@ class FakeSimulator(Node):
         super().__init__('fake_sim', context=context, namespace=namespace)
         self.time_s = 0.0
         self.initial_pose = initial_pose
-        self.robot = CommandHistory(initial_pose, 0.0)
+        self.robot = WheelSpeedLog(initial_pose, 0.0)
         self.clock_publisher = self.create_publisher(Clock, '/clock', 10)
         self.state_publisher = self.create_publisher(String, 'p3dx_sim/state', LATCHED)
         self.odom_publisher = self.create_publisher(Odometry, 'odom', 10)
@@ -64,7 +64,7 @@ class FakeSimulator(Node):
     def _on_wheel_cmd(self, msg):
         left, right = msg.data
         self.wheel_commands.append((self.time_s, left, right))
-        self.robot.set_wheel_speeds(self.time_s, right, left)
+        self.robot.hold(self.time_s, right, left)
 
     def _on_ideal(self, msg):
         self.ideal.append((stamp_to_seconds(msg.header.stamp), pose_from_odometry(msg),
@@ -82,7 +82,7 @@ class FakeSimulator(Node):
     def reset(self):
         """Do what p3dx_sim/reset does: the robot back at its start, sim time 0."""
         self.time_s = 0.0
-        self.robot = CommandHistory(self.initial_pose, 0.0)
+        self.robot = WheelSpeedLog(self.initial_pose, 0.0)
 
     def set_state(self, state):
         self.state_publisher.publish(String(data=state))
@@ -152,14 +152,6 @@ def start(executor, fake, follower):
     assert follower.start_time_s == pytest.approx(0.1)
 
 
-def exact_pose(start_pose, segments):
-    kinematics = DifferentialDriveKinematics()
-    pose = np.asarray(start_pose, dtype=float)
-    for right, left, duration in segments:
-        pose = pose_after_constant_twist(pose, kinematics.body_velocity(right, left), duration)
-    return pose
-
-
 def test_waits_for_running_state_and_clock_before_moving(rig):
     fake, follower, executor = rig()
     fake.set_state('paused')
@@ -190,18 +182,18 @@ def test_switches_on_sim_time_and_publishes_exact_ideal_odom(rig):
     assert [entry[2] for entry in follower.segment_starts] == pytest.approx([0.1, 0.6, 0.9])
     # ideal_odom is the closed form at every stamp, from the pose at t0.
     start_pose = (1.0, -2.0, 0.5)
-    segments = [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)]
+    segments = SHORT_SEGMENTS
     assert len(fake.ideal) == len(times) + 1
     for stamp_s, pose, _, _ in fake.ideal:
         elapsed, done, expected = stamp_s - t0, [], None
         for right, left, duration in segments:
             if elapsed <= duration:
-                expected = exact_pose(start_pose, done + [(right, left, elapsed)])
+                expected = pose_after_segments(start_pose, done + [(right, left, elapsed)])
                 break
             done.append((right, left, duration))
             elapsed -= duration
         if expected is None:
-            expected = exact_pose(start_pose, segments)
+            expected = pose_after_segments(start_pose, segments)
         assert np.allclose(pose, expected, atol=1e-9), stamp_s
     final_stamp, _, final_v, final_w = fake.ideal[-1]
     assert final_stamp == pytest.approx(1.35)
@@ -230,7 +222,7 @@ def test_scenario_info_at_start_and_final_metrics_before_stop(rig):
     assert metrics['profile_start_time_s'] == pytest.approx(0.1)
     assert metrics['profile_end_time_s'] == pytest.approx(1.1)
     assert metrics['max_switch_delay_s'] == pytest.approx(0.0, abs=1e-9)
-    expected = exact_pose((0, 0, 0), [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)])
+    expected = pose_after_segments((0, 0, 0), SHORT_SEGMENTS)
     assert np.allclose(metrics['exact_final_pose'], expected, atol=1e-12)
     assert follower.finished.done() and fake.stop_calls == 1
 
@@ -254,7 +246,7 @@ def test_ideal_pose_does_not_depend_on_the_odom_rate(rig, rate_hz):
     steps = int(math.ceil(1.5 * rate_hz))
     run_steps(executor, fake, follower, [0.1 + k / rate_hz for k in range(1, steps + 1)])
     assert follower.finished.done() and fake.stop_calls == 0
-    expected = exact_pose((0.2, 0.3, -1.0), [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)])
+    expected = pose_after_segments((0.2, 0.3, -1.0), SHORT_SEGMENTS)
     assert np.allclose(follower.history.pose_at(1.1), expected, atol=1e-12)
     assert np.allclose(fake.ideal[-1][1], expected, atol=1e-12)
 
@@ -483,6 +475,6 @@ def test_end_to_end_exact_pose_is_the_same_at_another_publish_rate(ros_context, 
                                       with_plotter=False)
         finals.append(follower.history.pose_at(follower.start_time_s + 1.0))
         assert follower.segment_starts[-1][1] == pytest.approx(follower.start_time_s + 0.8)
-    expected = exact_pose((0.0, 0.0, 0.0), [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)])
+    expected = pose_after_segments((0.0, 0.0, 0.0), SHORT_SEGMENTS)
     assert np.allclose(finals[0], expected, atol=1e-12)
     assert np.allclose(finals[1], expected, atol=1e-12)

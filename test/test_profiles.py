@@ -7,9 +7,9 @@ from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.package_paths import resources_directory
 from p3dx_kinematics.profiles import load_profile, parse_profile
-from p3dx_kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
+from reference_kinematics import pose_after_segments
 
 TABLE_1 = [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0), (6.0, 2.0, 10.0), (-4.0, -2.0, 10.0)]
 SHIPPED = ['taller2_profile.txt', 'square_profile.txt', 'figure_eight_profile.txt',
@@ -151,6 +151,21 @@ def test_fewer_data_lines_than_declared():
     assert 'after 2 data line(s)' in message and 'declares 4' in message
 
 
+def test_one_data_line_fewer_than_declared_is_refused():
+    message = refused('3\n7 0 8\n2 1 10\n')
+    assert message.startswith('p.txt, line 3: the file ends after 2 data line(s)')
+    assert 'line 1 ("3") declares 3' in message
+
+
+def test_exactly_the_declared_count_is_accepted():
+    assert triples(parse_profile('2\n7 0 8\n2 1 10\n')) == [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0)]
+
+
+def test_one_data_line_more_than_declared_is_refused():
+    message = refused('2\n7 0 8\n2 1 10\n6 2 10\n')
+    assert message.startswith('p.txt, line 4: "6 2 10": more data lines than the 2 declared')
+
+
 def test_more_data_lines_than_declared_names_the_first_extra_line():
     message = refused('2\n7 0 8\n2 1 10\n6 2 10\n-4 -2 10\n')
     assert message.startswith('p.txt, line 4: "6 2 10": more data lines than the 2')
@@ -228,9 +243,7 @@ def test_schedule_on_gives_the_closed_form_pose_of_table_1():
     kinematics = DifferentialDriveKinematics()
     profile = load_profile('taller2_profile.txt')
     history = profile.schedule_on(CommandHistory([0.5, -1.0, 0.3], 2.0, kinematics), 2.0)
-    pose = np.array([0.5, -1.0, 0.3])
-    for right, left, duration in TABLE_1:
-        pose = pose_after_constant_twist(pose, kinematics.body_velocity(right, left), duration)
+    pose = pose_after_segments([0.5, -1.0, 0.3], TABLE_1)
     assert np.allclose(history.pose_at(40.0), pose, atol=1e-12)
     # After the profile the robot stands still.
     assert np.allclose(history.pose_at(100.0), pose, atol=1e-12)

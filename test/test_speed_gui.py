@@ -18,11 +18,13 @@ from PyQt5.QtCore import Qt
 from PyQt5.QtTest import QTest
 from PyQt5.QtWidgets import QApplication
 import pytest
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import end_process, sim_time_override
+from ros_harness import end_process, make_executor, sim_time_override, spin_until
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -246,16 +248,44 @@ def test_without_a_display_it_says_so_and_exits_2():
     assert result.stderr.strip() == NO_DISPLAY_MESSAGE
 
 
-def test_the_executable_opens_its_window_and_ctrl_c_closes_it():
-    """End to end: the console script runs offscreen until SIGINT, then exits 0."""
+class SpeedParameterTarget(Node):
+    """A stand-in teleop_keyboard that serves only ``get_parameters`` and records the calls."""
+
+    def __init__(self, namespace, **kwargs):
+        super().__init__('teleop_keyboard', namespace=namespace,
+                         start_parameter_services=False, **kwargs)
+        self.requests = []
+        self.create_service(GetParameters, 'teleop_keyboard/get_parameters', self._serve)
+        self.create_service(SetParameters, 'teleop_keyboard/set_parameters',
+                            lambda request, response: response)
+
+    def _serve(self, request, response):
+        self.requests.append(list(request.names))
+        value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.7)
+        response.values = [value for _ in request.names]
+        return response
+
+
+def test_the_executable_connects_to_its_target_and_ctrl_c_closes_it(ros_context):
+    """End to end: the console script, offscreen, reads its target's speed; SIGINT: exit 0."""
     script = os.path.join(os.path.dirname(sys.executable), 'speed_gui')
+    namespace = '/speed_gui_process'
+    target = SpeedParameterTarget(namespace, context=ros_context)
+    executor = make_executor(ros_context, target)
     env = dict(os.environ, QT_QPA_PLATFORM='offscreen')
-    process = subprocess.Popen([script], env=env, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen([script, '--ros-args', '-r', f'__ns:={namespace}'], env=env,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        time.sleep(2.0)
-        assert process.poll() is None  # still running: the window is up
-        process.send_signal(signal.SIGINT)
+        # The window is up and connected when it asks its target for the current speed.
+        assert spin_until(executor, lambda: target.requests or process.poll() is not None,
+                          30.0)
+        assert target.requests[0] == ['speed'], process.stderr.read()
+        assert process.poll() is None
+        os.killpg(process.pid, signal.SIGINT)
         assert process.wait(timeout=10) == 0
         assert 'Traceback' not in process.stderr.read()
     finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
         end_process(process)
+        executor.shutdown()
