@@ -1,12 +1,13 @@
 """The kinematics core against independent calculations: R(theta), arcs, the wheel model."""
 
+from fractions import Fraction
 import math
 
 import numpy as np
 from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.se2 import (inverse_rotation_matrix, pose_after_constant_global_velocity,
+from p3dx_kinematics.se2 import (arc_coefficients, inverse_rotation_matrix, pose_after_constant_global_velocity,
                                  pose_after_constant_twist, rotation_matrix)
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
@@ -90,6 +91,42 @@ def test_tiny_turn_rate_loses_no_precision_against_the_straight_line_limit():
         d = omega * 10.0
         expected = (math.sin(d) / omega, 2.0 * math.sin(d / 2.0) ** 2 / omega, d)
         assert_pose_close(pose, expected, tolerance=1e-12)
+
+
+def exact_arc_coefficients(d):
+    """
+    Return sin(d)/d and (1 - cos d)/d of the float ``d`` to far beyond double precision.
+
+    Their power series summed in exact rational arithmetic, 12 terms: for |d| < 1e-3 the
+    first term left out is below 1e-70.
+    """
+    d = Fraction(d)
+    a = sum(Fraction((-1) ** k, math.factorial(2 * k + 1)) * d ** (2 * k) for k in range(12))
+    b = sum(Fraction((-1) ** k, math.factorial(2 * k + 2)) * d ** (2 * k + 1)
+            for k in range(12))
+    return a, b
+
+
+@pytest.mark.parametrize('d', [9.99e-5, -7.3e-5, 3e-5, 1e-6, 1e-9, 1.01e-4, 5e-4])
+def test_arc_coefficients_are_correctly_rounded_on_both_sides_of_the_series_switch(d):
+    # Within one unit in the last place of the exact values: at d = 1e-4 the third-order
+    # term of (1 - cos d)/d is 4e-14, a billion ulps of its 5e-5, so its sign and size count.
+    a, b = arc_coefficients(d)
+    exact_a, exact_b = exact_arc_coefficients(d)
+    assert abs(Fraction(a) - exact_a) <= Fraction(math.ulp(float(exact_a)))
+    assert abs(Fraction(b) - exact_b) <= Fraction(math.ulp(float(exact_b)))
+
+
+def test_a_tiny_turn_bends_the_path_by_the_exact_amount():
+    # 1 m/s for 10 s at 9.9e-6 rad/s: d = 9.9e-5 rad, on the series side. The lateral offset
+    # is 10 (1 - cos d)/d = d*5 - d^3*10/24 ... [m]; its third-order part, 4e-13 m, is
+    # checked to 1e-18 m.
+    omega, duration = 9.9e-6, 10.0
+    pose = pose_after_constant_twist((0.0, 0.0, 0.0), (1.0, 0.0, omega), duration)
+    exact_a, exact_b = exact_arc_coefficients(omega * duration)
+    assert pose[0] == pytest.approx(float(duration * exact_a), abs=1e-15)
+    assert pose[1] == pytest.approx(float(duration * exact_b), abs=1e-18)
+    assert pose[2] == omega * duration
 
 
 def test_full_circle_returns_to_the_start():
