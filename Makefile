@@ -15,7 +15,7 @@ export MPLBACKEND ?= Agg
 DOCS_RUN := $(VENV)/docs-run
 DEMO_SCENARIOS := profile go_to_pose real_time_factor:=0 show:=false
 
-.PHONY: demo test venv docs bench clean
+.PHONY: demo test venv docs bench mutation clean
 
 venv: $(STAMP)
 
@@ -55,6 +55,12 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_profile_error.py
 	$(BIN)/python bench/bench_go_to_pose.py
 	QT_QPA_PLATFORM=offscreen $(BIN)/python bench/bench_live_window.py
+
+# Mutation testing of the core modules against their unit tests (about 10 min on 2 cores);
+# not part of `make test`. Kill rates: docs/testing.md.
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet -r requirements-dev.txt
+	$(BIN)/python bench/bench_mutation.py
 
 clean:
 	rm -rf build install log .pytest_cache *.egg-info

@@ -95,9 +95,33 @@ def test_command_at_same_time_replaces_the_previous_one():
 
 def test_commands_going_back_in_time_are_refused():
     history = CommandHistory((0.0, 0.0, 0.0))
+    history.set_twist(0.5, 1.0, 0.0)
     history.set_twist(2.0, 1.0, 0.0)
-    with pytest.raises(ValueError, match='earlier'):
+    with pytest.raises(ValueError, match=r'at t=1.0 s is earlier than the previous one at '
+                                         r't=2.0 s'):
         history.set_twist(1.0, 1.0, 0.0)
+
+
+def test_the_history_starts_at_time_0_by_default_whatever_comes_after():
+    history = CommandHistory((0.0, 0.0, 0.0))
+    assert history.start_time_s == 0.0
+    history.set_twist(1.0, 1.0, 0.0)
+    history.set_twist(2.0, 0.0, 0.0)
+    assert history.start_time_s == 0.0 and history.segment_count == 3
+
+
+def test_before_its_start_the_history_is_at_the_initial_pose_even_after_commands():
+    history = CommandHistory((1.0, 2.0, 0.5), start_time_s=10.0)
+    history.set_twist(12.0, 1.0, 0.3)
+    history.set_twist(15.0, 0.0, 0.0)
+    assert history.pose_at(3.0) == pytest.approx([1.0, 2.0, 0.5], abs=0.0)
+
+
+@pytest.mark.parametrize('velocity', [(1.0, 0.0), (1.0, 0.0, 0.0, 0.0)])
+def test_a_body_velocity_needs_exactly_three_components(velocity):
+    history = CommandHistory((0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match='three finite numbers'):
+        history.set_body_velocity(1.0, velocity)
 
 
 def test_non_finite_commands_are_refused():

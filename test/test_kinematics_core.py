@@ -1,5 +1,6 @@
 """The kinematics core against independent calculations: R(theta), arcs, the wheel model."""
 
+import dataclasses
 from fractions import Fraction
 import math
 
@@ -10,7 +11,7 @@ from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.se2 import (arc_coefficients, inverse_rotation_matrix,
                                  pose_after_constant_global_velocity,
                                  pose_after_constant_twist, rotation_matrix)
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics, FixedStandardWheel
 import pytest
 
 
@@ -161,6 +162,25 @@ def test_wheel_rows_follow_siegwart_for_the_p3dx_placement():
     assert model.left_wheel.rolling_row() == pytest.approx([1.0, 0.0, -half])
     for wheel in (model.right_wheel, model.left_wheel):
         assert wheel.sliding_row() == pytest.approx([0.0, 1.0, 0.0], abs=1e-15)
+
+
+def test_wheel_rows_follow_siegwart_for_a_general_placement():
+    # alpha = beta = pi/6, l = 0.2 m: the P3-DX's beta of 0 or pi hides the signs of
+    # alpha + beta and l cos(beta); Siegwart (eq. 3.19, 3.20) with alpha + beta = pi/3.
+    wheel = FixedStandardWheel(math.pi / 6, math.pi / 6, 0.2)
+    assert wheel.rolling_row() == pytest.approx([0.8660254037844386, -0.5, -0.17320508075688773])
+    assert wheel.sliding_row() == pytest.approx([0.5, 0.8660254037844386, 0.1])
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        wheel.distance_m = 0.3
+
+
+def test_the_constraint_matrix_is_rolling_rows_then_one_sliding_row_as_a_copy():
+    model = DifferentialDriveKinematics()
+    matrix = model.constraint_matrix
+    np.testing.assert_allclose(matrix, [[1.0, 0.0, 0.165], [1.0, 0.0, -0.165], [0.0, 1.0, 0.0]],
+                               atol=1e-15)
+    matrix[0, 0] = 5.0
+    assert model.constraint_matrix[0, 0] == 1.0
 
 
 def test_inverse_after_forward_kinematics_is_the_identity():

@@ -232,3 +232,97 @@ def test_default_gains_converge_on_the_physics_core_without_overshoot(start, goa
     assert math.hypot(goal[0] - x, goal[1] - y) < GOAL_TOLERANCE_M
     assert abs(math.remainder(goal[2] - theta, 2 * math.pi)) < HEADING_TOLERANCE_RAD
     assert overshoot < 0.005
+
+
+# ---- boundaries and summary figures (found by make mutation) --------------------------
+
+@pytest.mark.parametrize('alpha, behind', [
+    (-math.pi / 2, True), (-2.0, True), (-1.3, False), (0.3, False), (math.pi / 2, False),
+    (math.pi / 2 + 1e-9, True), (math.pi, True)])
+def test_the_goal_is_behind_outside_the_half_open_front_interval(alpha, behind):
+    assert goal_is_behind(alpha) is behind
+
+
+@pytest.mark.parametrize('gains, stable', [
+    (PolarGains(0.5, 2.0, -0.5), True), (PolarGains(0.0, 2.0, -0.5), False),
+    (PolarGains(-0.5, 2.0, -0.5), False), (PolarGains(0.5, 2.0, 0.0), False),
+    (PolarGains(0.5, 0.5, -0.5), False)])
+def test_local_stability_holds_exactly_inside_its_strict_inequalities(gains, stable):
+    assert (gains.local_stability_problems() == []) is stable
+
+
+def test_the_strong_stability_warning_follows_the_sign_of_its_margin():
+    # margin = k_alpha + 5/3 k_beta - 2/pi k_rho: +0.497 and -0.503 for these.
+    assert PolarGains(1.0, 2.8, -1.0).check() is None
+    warning = PolarGains(1.0, 1.8, -1.0).check()
+    assert 'strong stability' in warning and '-0.503' in warning
+
+
+@pytest.mark.parametrize('linear, angular', [
+    (0.0, 1.0), (1.0, -1.0), (float('nan'), 1.0), ('fast', 1.0)])
+def test_twist_limits_must_be_finite_and_positive(linear, angular):
+    with pytest.raises(InputError, match='must be a finite number > 0'):
+        TwistLimits(linear, angular)
+
+
+def test_small_positive_twist_limits_are_accepted():
+    limits = TwistLimits(0.5, 0.25)
+    assert limits.saturate(1.0, 0.0) == pytest.approx((0.5, 0.0))
+
+
+@pytest.mark.parametrize('option', ['position_tolerance_m', 'heading_tolerance_rad',
+                                    'turn_gain'])
+@pytest.mark.parametrize('value', [0.0, -0.1, float('nan')])
+def test_tolerances_and_turn_gain_must_be_finite_and_positive(option, value):
+    with pytest.raises(InputError, match='must be a finite number > 0'):
+        PolarController((1.0, 0.0, 0.0), **{option: value})
+
+
+def test_a_goal_just_behind_is_driven_to_in_reverse_from_the_start():
+    # Bearing 93 deg: behind (beyond 90), inside the 5 deg switching hysteresis.
+    bearing = math.radians(93.0)
+    controller = PolarController((math.cos(bearing), math.sin(bearing), 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).reverse is True
+
+
+def test_the_direction_changes_only_past_the_hysteresis():
+    controller = PolarController((1.0, 0.0, 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).reverse is False
+    # Forward bearing alpha = -theta: 92.5 deg keeps forward, 97.5 deg turns to reverse.
+    assert controller.update((0.0, 0.0, -math.radians(92.5))).reverse is False
+    assert controller.update((0.0, 0.0, -math.radians(97.5))).reverse is True
+
+
+def test_a_heading_that_drifts_out_of_tolerance_after_done_turns_again():
+    controller = PolarController((0.0, 0.0, 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).done
+    drifted = controller.update((0.0, 0.0, -1.5 * HEADING_TOLERANCE_RAD))
+    assert drifted.mode == MODE_TURN and drifted.linear_m_s == 0.0
+    assert drifted.angular_rad_s == pytest.approx(2.0 * 1.5 * HEADING_TOLERANCE_RAD)
+
+
+def test_a_straight_approach_reports_its_path_length_and_no_overshoot():
+    run = simulate_kinematic(PolarController((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0))
+    assert run.reached and len(run.commands) == len(run.times_s)
+    assert run.commands[-1].done and not any(c.done for c in run.commands[:-1])
+    final = run.poses[-1]
+    assert run.final_distance_m == pytest.approx(math.hypot(1.0 - final[0], final[1]),
+                                                 abs=1e-15)
+    assert run.final_heading_error_rad == pytest.approx(-final[2], abs=1e-15)
+    assert run.path_length_m == pytest.approx(final[0], abs=1e-12)
+    assert run.overshoot_m == 0.0
+    assert run.time_to_goal_s == run.times_s[-1] == pytest.approx(0.02 * (len(run.poses) - 1))
+
+
+def test_the_response_time_lags_the_twist_like_a_first_order_system():
+    # First period at the start: v commanded = k_rho rho = 2 m/s, held to the wheel limit
+    # 12.3 rad/s x 0.0975 m; five sub-steps of 4 ms follow it with the lag
+    # v_k = v (1 - (1 - b)^k), b = 1 - exp(-4 ms / 0.2 s), each an exact straight arc.
+    run = simulate_kinematic(PolarController((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0),
+                             response_time_s=0.2, timeout_s=0.02)
+    v = 12.3 * 0.0975
+    b = 1.0 - math.exp(-0.004 / 0.2)
+    expected_x = sum(0.004 * v * (1.0 - (1.0 - b) ** k) for k in range(1, 6))
+    assert run.poses[1] == pytest.approx((expected_x, 0.0, 0.0), abs=1e-15)
+    assert run.path_length_m == pytest.approx(expected_x, abs=1e-15)
+    assert not run.reached and run.time_to_goal_s == math.inf

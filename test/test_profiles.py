@@ -1,5 +1,6 @@
 """Specification of the wheel-speed profile files: what is accepted, what is refused and how."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -237,6 +238,21 @@ def test_segment_at_follows_the_cumulative_durations():
     assert profile.segment_index_at(41.25, t0) is None
     assert profile.wheel_speeds_at(35.0, t0) == (-4.0, -2.0)
     assert profile.wheel_speeds_at(50.0, t0) == (0.0, 0.0)
+
+
+def test_the_timeline_starts_at_time_0_by_default():
+    profile = parse_profile('2\n7 0 8\n2 1 10\n')
+    assert profile.switch_times() == [0.0, 8.0, 18.0]
+    assert profile.segment_index_at(0.0) == 0 and profile.segment_index_at(-0.5) is None
+    assert profile.segment_at(17.9).line_number == 3 and profile.segment_at(18.0) is None
+    assert profile.wheel_speeds_at(7.99) == (7.0, 0.0)
+    assert profile.wheel_speeds_at(-0.01) == (0.0, 0.0)
+
+
+def test_segments_are_read_only():
+    segment = parse_profile('1\n1 1 1\n')[0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        segment.duration_s = 2.0
 
 
 def test_schedule_on_gives_the_closed_form_pose_of_table_1():
