@@ -1,5 +1,6 @@
 """Specification of the polar-coordinate go-to-pose law (p3dx_kinematics.polar_control)."""
 
+import dataclasses
 import math
 
 from p3dx_kinematics.errors import InputError
@@ -288,9 +289,10 @@ def test_a_goal_just_behind_is_driven_to_in_reverse_from_the_start():
 def test_the_direction_changes_only_past_the_hysteresis():
     controller = PolarController((1.0, 0.0, 0.0))
     assert controller.update((0.0, 0.0, 0.0)).reverse is False
-    # Forward bearing alpha = -theta: 92.5 deg keeps forward, 97.5 deg turns to reverse.
-    assert controller.update((0.0, 0.0, -math.radians(92.5))).reverse is False
-    assert controller.update((0.0, 0.0, -math.radians(97.5))).reverse is True
+    # Forward bearing alpha = -theta, hysteresis 5 deg: 94.5 deg keeps forward, 95.5 deg
+    # turns to reverse.
+    assert controller.update((0.0, 0.0, -math.radians(94.5))).reverse is False
+    assert controller.update((0.0, 0.0, -math.radians(95.5))).reverse is True
 
 
 def test_a_heading_that_drifts_out_of_tolerance_after_done_turns_again():
@@ -299,6 +301,53 @@ def test_a_heading_that_drifts_out_of_tolerance_after_done_turns_again():
     drifted = controller.update((0.0, 0.0, -1.5 * HEADING_TOLERANCE_RAD))
     assert drifted.mode == MODE_TURN and drifted.linear_m_s == 0.0
     assert drifted.angular_rad_s == pytest.approx(2.0 * 1.5 * HEADING_TOLERANCE_RAD)
+
+
+def test_done_holds_while_the_robot_still_moves_and_only_a_stopped_robot_is_done():
+    controller = PolarController((0.0, 0.0, 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).done
+    # Still turning a little, heading inside the tolerance: done, and no command.
+    moving = controller.update((0.0, 0.0, -0.9 * HEADING_TOLERANCE_RAD), 0.0, 0.2)
+    assert moving.done and (moving.linear_m_s, moving.angular_rad_s) == (0.0, 0.0)
+    # A robot rolling at 0.5 m/s is not stopped: turning in place is not over.
+    turning = PolarController((0.0, 0.0, 1.0))
+    assert turning.update((0.0, 0.0, 0.0)).mode == MODE_TURN
+    assert turning.update((0.0, 0.0, 1.0), 0.5, 0.0).mode == MODE_TURN
+
+
+def test_turning_in_place_resumes_the_approach_beyond_twice_the_position_tolerance():
+    controller = PolarController((0.0, 0.0, 1.0))
+    assert controller.update((0.04, 0.0, 0.0)).mode == MODE_TURN
+    assert controller.update((0.12, 0.0, 0.0)).mode == MODE_APPROACH  # 0.12 > 2 x 0.05
+
+
+@pytest.mark.parametrize('value', [
+    DEFAULT_GAINS, TwistLimits(),
+    PolarController((1.0, 0.0, 0.0)).update((0.0, 0.0, 0.0))])
+def test_gains_limits_and_commands_are_read_only(value):
+    name = next(iter(vars(value)))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        setattr(value, name, 0.0)
+
+
+def test_the_summary_figures_are_those_of_the_samples():
+    # Goal behind, no reverse: the robot first drives away while it turns, so the distance
+    # to the goal rises above its running minimum before it falls.
+    controller = PolarController((1.0, 1.0, 0.0), allow_reverse=False)
+    run = simulate_kinematic(controller, (2.0, 1.0, 0.0))
+    assert run.reached and run.times_s[0] == 0.0 and run.poses[0] == (2.0, 1.0, 0.0)
+    rho = [math.hypot(1.0 - x, 1.0 - y) for x, y, _ in run.poses]
+    overshoot = max(r - min(rho[:k + 1]) for k, r in enumerate(rho))
+    assert overshoot > 0.05
+    assert run.overshoot_m == pytest.approx(overshoot, abs=1e-12)
+    chords = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(run.poses, run.poses[1:]))
+    assert run.path_length_m == pytest.approx(chords, rel=1e-4)
+
+
+def test_a_run_that_starts_at_the_goal_has_no_path_and_no_overshoot():
+    run = simulate_kinematic(PolarController((1.0, 2.0, 0.5)), (1.0, 2.0, 0.5))
+    assert run.reached and run.times_s == [0.0] and run.time_to_goal_s == 0.0
+    assert (run.path_length_m, run.overshoot_m, run.final_distance_m) == (0.0, 0.0, 0.0)
 
 
 def test_a_straight_approach_reports_its_path_length_and_no_overshoot():

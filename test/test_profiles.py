@@ -1,7 +1,9 @@
 """Specification of the wheel-speed profile files: what is accepted, what is refused and how."""
 
 import dataclasses
+import errno
 import math
+from pathlib import Path
 
 import numpy as np
 from p3dx_kinematics.command_history import CommandHistory
@@ -121,6 +123,17 @@ def test_a_path_is_read_as_a_path(tmp_path):
     profile = load_profile(str(path))
     assert triples(profile) == [(1.0, 2.0, 3.0)]
     assert profile.source == str(path)
+
+
+def test_a_file_that_cannot_be_read_is_reported(tmp_path, monkeypatch):
+    path = tmp_path / 'locked.txt'
+    path.write_text('1\n1 1 1\n')
+
+    def refuse(*_args, **_kwargs):
+        raise PermissionError(errno.EACCES, 'Permission denied')
+    monkeypatch.setattr(Path, 'read_text', refuse)
+    with pytest.raises(InputError, match=f'^{path}: cannot be read: Permission denied$'):
+        load_profile(path)
 
 
 def test_binary_file_is_refused(tmp_path):
@@ -246,6 +259,7 @@ def test_the_timeline_starts_at_time_0_by_default():
     assert profile.segment_index_at(0.0) == 0 and profile.segment_index_at(-0.5) is None
     assert profile.segment_at(17.9).line_number == 3 and profile.segment_at(18.0) is None
     assert profile.wheel_speeds_at(7.99) == (7.0, 0.0)
+    assert profile.wheel_speeds_at(8.5) == (2.0, 1.0)
     assert profile.wheel_speeds_at(-0.01) == (0.0, 0.0)
 
 
