@@ -56,7 +56,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_go_to_pose.py
 	QT_QPA_PLATFORM=offscreen $(BIN)/python bench/bench_live_window.py
 
-# Mutation testing of the core modules against their unit tests (about 10 min on 2 cores);
+# Mutation testing of the core modules against their unit tests (about 7 min on 2 idle cores);
 # not part of `make test`. Kill rates: docs/testing.md.
 mutation: $(STAMP)
 	$(BIN)/python -m pip install --quiet -r requirements-dev.txt

@@ -23,7 +23,7 @@ def table_1_history(start_time_s=0.0):
 
 # Table 1 from [0, 0, 0] with r 0.0975 m, l 0.165 m: worked out arc by arc in closed form
 # (test/reference_kinematics.py) and checked by an RK4 integration of the unicycle at 1 ms
-# steps, which agrees to 1e-11.
+# steps, which agrees to 2e-11 (the literal has 8 decimals: within 4e-9).
 TABLE_1_END_POSE = [0.49625377, -0.49919418, 0.27634968]
 
 
