@@ -1,14 +1,17 @@
 """The kinematics core against independent calculations: R(theta), arcs, the wheel model."""
 
+import dataclasses
+from fractions import Fraction
 import math
 
 import numpy as np
 from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.se2 import (inverse_rotation_matrix, pose_after_constant_global_velocity,
+from p3dx_kinematics.se2 import (arc_coefficients, inverse_rotation_matrix,
+                                 pose_after_constant_global_velocity,
                                  pose_after_constant_twist, rotation_matrix)
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.wheel_model import DifferentialDriveKinematics, FixedStandardWheel
 import pytest
 
 
@@ -92,6 +95,42 @@ def test_tiny_turn_rate_loses_no_precision_against_the_straight_line_limit():
         assert_pose_close(pose, expected, tolerance=1e-12)
 
 
+def exact_arc_coefficients(d):
+    """
+    Return sin(d)/d and (1 - cos d)/d of the float ``d`` to far beyond double precision.
+
+    Their power series summed in exact rational arithmetic, 12 terms: for |d| < 1e-3 the
+    first term left out is below 1e-70.
+    """
+    d = Fraction(d)
+    a = sum(Fraction((-1) ** k, math.factorial(2 * k + 1)) * d ** (2 * k) for k in range(12))
+    b = sum(Fraction((-1) ** k, math.factorial(2 * k + 2)) * d ** (2 * k + 1)
+            for k in range(12))
+    return a, b
+
+
+@pytest.mark.parametrize('d', [9.99e-5, -7.3e-5, 3e-5, 1e-6, 1e-9, 1.01e-4, 5e-4])
+def test_arc_coefficients_are_correctly_rounded_on_both_sides_of_the_series_switch(d):
+    # Within one unit in the last place of the exact values: at d = 1e-4 the third-order
+    # term of (1 - cos d)/d is 4e-14, a billion ulps of its 5e-5, so its sign and size count.
+    a, b = arc_coefficients(d)
+    exact_a, exact_b = exact_arc_coefficients(d)
+    assert abs(Fraction(a) - exact_a) <= Fraction(math.ulp(float(exact_a)))
+    assert abs(Fraction(b) - exact_b) <= Fraction(math.ulp(float(exact_b)))
+
+
+def test_a_tiny_turn_bends_the_path_by_the_exact_amount():
+    # 1 m/s for 10 s at 9.9e-6 rad/s: d = 9.9e-5 rad, on the series side. The lateral offset
+    # is 10 (1 - cos d)/d = d*5 - d^3*10/24 ... [m]; its third-order part, 4e-13 m, is
+    # checked to 1e-18 m.
+    omega, duration = 9.9e-6, 10.0
+    pose = pose_after_constant_twist((0.0, 0.0, 0.0), (1.0, 0.0, omega), duration)
+    exact_a, exact_b = exact_arc_coefficients(omega * duration)
+    assert pose[0] == pytest.approx(float(duration * exact_a), abs=1e-15)
+    assert pose[1] == pytest.approx(float(duration * exact_b), abs=1e-18)
+    assert pose[2] == omega * duration
+
+
 def test_full_circle_returns_to_the_start():
     omega = 0.4
     pose = pose_after_constant_twist((2.0, -1.0, 0.3), (0.9, 0.0, omega), 2 * math.pi / omega)
@@ -123,6 +162,25 @@ def test_wheel_rows_follow_siegwart_for_the_p3dx_placement():
     assert model.left_wheel.rolling_row() == pytest.approx([1.0, 0.0, -half])
     for wheel in (model.right_wheel, model.left_wheel):
         assert wheel.sliding_row() == pytest.approx([0.0, 1.0, 0.0], abs=1e-15)
+
+
+def test_wheel_rows_follow_siegwart_for_a_general_placement():
+    # alpha = beta = pi/6, l = 0.2 m: the P3-DX's beta of 0 or pi hides the signs of
+    # alpha + beta and l cos(beta); Siegwart (eq. 3.19, 3.20) with alpha + beta = pi/3.
+    wheel = FixedStandardWheel(math.pi / 6, math.pi / 6, 0.2)
+    assert wheel.rolling_row() == pytest.approx([0.8660254037844386, -0.5, -0.17320508075688773])
+    assert wheel.sliding_row() == pytest.approx([0.5, 0.8660254037844386, 0.1])
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        wheel.distance_m = 0.3
+
+
+def test_the_constraint_matrix_is_rolling_rows_then_one_sliding_row_as_a_copy():
+    model = DifferentialDriveKinematics()
+    matrix = model.constraint_matrix
+    np.testing.assert_allclose(matrix, [[1.0, 0.0, 0.165], [1.0, 0.0, -0.165], [0.0, 1.0, 0.0]],
+                               atol=1e-15)
+    matrix[0, 0] = 5.0
+    assert model.constraint_matrix[0, 0] == 1.0
 
 
 def test_inverse_after_forward_kinematics_is_the_identity():

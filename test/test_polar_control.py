@@ -1,5 +1,6 @@
 """Specification of the polar-coordinate go-to-pose law (p3dx_kinematics.polar_control)."""
 
+import dataclasses
 import math
 
 from p3dx_kinematics.errors import InputError
@@ -232,3 +233,145 @@ def test_default_gains_converge_on_the_physics_core_without_overshoot(start, goa
     assert math.hypot(goal[0] - x, goal[1] - y) < GOAL_TOLERANCE_M
     assert abs(math.remainder(goal[2] - theta, 2 * math.pi)) < HEADING_TOLERANCE_RAD
     assert overshoot < 0.005
+
+
+# ---- boundaries and summary figures (found by make mutation) --------------------------
+
+@pytest.mark.parametrize('alpha, behind', [
+    (-math.pi / 2, True), (-2.0, True), (-1.3, False), (0.3, False), (math.pi / 2, False),
+    (math.pi / 2 + 1e-9, True), (math.pi, True)])
+def test_the_goal_is_behind_outside_the_half_open_front_interval(alpha, behind):
+    assert goal_is_behind(alpha) is behind
+
+
+@pytest.mark.parametrize('gains, stable', [
+    (PolarGains(0.5, 2.0, -0.5), True), (PolarGains(0.0, 2.0, -0.5), False),
+    (PolarGains(-0.5, 2.0, -0.5), False), (PolarGains(0.5, 2.0, 0.0), False),
+    (PolarGains(0.5, 0.5, -0.5), False)])
+def test_local_stability_holds_exactly_inside_its_strict_inequalities(gains, stable):
+    assert (gains.local_stability_problems() == []) is stable
+
+
+def test_the_strong_stability_warning_follows_the_sign_of_its_margin():
+    # margin = k_alpha + 5/3 k_beta - 2/pi k_rho: +0.497 and -0.503 for these.
+    assert PolarGains(1.0, 2.8, -1.0).check() is None
+    warning = PolarGains(1.0, 1.8, -1.0).check()
+    assert 'strong stability' in warning and '-0.503' in warning
+
+
+@pytest.mark.parametrize('linear, angular', [
+    (0.0, 1.0), (1.0, -1.0), (float('nan'), 1.0), ('fast', 1.0)])
+def test_twist_limits_must_be_finite_and_positive(linear, angular):
+    with pytest.raises(InputError, match='must be a finite number > 0'):
+        TwistLimits(linear, angular)
+
+
+def test_small_positive_twist_limits_are_accepted():
+    limits = TwistLimits(0.5, 0.25)
+    assert limits.saturate(1.0, 0.0) == pytest.approx((0.5, 0.0))
+
+
+@pytest.mark.parametrize('option', ['position_tolerance_m', 'heading_tolerance_rad',
+                                    'turn_gain'])
+@pytest.mark.parametrize('value', [0.0, -0.1, float('nan')])
+def test_tolerances_and_turn_gain_must_be_finite_and_positive(option, value):
+    with pytest.raises(InputError, match='must be a finite number > 0'):
+        PolarController((1.0, 0.0, 0.0), **{option: value})
+
+
+def test_a_goal_just_behind_is_driven_to_in_reverse_from_the_start():
+    # Bearing 93 deg: behind (beyond 90), inside the 5 deg switching hysteresis.
+    bearing = math.radians(93.0)
+    controller = PolarController((math.cos(bearing), math.sin(bearing), 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).reverse is True
+
+
+def test_the_direction_changes_only_past_the_hysteresis():
+    controller = PolarController((1.0, 0.0, 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).reverse is False
+    # Forward bearing alpha = -theta, hysteresis 5 deg: 94.5 deg keeps forward, 95.5 deg
+    # turns to reverse.
+    assert controller.update((0.0, 0.0, -math.radians(94.5))).reverse is False
+    assert controller.update((0.0, 0.0, -math.radians(95.5))).reverse is True
+
+
+def test_a_heading_that_drifts_out_of_tolerance_after_done_turns_again():
+    controller = PolarController((0.0, 0.0, 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).done
+    drifted = controller.update((0.0, 0.0, -1.5 * HEADING_TOLERANCE_RAD))
+    assert drifted.mode == MODE_TURN and drifted.linear_m_s == 0.0
+    assert drifted.angular_rad_s == pytest.approx(2.0 * 1.5 * HEADING_TOLERANCE_RAD)
+
+
+def test_done_holds_while_the_robot_still_moves_and_only_a_stopped_robot_is_done():
+    controller = PolarController((0.0, 0.0, 0.0))
+    assert controller.update((0.0, 0.0, 0.0)).done
+    # Still turning a little, heading inside the tolerance: done, and no command.
+    moving = controller.update((0.0, 0.0, -0.9 * HEADING_TOLERANCE_RAD), 0.0, 0.2)
+    assert moving.done and (moving.linear_m_s, moving.angular_rad_s) == (0.0, 0.0)
+    # A robot rolling at 0.5 m/s is not stopped: turning in place is not over.
+    turning = PolarController((0.0, 0.0, 1.0))
+    assert turning.update((0.0, 0.0, 0.0)).mode == MODE_TURN
+    assert turning.update((0.0, 0.0, 1.0), 0.5, 0.0).mode == MODE_TURN
+
+
+def test_turning_in_place_resumes_the_approach_beyond_twice_the_position_tolerance():
+    controller = PolarController((0.0, 0.0, 1.0))
+    assert controller.update((0.04, 0.0, 0.0)).mode == MODE_TURN
+    assert controller.update((0.12, 0.0, 0.0)).mode == MODE_APPROACH  # 0.12 > 2 x 0.05
+
+
+@pytest.mark.parametrize('value', [
+    DEFAULT_GAINS, TwistLimits(),
+    PolarController((1.0, 0.0, 0.0)).update((0.0, 0.0, 0.0))])
+def test_gains_limits_and_commands_are_read_only(value):
+    name = next(iter(vars(value)))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        setattr(value, name, 0.0)
+
+
+def test_the_summary_figures_are_those_of_the_samples():
+    # Goal behind, no reverse: the robot first drives away while it turns, so the distance
+    # to the goal rises above its running minimum before it falls.
+    controller = PolarController((1.0, 1.0, 0.0), allow_reverse=False)
+    run = simulate_kinematic(controller, (2.0, 1.0, 0.0))
+    assert run.reached and run.times_s[0] == 0.0 and run.poses[0] == (2.0, 1.0, 0.0)
+    rho = [math.hypot(1.0 - x, 1.0 - y) for x, y, _ in run.poses]
+    overshoot = max(r - min(rho[:k + 1]) for k, r in enumerate(rho))
+    assert overshoot > 0.05
+    assert run.overshoot_m == pytest.approx(overshoot, abs=1e-12)
+    chords = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(run.poses, run.poses[1:]))
+    assert run.path_length_m == pytest.approx(chords, rel=1e-4)
+
+
+def test_a_run_that_starts_at_the_goal_has_no_path_and_no_overshoot():
+    run = simulate_kinematic(PolarController((1.0, 2.0, 0.5)), (1.0, 2.0, 0.5))
+    assert run.reached and run.times_s == [0.0] and run.time_to_goal_s == 0.0
+    assert (run.path_length_m, run.overshoot_m, run.final_distance_m) == (0.0, 0.0, 0.0)
+
+
+def test_a_straight_approach_reports_its_path_length_and_no_overshoot():
+    run = simulate_kinematic(PolarController((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0))
+    assert run.reached and len(run.commands) == len(run.times_s)
+    assert run.commands[-1].done and not any(c.done for c in run.commands[:-1])
+    final = run.poses[-1]
+    assert run.final_distance_m == pytest.approx(math.hypot(1.0 - final[0], final[1]),
+                                                 abs=1e-15)
+    assert run.final_heading_error_rad == pytest.approx(-final[2], abs=1e-15)
+    assert run.path_length_m == pytest.approx(final[0], abs=1e-12)
+    assert run.overshoot_m == 0.0
+    assert run.time_to_goal_s == run.times_s[-1] == pytest.approx(0.02 * (len(run.poses) - 1))
+
+
+def test_the_response_time_lags_the_twist_like_a_first_order_system():
+    # First period at the start: v commanded = k_rho rho = 2 m/s, held to the wheel limit
+    # 12.3 rad/s x 0.0975 m; five sub-steps of 4 ms follow it with the lag
+    # v_k = v (1 - (1 - b)^k), b = 1 - exp(-4 ms / 0.2 s), each an exact straight arc.
+    run = simulate_kinematic(PolarController((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0),
+                             response_time_s=0.2, timeout_s=0.02)
+    v = 12.3 * 0.0975
+    b = 1.0 - math.exp(-0.004 / 0.2)
+    expected_x = sum(0.004 * v * (1.0 - (1.0 - b) ** k) for k in range(1, 6))
+    assert run.poses[1] == pytest.approx((expected_x, 0.0, 0.0), abs=1e-15)
+    assert run.path_length_m == pytest.approx(expected_x, abs=1e-15)
+    assert not run.reached and run.time_to_goal_s == math.inf

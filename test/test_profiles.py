@@ -1,15 +1,18 @@
 """Specification of the wheel-speed profile files: what is accepted, what is refused and how."""
 
+import dataclasses
+import errno
 import math
+from pathlib import Path
 
 import numpy as np
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.package_paths import resources_directory
 from p3dx_kinematics.profiles import load_profile, parse_profile
-from p3dx_kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
+from reference_kinematics import pose_after_segments
 
 TABLE_1 = [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0), (6.0, 2.0, 10.0), (-4.0, -2.0, 10.0)]
 SHIPPED = ['taller2_profile.txt', 'square_profile.txt', 'figure_eight_profile.txt',
@@ -122,6 +125,17 @@ def test_a_path_is_read_as_a_path(tmp_path):
     assert profile.source == str(path)
 
 
+def test_a_file_that_cannot_be_read_is_reported(tmp_path, monkeypatch):
+    path = tmp_path / 'locked.txt'
+    path.write_text('1\n1 1 1\n')
+
+    def refuse(*_args, **_kwargs):
+        raise PermissionError(errno.EACCES, 'Permission denied')
+    monkeypatch.setattr(Path, 'read_text', refuse)
+    with pytest.raises(InputError, match=f'^{path}: cannot be read: Permission denied$'):
+        load_profile(path)
+
+
 def test_binary_file_is_refused(tmp_path):
     path = tmp_path / 'bin.txt'
     path.write_bytes(b'\xff\xfe\x00\x01')
@@ -149,6 +163,21 @@ def test_fewer_data_lines_than_declared():
     message = refused('4\n7 0 8\n2 1 10\n\n')
     assert message.startswith('p.txt, line 4:')
     assert 'after 2 data line(s)' in message and 'declares 4' in message
+
+
+def test_one_data_line_fewer_than_declared_is_refused():
+    message = refused('3\n7 0 8\n2 1 10\n')
+    assert message.startswith('p.txt, line 3: the file ends after 2 data line(s)')
+    assert 'line 1 ("3") declares 3' in message
+
+
+def test_exactly_the_declared_count_is_accepted():
+    assert triples(parse_profile('2\n7 0 8\n2 1 10\n')) == [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0)]
+
+
+def test_one_data_line_more_than_declared_is_refused():
+    message = refused('2\n7 0 8\n2 1 10\n6 2 10\n')
+    assert message.startswith('p.txt, line 4: "6 2 10": more data lines than the 2 declared')
 
 
 def test_more_data_lines_than_declared_names_the_first_extra_line():
@@ -224,13 +253,27 @@ def test_segment_at_follows_the_cumulative_durations():
     assert profile.wheel_speeds_at(50.0, t0) == (0.0, 0.0)
 
 
+def test_the_timeline_starts_at_time_0_by_default():
+    profile = parse_profile('2\n7 0 8\n2 1 10\n')
+    assert profile.switch_times() == [0.0, 8.0, 18.0]
+    assert profile.segment_index_at(0.0) == 0 and profile.segment_index_at(-0.5) is None
+    assert profile.segment_at(17.9).line_number == 3 and profile.segment_at(18.0) is None
+    assert profile.wheel_speeds_at(7.99) == (7.0, 0.0)
+    assert profile.wheel_speeds_at(8.5) == (2.0, 1.0)
+    assert profile.wheel_speeds_at(-0.01) == (0.0, 0.0)
+
+
+def test_segments_are_read_only():
+    segment = parse_profile('1\n1 1 1\n')[0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        segment.duration_s = 2.0
+
+
 def test_schedule_on_gives_the_closed_form_pose_of_table_1():
     kinematics = DifferentialDriveKinematics()
     profile = load_profile('taller2_profile.txt')
     history = profile.schedule_on(CommandHistory([0.5, -1.0, 0.3], 2.0, kinematics), 2.0)
-    pose = np.array([0.5, -1.0, 0.3])
-    for right, left, duration in TABLE_1:
-        pose = pose_after_constant_twist(pose, kinematics.body_velocity(right, left), duration)
+    pose = pose_after_segments([0.5, -1.0, 0.3], TABLE_1)
     assert np.allclose(history.pose_at(40.0), pose, atol=1e-12)
     # After the profile the robot stands still.
     assert np.allclose(history.pose_at(100.0), pose, atol=1e-12)
