@@ -20,6 +20,9 @@ N lockstep clients have joined; false waits in ``paused`` for ``start``. The ste
 on a steady (wall-clock) timer, never on simulation time, and in lockstep with the clients
 of ``p3dx_kinematics.nodes.lockstep`` (path_plotter, profile_follower, go_to_pose): no step
 past the sample of time t until each of them has answered t.
+
+One ROS domain hosts one simulator: a simulator that finds another one (``clock_guard``)
+stops with exit code 2 and a message naming both and the ROS_DOMAIN_ID.
 """
 
 import math
@@ -34,6 +37,7 @@ from p3dx_kinematics.nodes.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP
 from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_sim.clock_guard import ClockGuard
 from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysicalParameters, P3dxPhysics
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -66,6 +70,10 @@ class SimulatorNode(Node):
         """Declare and validate the parameters, build the physics, start (or wait)."""
         super().__init__('p3dx_sim', **kwargs)
         self._declare_parameters()
+        # One simulator per ROS domain (clock_guard): refuse before publishing /clock.
+        self.refusal = None
+        self._clock_guard = ClockGuard(self)
+        self._clock_guard.check_at_start()
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
                                    self.physical_parameters)
@@ -105,6 +113,7 @@ class SimulatorNode(Node):
             self._set_state(RUNNING)
         else:
             self._state_pub.publish(String(data=PAUSED))
+        self._clock_guard.start(self._refuse_to_run)
         waiting = (f', waiting for {self.wait_for_clients} lockstep client(s)'
                    if self._waiting_for_clients else '')
         self.get_logger().info(
@@ -223,7 +232,7 @@ class SimulatorNode(Node):
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
-        if self.state != RUNNING:
+        if self.state != RUNNING or self.refusal is not None:
             return
         self._anchor_wall_s = time.monotonic()
         self._anchor_steps = self.physics.step_count
@@ -451,6 +460,14 @@ class SimulatorNode(Node):
         self._last_command_time_s = 0.0
         self._publish_clock()
         self._publish_sample()
+
+    def _refuse_to_run(self, message):
+        """Stop stepping for good: another simulator runs on this ROS domain (clock_guard)."""
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        self.state = STOPPED
+        self.refusal = InputError(message)
 
     def shutdown(self):
         """Zero the wheel set points (called by run_node before the node is destroyed)."""
