@@ -4,7 +4,9 @@ The one results writer of the package: atomic PNG, CSV and JSON files in ``resul
 Every file is written to a temporary file in the same folder, flushed to disk and then
 renamed over the target (``os.replace``), so a reader never sees a half-written file and an
 interrupted save leaves the previous version intact. The folder is created when missing.
-A folder that cannot be created or written raises ``InputError`` naming the path.
+A folder that cannot be created or written raises ``InputError`` naming the path;
+``check_writable`` finds that out before a run. The data (CSV, JSON) of a run are written
+before its figures, and without importing matplotlib.
 """
 
 import csv
@@ -36,25 +38,24 @@ class ResultsWriter:
 
     def check_writable(self):
         """
-        Return None if the folder exists and is writable or could be created, else why not.
+        Return None if result files can be written into the folder, else why not (one line).
 
-        Creates nothing: for a start-up warning before any result exists.
+        It tries: the folder (and its parents) is created when missing, as the first save
+        would do, and a probe file is written and removed, so that a folder the permission
+        bits allow but the file system refuses (``/proc``, a read-only mount, root, to whom
+        every mode bit says yes) is found at start-up, not after the run.
         """
-        path = self.results_dir
-        if path.exists():
-            if not path.is_dir():
-                return f'results_dir {str(path)!r} exists but is not a folder'
-            if not os.access(path, os.W_OK | os.X_OK):
-                return f'results_dir {str(path)!r} is not writable'
-            return None
-        ancestor = path.parent
-        while not ancestor.exists() and ancestor != ancestor.parent:
-            ancestor = ancestor.parent
-        if not ancestor.is_dir():
-            return (f'results_dir {str(path)!r} cannot be created: {str(ancestor)!r} '
-                    'is not a folder')
-        if not os.access(ancestor, os.W_OK | os.X_OK):
-            return f'results_dir {str(path)!r} cannot be created: {str(ancestor)!r} is read-only'
+        try:
+            directory = self.ensure_directory()
+            descriptor, probe = tempfile.mkstemp(dir=directory, prefix='.write_probe.',
+                                                 suffix='.tmp')
+            os.close(descriptor)
+            os.unlink(probe)
+        except InputError as error:
+            return str(error)
+        except OSError as error:
+            return (f'results_dir {str(self.results_dir)!r} is not writable '
+                    f'({error.strerror or error})')
         return None
 
     def ensure_directory(self):
@@ -118,18 +119,36 @@ class ResultsWriter:
 
         ``recording`` is a RunRecording; ``error_plot`` false (teleop) skips
         ``<scenario>_error.png``; ``metrics`` defaults to ``recording.metrics()``. The data
-        (CSV, then JSON) are written before the figures, so a plotting failure cannot
-        lose them.
+        come first (``write_data``), then the figures (``write_figures``), so a plotting
+        failure or an interruption while matplotlib loads cannot lose them.
         """
-        from p3dx_kinematics import plotting  # matplotlib only for the figures
+        paths = self.write_data(recording, metrics)
+        paths.update(self.write_figures(recording, error_plot))
+        return paths
+
+    def write_data(self, recording, metrics=None):
+        """
+        Write ``<scenario>_trajectory.csv``, then ``<scenario>_metrics.json``; return the paths.
+
+        Needs neither matplotlib nor any figure: the quick part of a save, the one to finish
+        before anything else when the user is waiting to stop.
+        """
         from p3dx_kinematics.run_recording import CSV_COLUMNS
 
         scenario = recording.scenario
+        return {
+            'trajectory_csv': self.write_csv(f'{scenario}_trajectory.csv', CSV_COLUMNS,
+                                             recording.csv_rows()),
+            'metrics_json': self.write_json(
+                f'{scenario}_metrics.json',
+                recording.metrics() if metrics is None else metrics)}
+
+    def write_figures(self, recording, error_plot=True):
+        """Write ``<scenario>_trajectory.png`` (and ``_error.png``); return the paths."""
+        from p3dx_kinematics import plotting  # matplotlib only for the figures
+
+        scenario = recording.scenario
         paths = {}
-        paths['trajectory_csv'] = self.write_csv(f'{scenario}_trajectory.csv', CSV_COLUMNS,
-                                                 recording.csv_rows())
-        paths['metrics_json'] = self.write_json(
-            f'{scenario}_metrics.json', recording.metrics() if metrics is None else metrics)
         with plotting.RENDER_LOCK:
             figure = plotting.trajectory_figure(recording)
             paths['trajectory_png'] = self.write_figure(f'{scenario}_trajectory.png', figure)

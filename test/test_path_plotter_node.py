@@ -214,11 +214,14 @@ def test_second_stopped_after_a_reset_writes_the_new_run(rig, tmp_path):
 
 
 @pytest.mark.e2e
-def test_unwritable_results_dir_is_reported_and_nothing_crashes(rig, tmp_path):
+def test_a_results_dir_that_becomes_unwritable_is_reported_and_nothing_crashes(rig, tmp_path):
     executor, fake, add_plotter = rig
     blocker = tmp_path / 'a_file'
-    blocker.write_text('not a folder')
     plotter = add_plotter(results_dir=blocker / 'results')
+    # Writable at start-up (checked then); a file in the folder's place by the time it saves.
+    (blocker / 'results').rmdir()
+    blocker.rmdir()
+    blocker.write_text('not a folder')
     times = np.round(np.arange(0.0, 1.0, 0.1), 6)
     publish_run(executor, fake, times, times)
     assert spin_until(executor, lambda: received(plotter, len(times), len(times)))
@@ -231,6 +234,14 @@ def test_unwritable_results_dir_is_reported_and_nothing_crashes(rig, tmp_path):
     assert spin_until(executor, lambda: len(plotter.recording_snapshot().sim) == len(times) + 1)
     plotter.shutdown()
     assert len(plotter.failed_saves) == 2
+
+
+def test_an_impossible_results_dir_refuses_to_start(ros_context, tmp_path):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('not a folder')
+    with pytest.raises(InputError) as error:
+        make_plotter(ros_context, blocker / 'results')
+    assert str(blocker / 'results') in str(error.value)
 
 
 def test_shutdown_saves_unsaved_teleop_data_without_error_plot(rig, tmp_path):

@@ -5,10 +5,12 @@ import io
 import math
 import signal
 import sys
+import threading
 
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.parameter_names import undeclared_message, undeclared_names
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
@@ -27,6 +29,7 @@ EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+"""Exit code of Ctrl-C (SIGINT); SIGTERM gives 143 and SIGHUP 129 (128 + the signal)."""
 SPIN_SLICE_S = 0.1
 """Longest wait [s, wall clock] of run_node's executor before it looks for a signal."""
 IDEAL_ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
@@ -45,7 +48,8 @@ def declare_parameter(node, name, default, description, *, value_range=None, rea
 
     ``value_range`` is ``(low, high)``; it is shown by ``ros2 param describe`` and enforced
     by rclpy on every later set. A float parameter given a whole number on the command
-    line (``-p speed:=1``, which rcl reads as an integer) takes it as that float.
+    line (``-p speed:=1``, which rcl reads as an integer) takes it as that float, and so
+    does a later ``ros2 param set NODE speed 1``.
     """
     descriptor = ParameterDescriptor(description=description, read_only=read_only,
                                      dynamic_typing=dynamic_typing)
@@ -55,6 +59,7 @@ def declare_parameter(node, name, default, description, *, value_range=None, rea
             FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
     if isinstance(default, float):
         _integer_override_as_float(node, name)
+        _accept_whole_numbers_at_runtime(node)
     try:
         return node.declare_parameter(name, default, descriptor).value
     except InvalidParameterTypeException as error:
@@ -71,6 +76,54 @@ def _integer_override_as_float(node, name):
     override = overrides.get(name) if isinstance(overrides, dict) else None
     if override is not None and override.type_ == Parameter.Type.INTEGER:
         overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(override.value))
+
+
+def _accept_whole_numbers_at_runtime(node):
+    # rclpy checks a set against the declared type after the pre-set callbacks, which may
+    # replace the parameters being set: an INTEGER for a DOUBLE parameter becomes a DOUBLE.
+    if getattr(node, '_p3dx_whole_numbers_accepted', False):
+        return
+    node._p3dx_whole_numbers_accepted = True
+    node.add_pre_set_parameters_callback(lambda parameters: [
+        _integer_as_float(node, parameter) for parameter in parameters])
+
+
+def _integer_as_float(node, parameter):
+    if parameter.type_ == Parameter.Type.INTEGER and node.has_parameter(parameter.name) \
+            and node.get_parameter(parameter.name).type_ == Parameter.Type.DOUBLE:
+        return Parameter(parameter.name, Parameter.Type.DOUBLE, float(parameter.value))
+    return parameter
+
+
+def ros_argument_parameters(node):
+    """
+    Return ``{name: Parameter}`` given to ``node`` on the command line or in params files.
+
+    That is ``-p name:=value`` and ``--params-file`` entries that match the node, without
+    the overrides of the node's constructor (which rclpy merges into them).
+    """
+    with node.handle:
+        return node.handle.get_parameters(Parameter)
+
+
+def declared_parameter_names(node):
+    """Return the names of every parameter ``node`` has declared."""
+    return set(node.list_parameters([], 0).names)
+
+
+def warn_undeclared_parameters(node):
+    """
+    Warn once per parameter given to ``node`` (``-p``, params file) that it does not declare.
+
+    rclpy ignores such parameters silently, so a misspelt ``-p wheel_radiu:=0.1`` would run
+    with the default value; the warning names the closest declared parameter. Returns the
+    list of ``(name, closest)`` warned about.
+    """
+    unknown = undeclared_names(ros_argument_parameters(node), declared_parameter_names(node))
+    for name, closest in unknown:
+        node.get_logger().warning(
+            undeclared_message(name, closest, node.get_fully_qualified_name()))
+    return unknown
 
 
 def refuse_parameter_changes(node, reason):
@@ -181,19 +234,32 @@ class SignalLatch:
 
     A node's callbacks and its ``shutdown()`` (zero command, saving results) are never cut
     short: the first signal asks the spin loop to end, a second one while the node shuts
-    down is noted and not obeyed, a third raises KeyboardInterrupt to abort the rest.
-    ``received`` is the first signal's number, or None.
+    down is noted and not obeyed, a third raises KeyboardInterrupt to abort the rest, but
+    not inside an ``abort_deferred()`` block (writing the data files): there it is raised
+    when the block ends. ``received`` is the first signal's number, or None.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
     ABORT_COUNT = 3
+    installed = None
+    """The latch whose handlers are installed (the process has one), or None."""
 
     def __init__(self):
         """Install the handlers (main thread only)."""
         self.received = None
         self.count = 0
-        for signal_number in self.SIGNALS:
-            signal.signal(signal_number, self._on_signal)
+        self.abort_pending = False
+        self._deferring = 0
+        self._previous = {number: signal.signal(number, self._on_signal)
+                          for number in self.SIGNALS}
+        SignalLatch.installed = self
+
+    def uninstall(self):
+        """Put the handlers back that were there before (for a caller that goes on)."""
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        if SignalLatch.installed is self:
+            SignalLatch.installed = None
 
     @property
     def stop_requested(self):
@@ -202,19 +268,52 @@ class SignalLatch:
 
     def _on_signal(self, signal_number, _frame):
         self.count += 1
+        name = signal.Signals(signal_number).name
         if self.received is None:
             self.received = signal_number
-        elif self.count >= self.ABORT_COUNT:
-            raise KeyboardInterrupt
+        elif self.count < self.ABORT_COUNT:
+            _say(f'{name}: still finishing (saving, stopping the robot); send it '
+                 f'{self.ABORT_COUNT - self.count} more time(s) to abort')
+        elif self._deferring:
+            self.abort_pending = True
+            _say(f'{name}: aborting once the data files are written')
         else:
-            print(f'{signal.Signals(signal_number).name}: still finishing (saving, stopping the '
-                  f'robot); send it {self.ABORT_COUNT - self.count} more time(s) to abort',
-                  file=sys.stderr)
+            raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def deferring_abort(self):
+        """Run a block that a third signal may not cut short; it aborts at the block's end."""
+        self._deferring += 1
+        try:
+            yield
+        finally:
+            self._deferring -= 1
+            if not self._deferring and self.abort_pending \
+                    and threading.current_thread() is threading.main_thread():
+                self.abort_pending = False
+                raise KeyboardInterrupt
 
     @property
     def exit_code(self):
         """Return the conventional exit code of the first signal (128 + its number)."""
         return 128 + int(self.received)
+
+
+def abort_deferred():
+    """
+    Return a context in which the installed SignalLatch's abort waits (no latch: no effect).
+
+    For the few quick steps that must end once begun whatever the user presses: writing a
+    run's CSV and JSON, stopping the robot.
+    """
+    latch = SignalLatch.installed
+    return latch.deferring_abort() if latch is not None else contextlib.nullcontext()
+
+
+def _say(message):
+    # The terminal may be gone (SIGHUP): a message that cannot be shown is not an error.
+    with contextlib.suppress(OSError):
+        print(message, file=sys.stderr)
 
 
 def run_node(node_factory, args=None, executor_factory=make_executor):
@@ -228,14 +327,17 @@ def run_node(node_factory, args=None, executor_factory=make_executor):
     the spin loop.
 
     An ``InputError`` raised while building or spinning the node is a user mistake: one
-    error line, exit code 2, no traceback; so are ROS arguments that rcl cannot parse.
+    error line, exit code 2, no traceback; so are ROS arguments that rcl cannot parse, and
+    so is a node's ``refusal`` attribute (an InputError) once set, which ends the spinning.
     SIGINT (Ctrl-C), SIGTERM and SIGHUP (the terminal closed) end it quietly through a
     ``SignalLatch``: the executor spins in slices of ``SPIN_SLICE_S`` and looks for the
     signal between them, so it is seen within that time whatever the node is waiting for
     (sim time standing still, a paused simulator). The node's ``shutdown()`` method, if it
     has one, then runs with the ROS context still alive (to publish a zero command, leave
     lockstep, save results) before the node is destroyed. A node with a ``finished``
-    future that a signal interrupts exits 128 + the signal's number (130 for Ctrl-C).
+    future that a signal interrupts exits 128 + the signal's number (130 for Ctrl-C, 143
+    for SIGTERM, 129 for SIGHUP), as does one whose ``shutdown()`` a third signal aborts.
+    Once built, the node warns about every parameter it was given but does not declare.
     """
     if not init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
@@ -244,14 +346,23 @@ def run_node(node_factory, args=None, executor_factory=make_executor):
     code = EXIT_OK
     try:
         node = node_factory(args)
+        warn_undeclared_parameters(node)
         executor = executor_factory()
         executor.add_node(node)
         foreground = getattr(node, 'run_in_main_thread', None)
         finished = getattr(node, 'finished', None)
+
+        def should_stop():
+            return latch.stop_requested or getattr(node, 'refusal', None) is not None
+
         if callable(foreground):
-            foreground(executor, lambda: latch.stop_requested)
+            foreground(executor, should_stop)
         else:
-            spin_in_slices(executor, lambda: latch.stop_requested, finished)
+            spin_in_slices(executor, should_stop, finished)
+        if getattr(node, 'refusal', None) is not None:
+            raise node.refusal
+        if latch.stop_requested:
+            interrupt_node(node, latch.received)
         if latch.stop_requested and finished is not None and not finished.done():
             node.get_logger().warning(
                 f'interrupted by {signal.Signals(latch.received).name}: robot stopped')
@@ -262,14 +373,35 @@ def run_node(node_factory, args=None, executor_factory=make_executor):
     except (KeyboardInterrupt, ExternalShutdownException):
         code = latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
     finally:
+        code = _shut_down_node(node, latch, code)
+    return code
+
+
+def interrupt_node(node, signal_number):
+    """Tell ``node`` (its ``interrupt(name)`` method, if any) that a signal ends its run."""
+    interrupt = getattr(node, 'interrupt', None)
+    if callable(interrupt):
+        interrupt(signal.Signals(signal_number).name)
+
+
+def _shut_down_node(node, latch, code):
+    """Run ``node.shutdown()``, destroy the node and shut rclpy down; return the exit code."""
+    try:
         if node is not None:
             shutdown = getattr(node, 'shutdown', None)
             if callable(shutdown):
                 shutdown()
             code = getattr(node, 'exit_code', code) if code == EXIT_OK else code
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    except KeyboardInterrupt:
+        _say(f'{signal.Signals(latch.received).name} x{latch.count}: aborted (the data files '
+             'of a run being saved are written; its figures may be missing)')
+        code = latch.exit_code
+    finally:
+        with contextlib.suppress(KeyboardInterrupt):
+            if rclpy.ok():
+                rclpy.shutdown()
+            latch.uninstall()
     return code
 
 

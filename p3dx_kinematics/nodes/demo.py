@@ -5,35 +5,49 @@
 go-to-pose scenario, each with the simulator, the scenario node and path_plotter in one
 executor, and prints a table of the metrics at the end. The arguments are those of the
 launch files, written ``name:=value`` as for ``ros2 launch`` (or ``--name value``);
-``--ros-args ...`` is passed on to every node. The teleop scenario runs without the speed
-GUI: start ``speed_gui`` in another terminal to change the speed while driving.
+``--ros-args ...`` is passed on to every node; a parameter that no node of the scenario
+declares, or one that p3dx_demo sets itself (``-p results_dir:=X``: write
+``results_dir:=X``), is refused before the simulator runs. The teleop scenario runs
+without the speed GUI: start ``speed_gui`` in another terminal to change the speed while
+driving.
+
+Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``common.SignalLatch``): the
+robot is stopped and the run saved, CSV and JSON first; a second signal is noted, a third
+aborts the figures. The exit code is then 128 + the first signal's number.
 """
 
 import argparse
 import contextlib
 import math
-import signal
 import sys
 import threading
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, \
-    init_rclpy, make_executor
+from p3dx_kinematics.nodes.common import abort_deferred, declared_parameter_names, \
+    EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, init_rclpy, interrupt_node, \
+    make_executor, ros_argument_parameters, SignalLatch, SPIN_SLICE_S
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
 from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_kinematics.parameter_names import undeclared_names
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 
 SCENARIOS = ('profile', 'go_to_pose', 'teleop')
 GO_TO_POSE_START = (0.0, 0.0, -math.pi)
 NO_TTY_MESSAGE_DEMO = (
     'p3dx_demo teleop reads the keyboard and needs an interactive terminal (stdin is not '
     'a TTY): start it from a terminal')
+# The parameters p3dx_demo sets on its nodes that have an argument of p3dx_demo instead.
+DEMO_ARGUMENT_OF = {'results_dir': 'results_dir', 'show': 'show', 'profile': 'profile',
+                    'speed': 'speed', 'real_time_factor': 'real_time_factor',
+                    'goal': 'x', 'initial_pose': None, 'wait_for_clients': None,
+                    'scenario': None, 'use_sim_time': None}
 
 
 def build_argument_parser():
@@ -92,8 +106,44 @@ def launch_style_to_options(argv):
     return options
 
 
-def _parameters(**values):
-    return [Parameter(name, value=value) for name, value in values.items()]
+def check_options(options):
+    """Raise InputError for option values that no scenario could run with."""
+    if not (math.isfinite(options.timeout) and options.timeout > 0.0):
+        raise InputError(f'timeout:={options.timeout:g}: expected a wall-clock limit > 0 s '
+                         'per scenario, e.g. timeout:=600')
+
+
+def _format_parameter(name, value):
+    return f'{name}:={value}'
+
+
+def ros_argument_problems(nodes, set_by_demo):
+    """
+    Return the error lines about the ``--ros-args`` parameters given to a scenario's nodes.
+
+    A parameter that p3dx_demo sets itself (``set_by_demo``, names) would be overridden
+    silently, one that no node of the scenario declares ignored silently: both are refused.
+    """
+    given = {}
+    for node in nodes:
+        given.update(ros_argument_parameters(node))
+    declared = set().union(*(declared_parameter_names(node) for node in nodes))
+    problems = []
+    for name in sorted(set(given) & set(set_by_demo)):
+        written = _format_parameter(name, given[name].value)
+        argument = DEMO_ARGUMENT_OF.get(name)
+        if argument == 'x':
+            hint = 'write the goal as x:=... y:=... theta:=... (before --ros-args)'
+        elif argument is not None:
+            hint = f'write {written} before --ros-args'
+        else:
+            hint = 'it cannot be changed here'
+        problems.append(f'--ros-args -p {written}: p3dx_demo sets {name} itself; {hint}')
+    for name, closest in undeclared_names(given, declared):
+        hint = f'; did you mean {closest}?' if closest else ''
+        problems.append(f'--ros-args -p {_format_parameter(name, given[name].value)}: no node '
+                        f'of the scenario has a parameter {name}{hint}')
+    return problems
 
 
 class Scenario:
@@ -108,30 +158,36 @@ class Scenario:
         """
         self.name = name
         self.nodes = []
+        self.set_by_demo = set()
         try:
-            self.task = self._add(_task_node(name, options, context, key_source))
+            self.task = self._add(_task_node(name, options, context, key_source,
+                                             self._parameters))
             # show 'auto' leaves path_plotter its default: a window when Qt can open one.
             shown = {} if options.show == 'auto' else {'show': options.show == 'true'}
             self.plotter = self._add(PathPlotterNode(
-                context=context, parameter_overrides=_parameters(
+                context=context, parameter_overrides=self._parameters(
                     scenario=name, results_dir=options.results_dir, use_sim_time=True,
                     **shown)))
-            problem = self.plotter.writer.check_writable()
-            if problem is not None:
-                raise InputError(problem)
             initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
             # The simulator starts once its lockstep clients are there: path_plotter, and
             # the scenario node unless it is teleop (which drives unsynchronised).
             clients = [node for node in self.nodes if getattr(node, 'lockstep', None)]
             self.simulator = self._add(SimulatorNode(
-                context=context, parameter_overrides=_parameters(
+                context=context, parameter_overrides=self._parameters(
                     real_time_factor=float(options.real_time_factor),
                     initial_pose=[float(v) for v in initial_pose],
                     wait_for_clients=sum(node.lockstep.enabled for node in clients))))
+            problems = ros_argument_problems(self.nodes, self.set_by_demo)
+            if problems:
+                raise InputError('\n'.join(problems))
         except BaseException:
             for node in self.nodes:
                 node.destroy_node()
             raise
+
+    def _parameters(self, **values):
+        self.set_by_demo.update(values)
+        return [Parameter(name, value=value) for name, value in values.items()]
 
     def _add(self, node):
         self.nodes.append(node)
@@ -171,18 +227,18 @@ class Scenario:
             node.destroy_node()
 
 
-def _task_node(name, options, context, key_source):
+def _task_node(name, options, context, key_source, parameters):
     """Return the node that does scenario ``name``'s task, on sim time."""
     if name == 'profile':
-        return ProfileFollowerNode(context=context, parameter_overrides=_parameters(
+        return ProfileFollowerNode(context=context, parameter_overrides=parameters(
             profile=options.profile, use_sim_time=True))
     if name == 'go_to_pose':
-        return GoToPoseNode(context=context, parameter_overrides=_parameters(
+        return GoToPoseNode(context=context, parameter_overrides=parameters(
             goal=[options.x, options.y, options.theta], use_sim_time=True))
     return TeleopKeyboardNode(
         key_source=key_source, status_stream=sys.stdout if sys.stdout.isatty() else None,
-        context=context, parameter_overrides=_parameters(speed=options.speed,
-                                                         use_sim_time=True))
+        context=context, parameter_overrides=parameters(speed=options.speed,
+                                                        use_sim_time=True))
 
 
 class _ScenarioSpinner(threading.Thread):
@@ -204,6 +260,9 @@ class _ScenarioSpinner(threading.Thread):
         deadline = time.monotonic() + self.timeout_s
         try:
             while not (self.scenario.is_over() or self._stop_requested.is_set()):
+                if self.scenario.simulator.refusal is not None:
+                    self.error = self.scenario.simulator.refusal
+                    return
                 if time.monotonic() > deadline:
                     self.timed_out = True
                     return
@@ -212,35 +271,47 @@ class _ScenarioSpinner(threading.Thread):
             self.error = error
 
 
-def run_scenario(name, options, context, key_source=None):
+def run_scenario(name, options, context, latch, key_source=None):
     """
     Run one scenario to its end; return ``(exit code, metrics dict or None)``.
 
     One executor (``make_executor``) spins all three nodes in a worker thread; the main
-    thread keeps the live plot window (Qt wants it). The simulator waits for its lockstep
-    clients (path_plotter and the scenario node) before it starts and before every step,
-    so the run gives the same samples as under ``ros2 launch`` or in separate terminals.
+    thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).
+    The simulator waits for its lockstep clients (path_plotter and the scenario node)
+    before it starts and before every step, so the run gives the same samples as under
+    ``ros2 launch`` or in separate terminals. After a signal the robot is stopped and the
+    run saved (its CSV and JSON whatever signals follow); a third signal raises
+    KeyboardInterrupt out of the figures.
     """
     executor = make_executor(context=context)
     scenario = Scenario(name, options, context, key_source)
     for node in scenario.nodes:
         executor.add_node(node)
     spinner = _ScenarioSpinner(scenario, executor, options.timeout)
-    interrupted = False
+
+    def should_quit():
+        return latch.stop_requested or not spinner.is_alive()
+
     try:
         spinner.start()
         if scenario.plotter.show:
-            run_live_window(scenario.plotter, lambda: not spinner.is_alive())
-        spinner.join()
-    except KeyboardInterrupt:
-        interrupted = True
-        scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
+            run_live_window(scenario.plotter, should_quit)
+        while not should_quit():
+            spinner.join(SPIN_SLICE_S)
     finally:
-        spinner.stop()
-        executor.shutdown()
+        with abort_deferred():
+            spinner.stop()
+            executor.shutdown()
+            if latch.stop_requested:
+                scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
+                for node in scenario.nodes:
+                    interrupt_node(node, latch.received)
         scenario.destroy()
-    if interrupted:
-        code = EXIT_INTERRUPTED
+    if latch.stop_requested:
+        code = latch.exit_code
+    elif isinstance(spinner.error, InputError):
+        print(f'p3dx_demo: error: {spinner.error}', file=sys.stderr)
+        code = EXIT_USAGE
     elif spinner.error is not None:
         print(f'p3dx_demo: {name} failed: {spinner.error!r}', file=sys.stderr)
         code = EXIT_FAILURE
@@ -280,32 +351,45 @@ def main(args=None, key_source=None):
     argv = sys.argv if args is None else list(args)
     own_arguments, ros_arguments = split_ros_arguments(argv)
     options = build_argument_parser().parse_args(launch_style_to_options(own_arguments))
+    try:
+        check_options(options)
+    except InputError as error:
+        print(f'p3dx_demo: error: {error}', file=sys.stderr)
+        return EXIT_USAGE
     if 'teleop' in options.scenarios and key_source is None and not sys.stdin.isatty():
         print(NO_TTY_MESSAGE_DEMO, file=sys.stderr)
         return EXIT_USAGE
     results_dir = options.results_dir or str(default_results_directory())
     context = rclpy.Context()
-    if not init_rclpy(argv[:1] + ros_arguments, context=context):
+    if not init_rclpy(argv[:1] + ros_arguments, context=context,
+                      signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
-    previous_sigterm_handler = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    latch = SignalLatch()
     results, code = [], EXIT_OK
     try:
         with contextlib.ExitStack() as stack:
             if 'teleop' in options.scenarios and key_source is None:
                 key_source = stack.enter_context(TerminalKeySource(sys.stdin))
             for name in options.scenarios:
-                scenario_code, metrics = run_scenario(name, options, context, key_source)
+                scenario_code, metrics = run_scenario(name, options, context, latch,
+                                                      key_source)
                 results.append((name, metrics))
                 code = code or scenario_code
-                if scenario_code == EXIT_INTERRUPTED:
+                if latch.stop_requested:
                     break
     except InputError as error:
-        print(f'p3dx_demo: error: {error}', file=sys.stderr)
+        print(f'p3dx_demo: error: {error}'.replace('\n', '\np3dx_demo: error: '),
+              file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        # A third signal: the run's CSV and JSON are on disk, its figures may not be.
+        print('p3dx_demo: aborted; the data files of the run are saved', file=sys.stderr)
+        return latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
     finally:
-        signal.signal(signal.SIGTERM, previous_sigterm_handler)
-        if context.ok():
-            rclpy.shutdown(context=context)
+        with contextlib.suppress(KeyboardInterrupt):
+            latch.uninstall()
+            if context.ok():
+                rclpy.shutdown(context=context)
     print()
     print(f'Results in {results_dir}:')
     print(format_metrics_table(results))

@@ -389,6 +389,14 @@ class GoToPoseNode(Node):
         if not self.finished.done():
             self.finished.set_result(self.exit_code)
 
+    def interrupt(self, signal_name):
+        """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
+        if self.finished.done():
+            return
+        self.result = {'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
+                       'interrupted': signal_name, **self._gains_metrics()}
+        self._publish_scenario_info(self.result, final=True)
+
     def shutdown(self):
         """Send a zero twist (the robot must not keep the last command) and leave lockstep."""
         if self.context.ok():

@@ -30,8 +30,9 @@ import threading
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, pose_from_odometry, \
-    quaternion_to_yaw, run_node, spin_in_slices, stamp_to_seconds, with_sim_time_default
+from p3dx_kinematics.nodes.common import abort_deferred, declare_parameter, \
+    pose_from_odometry, quaternion_to_yaw, run_node, spin_in_slices, stamp_to_seconds, \
+    with_sim_time_default
 from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
@@ -120,7 +121,8 @@ class PathPlotterNode(Node):
         self.writer = ResultsWriter(self.results_dir)
         problem = self.writer.check_writable()
         if problem is not None:
-            self.get_logger().error(f'{problem}: results will not be saved')
+            # Found now, not after the whole run: nothing would be saved.
+            raise InputError(f'{problem}; expected a folder path where results can be written')
 
         self.saved_runs = []
         self.failed_saves = []
@@ -345,9 +347,12 @@ class PathPlotterNode(Node):
 
     def _save(self, run_index, recording, version, reason):
         try:
-            metrics = recording.metrics()
-            paths = self.writer.write_run(recording, error_plot=self.scenario != 'teleop',
-                                          metrics=metrics)
+            # The data first, whatever signals come meanwhile; the figures may be aborted.
+            with abort_deferred():
+                metrics = recording.metrics()
+                paths = self.writer.write_data(recording, metrics)
+            paths.update(self.writer.write_figures(recording,
+                                                   error_plot=self.scenario != 'teleop'))
         except Exception as error:  # noqa: B902 - a failed save must not end the recording
             detail = str(error) if isinstance(error, InputError) else repr(error)
             message = f'results of run {run_index} not (all) saved: {detail}'
@@ -387,6 +392,14 @@ class PathPlotterNode(Node):
         finally:
             window_closed.set()
             spinner.join()
+
+    def interrupt(self, signal_name):
+        """Mark the current run, if unsaved, as ended by a signal: metrics ``interrupted``."""
+        with self._lock:
+            if self._dirty_locked() and 'interrupted' not in self._recording.scenario_metrics:
+                self._recording.set_info(metrics={**self._recording.scenario_metrics,
+                                                  'interrupted': signal_name})
+                self._version += 1
 
     def shutdown(self):
         """Save the current run if it has unsaved data (Ctrl-C, SIGTERM, window closed)."""

@@ -321,6 +321,14 @@ class ProfileFollowerNode(Node):
             self._stop_timeout_timer.cancel()
         self.finished.set_result(exit_code)
 
+    def interrupt(self, signal_name):
+        """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
+        if self.finished.done():
+            return
+        self._metrics['profile_completed'] = False
+        self._metrics['interrupted'] = signal_name
+        self._publish_scenario_info(final=True)
+
     def shutdown(self):
         """Command zero wheel speeds and leave lockstep (run_node calls this at the end)."""
         if self.context.ok():
