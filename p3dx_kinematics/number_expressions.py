@@ -9,7 +9,7 @@ import ast
 import math
 import operator
 
-from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.errors import InputError, quote_input
 
 _BINARY = {ast.Add: operator.add, ast.Sub: operator.sub,
            ast.Mult: operator.mul, ast.Div: operator.truediv}
@@ -24,13 +24,13 @@ def parse_number(text, what='value'):
     number or a simple expression in pi.
     """
     if isinstance(text, bool):
-        raise InputError(f'{what}: expected a number, got {text!r}')
+        raise InputError(f'{what}: expected a number, got {quote_input(text)}')
     if isinstance(text, (int, float)):
         value = float(text)
     else:
         value = _evaluate_expression(str(text).strip(), what)
     if not math.isfinite(value):
-        raise InputError(f'{what}: expected a finite number, got {text!r}')
+        raise InputError(f'{what}: expected a finite number, got {quote_input(text)}')
     return value
 
 
@@ -44,8 +44,8 @@ def _evaluate_expression(text, what):
         return float(_evaluate_node(tree.body))
     except (SyntaxError, ValueError, TypeError, ZeroDivisionError, OverflowError):
         hint = ' (use a decimal point, not a comma)' if ',' in text else ''
-        raise InputError(
-            f'{what}: expected a number such as 1.5, -pi or pi/4, got {text!r}{hint}') from None
+        raise InputError(f'{what}: expected a number such as 1.5, -pi or pi/4, got '
+                         f'{quote_input(text)}{hint}') from None
 
 
 def _evaluate_node(node):

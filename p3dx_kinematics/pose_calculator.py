@@ -89,6 +89,9 @@ def load_problem_file(path):
             document = yaml.safe_load(stream)
     except OSError as error:
         raise InputError(f'{path}: cannot read problem file: {error.strerror}') from None
+    except UnicodeDecodeError as error:
+        raise InputError(f'{path}: not a UTF-8 text file (byte {error.start}); expected a '
+                         'YAML or JSON problem file') from None
     except yaml.YAMLError as error:
         raise InputError(f'{path}: not valid YAML/JSON: {error}'.replace('\n', ' ')) from None
     if not isinstance(document, dict) or 'motions' not in document:

@@ -21,7 +21,7 @@ import math
 from pathlib import Path
 import re
 
-from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.errors import InputError, quote_input
 from p3dx_kinematics.package_paths import available_resources, find_resource
 from p3dx_kinematics.robot_geometry import P3DX_MAX_WHEEL_SPEED_RAD_S
 
@@ -99,6 +99,10 @@ class WheelSpeedProfile:
         return [start + segment.start_s for segment in self.segments] + [
             start + self.total_duration_s]
 
+    def count_shorter_than(self, period_s):
+        """Return how many segments last less than ``period_s`` [s] (an odom period)."""
+        return sum(segment.duration_s < period_s for segment in self.segments)
+
     def segment_index_at(self, time_s, start_time_s=0.0):
         """
         Return the index of the segment in force at ``time_s``, or None before or after.
@@ -156,14 +160,14 @@ def parse_profile(text, source='<string>', max_wheel_speed_rad_s=P3DX_MAX_WHEEL_
     if len(data) > count:
         number, _, raw = data[count]
         raise InputError(
-            f'{source}, line {number}: "{raw}": more data lines than the {count} declared on '
-            f'line {count_line}; fix the count or remove the extra lines')
+            f'{source}, line {number}: {quote_input(raw)}: more data lines than the {count} '
+            f'declared on line {count_line}; fix the count or remove the extra lines')
     if len(data) < count:
         last_line = len(lines)
         raise InputError(
             f'{source}, line {last_line}: the file ends after {len(data)} data line(s) but '
-            f'line {count_line} ("{count_raw}") declares {count}; expected {count} lines '
-            '"right left duration"')
+            f'line {count_line} ({quote_input(count_raw)}) declares {count}; expected {count} '
+            'lines "right left duration"')
     segments = []
     start_s = 0.0
     for number, body, raw in data:
@@ -207,21 +211,24 @@ def _parse_count(body, raw, source, line_number):
     tokens = body.split()
     expected = 'expected the number of segments N, a positive integer such as 4'
     if len(tokens) != 1:
-        raise InputError(f'{source}, line {line_number}: "{raw}": {expected}, alone on the line')
+        raise InputError(
+            f'{source}, line {line_number}: {quote_input(raw)}: {expected}, alone on the line')
     try:
         count = int(tokens[0])
     except ValueError:
         raise InputError(
-            f'{source}, line {line_number}: "{raw}" is not a positive integer; {expected}'
+            f'{source}, line {line_number}: {quote_input(raw)} is not a positive integer; '
+            f'{expected}'
         ) from None
     if count <= 0:
         raise InputError(
-            f'{source}, line {line_number}: "{raw}": the count must be at least 1; {expected}')
+            f'{source}, line {line_number}: {quote_input(raw)}: the count must be at least 1; '
+            f'{expected}')
     return count
 
 
 def _parse_segment(body, raw, source, line_number, max_wheel_speed_rad_s):
-    where = f'{source}, line {line_number}: "{raw}"'
+    where = f'{source}, line {line_number}: {quote_input(raw)}'
     expected = 'expected three numbers "right left duration" (rad/s, rad/s, s)'
     tokens = body.split()
     if len(tokens) != 3:
@@ -241,9 +248,11 @@ def _parse_segment(body, raw, source, line_number, max_wheel_speed_rad_s):
             elif ',' in token:
                 hint = ' (separate the numbers with spaces or tabs, not commas)'
             raise InputError(
-                f'{where}: the {what} "{token}" is not a number{hint}; {expected}') from None
+                f'{where}: the {what} {quote_input(token)} is not a number{hint}; {expected}'
+            ) from None
         if not math.isfinite(value):
-            raise InputError(f'{where}: the {what} "{token}" is not a finite number; {expected}')
+            raise InputError(
+                f'{where}: the {what} {quote_input(token)} is not a finite number; {expected}')
         values.append(value)
     right, left, duration = values
     for value, what in ((right, 'right wheel speed'), (left, 'left wheel speed')):

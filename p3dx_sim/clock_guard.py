@@ -16,6 +16,8 @@ longer knows that the other is the newcomer, which stops by itself, and goes on.
 Several robots: one ``ROS_DOMAIN_ID`` per simulator (docs/simulator.md).
 """
 
+import time
+
 from p3dx_kinematics.errors import InputError
 from rclpy.clock import Clock, ClockType
 
@@ -25,7 +27,10 @@ WINDOW_S = 5.0
 """Wall-clock time [s] after its start during which a simulator looks for another one."""
 POLL_PERIOD_S = 0.1
 """Wall-clock period [s] of the look at the ROS graph (a local query, microseconds)."""
+NAME_WAIT_S = 1.0
+"""Longest wait [s] for the name of a /clock publisher found before its name is known."""
 UNKNOWN_NAME = '_NODE_NAME_UNKNOWN_'
+UNNAMED_PUBLISHERS = 'not yet known by name'
 
 
 def other_simulators(node, own_clock_publisher=False):
@@ -45,7 +50,7 @@ def other_simulators(node, own_clock_publisher=False):
              for where in sorted(set(publishers)) if where[1] != UNKNOWN_NAME]
     unnamed = sum(where[1] == UNKNOWN_NAME for where in publishers)
     if unnamed:
-        found.append(f'{unnamed} node(s) not yet known by name publish {CLOCK_TOPIC}')
+        found.append(f'{unnamed} node(s) {UNNAMED_PUBLISHERS} publish {CLOCK_TOPIC}')
     # The graph lists every node, this one too: a twin of this simulator shows as a repeat.
     twins = node.get_node_names_and_namespaces().count(own[::-1]) - 1
     if twins > 0 and own not in publishers:
@@ -84,10 +89,16 @@ class ClockGuard:
         self._started_at = self._steady_clock.now()
         self._timer = None
         self._on_found = None
+        self._unnamed_since = None
 
     def check_at_start(self):
         """Raise InputError if another simulator is already known (call before /clock)."""
         found = other_simulators(self._node)
+        deadline = time.monotonic() + NAME_WAIT_S
+        # Discovery gives a publisher before its node's name: wait a moment for the name.
+        while found and _only_unnamed(found) and time.monotonic() < deadline:
+            time.sleep(POLL_PERIOD_S)
+            found = other_simulators(self._node)
         if found:
             raise InputError(refusal_message(self._node, found))
 
@@ -98,11 +109,22 @@ class ClockGuard:
                                               clock=self._steady_clock)
 
     def _poll(self):
-        elapsed_s = (self._steady_clock.now() - self._started_at).nanoseconds * 1e-9
+        now = self._steady_clock.now()
+        elapsed_s = (now - self._started_at).nanoseconds * 1e-9
         found = other_simulators(self._node, own_clock_publisher=True)
+        if found and _only_unnamed(found):
+            # Found: refuse once the name is known, or NAME_WAIT_S later without it.
+            if self._unnamed_since is None:
+                self._unnamed_since = now
+            if (now - self._unnamed_since).nanoseconds * 1e-9 < NAME_WAIT_S:
+                return
         if found or elapsed_s >= WINDOW_S:
             self._timer.cancel()
             self._node.destroy_timer(self._timer)
             self._timer = None
         if found:
             self._on_found(refusal_message(self._node, found))
+
+
+def _only_unnamed(found):
+    return all(UNNAMED_PUBLISHERS in entry for entry in found)

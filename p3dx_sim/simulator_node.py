@@ -11,7 +11,8 @@ transient-local ``p3dx_sim/state`` topic:
   (as V-REP does); running -> no change.
 - ``pause``: running -> paused (time frozen, commands kept).
 - ``stop``: -> stopped: the wheels' set points are zeroed and time freezes; the pose stays
-  where the run ended, so plots can be saved.
+  where the run ended, so plots can be saved. No odom follows a stop: the last one, its
+  twist too, is the state at the instant of the stop.
 - ``reset``: the robot at rest at ``initial_pose``, time 0, set points zero; the state
   (running, paused, stopped) is kept.
 
@@ -61,6 +62,8 @@ MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
 MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
+ODOM_TWIST_AT_REST = 1e-9
+"""odom twist components below this [m/s, rad/s] are published as exactly 0."""
 
 
 class SimulatorNode(Node):
@@ -337,6 +340,9 @@ class SimulatorNode(Node):
     def _publish_state_topics(self):
         physics = self.physics
         x, y, theta, forward, lateral, yaw_rate = physics.state()
+        # A body coming to rest decays towards 0 without reaching it (1e-109 m/s): at rest.
+        forward, lateral, yaw_rate = (0.0 if abs(v) < ODOM_TWIST_AT_REST else v
+                                      for v in (forward, lateral, yaw_rate))
         odom = self._odom_msg
         self._fill_stamp(odom.header.stamp)
         odom.pose.pose.position.x, odom.pose.pose.position.y = x, y

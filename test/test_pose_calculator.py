@@ -155,3 +155,15 @@ def test_cli_bad_problem_file_names_the_motion(tmp_path, capsys):
     problem.write_text('motions:\n  - {frame: R, velocity: [1, 2], duration: 1}\n')
     assert main(['--problem', str(problem)]) == 2
     assert 'motion 1: velocity needs 3 numbers' in capsys.readouterr().err
+
+
+def test_cli_problem_file_that_is_not_utf8_exits_2_with_one_line(tmp_path):
+    problem = tmp_path / 'latin1.yaml'
+    problem.write_bytes('motions: []  # r\xe9sum\xe9\n'.encode('latin-1'))
+    result = subprocess.run([sys.executable, '-m', 'p3dx_kinematics.pose_calculator',
+                             '--problem', str(problem)], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        f'pose_calculator: error: {problem}: not a UTF-8 text file (byte 16); expected a '
+        'YAML or JSON problem file']

@@ -486,3 +486,15 @@ def test_end_to_end_exact_pose_is_the_same_at_another_publish_rate(ros_context, 
     expected = exact_pose((0.0, 0.0, 0.0), [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)])
     assert np.allclose(finals[0], expected, atol=1e-12)
     assert np.allclose(finals[1], expected, atol=1e-12)
+
+
+@pytest.mark.e2e
+def test_segments_shorter_than_the_odom_period_are_counted_in_the_metrics(ros_context,
+                                                                          tmp_path):
+    # At 50 Hz the odom period is 0.02 s: two of the four segments are shorter.
+    text = '4\n2 2 0.3\n-2 2 0.005\n2 2 0.3\n4 4 0.0199\n'
+    _, follower, results = run_scenario(ros_context, tmp_path, 50.0, '/short_segments',
+                                        'short_segments.txt', text)
+    assert follower.exit_code == 0
+    metrics = json.loads((results / 'profile_metrics.json').read_text())
+    assert metrics['segments_shorter_than_odom_period'] == 2

@@ -235,3 +235,22 @@ def test_schedule_on_gives_the_closed_form_pose_of_table_1():
     # After the profile the robot stands still.
     assert np.allclose(history.pose_at(100.0), pose, atol=1e-12)
     assert np.allclose(history.body_velocity_at(40.0), 0.0)
+
+
+def test_a_huge_line_is_quoted_cut_to_80_characters_with_its_length():
+    line = '1 ' * 5_000_000  # 10 MB of numbers on one line
+    message = refused(f'1\n{line}\n')
+    shown = line.strip()[:80]
+    assert f'"{shown}..." (9999999 characters)' in message
+    assert len(message) < 400
+
+
+def test_a_nul_byte_is_quoted_escaped_not_raw():
+    message = refused('1\n1 1\x00 2\n')
+    assert '\x00' not in message and '"1 1\\x00 2"' in message
+
+
+def test_segments_shorter_than_a_period_are_counted():
+    profile = parse_profile('3\n1 1 0.005\n2 2 0.5\n1 1 0.0199\n')
+    assert profile.count_shorter_than(0.02) == 2
+    assert profile.count_shorter_than(0.005) == 0

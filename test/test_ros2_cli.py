@@ -82,3 +82,10 @@ def test_topic_hz_of_the_clock_is_the_step_rate(ros2_env, simulator):
     rates = [float(line.split(':')[1]) for line in done.stdout.splitlines()
              if line.strip().startswith('average rate:')]
     assert rates and 40.0 < rates[-1] < 60.0, done.stdout + done.stderr
+
+
+def test_param_set_takes_a_whole_number_for_a_double_parameter(ros2_env, simulator):
+    node = f'{NAMESPACE}/p3dx_sim'
+    out = retry(lambda: ros2(ros2_env, 'param', 'set', node, 'cmd_timeout', '1'))
+    assert 'Set parameter successful' in out
+    assert 'Double value is: 1.0' in ros2(ros2_env, 'param', 'get', node, 'cmd_timeout')

@@ -12,10 +12,12 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.nodes.common import pose_from_odometry, stamp_to_seconds, \
+    warn_undeclared_parameters
 from p3dx_sim import simulator_node
 from p3dx_sim.simulator_node import SimulatorNode, STATE_QOS
 import pytest
+import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from ros_harness import make_executor, sim_time_override, spin_until
@@ -407,3 +409,50 @@ def test_main_reports_an_invalid_parameter_in_one_line_and_exits_2():
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('error: parameter wheel_radius')
+
+
+def test_odom_twist_of_a_robot_come_to_rest_is_exactly_zero(make_sim):
+    sim, probe, executor = make_sim(cmd_timeout=0.0)
+    call(executor, probe, 'start')
+    probe.publish_twist(0.8, 0.5)
+    run_until(executor, sim, 1.0)
+    probe.publish_twist(0.0)
+    run_until(executor, sim, 8.0)
+    twist = probe.odoms[-1].twist.twist
+    assert (twist.linear.x, twist.linear.y, twist.angular.z) == (0.0, 0.0, 0.0)
+
+
+def test_whole_numbers_are_accepted_at_runtime_for_double_parameters(make_sim):
+    sim, probe, executor = make_sim()
+    result = sim.set_parameters([Parameter('cmd_timeout', Parameter.Type.INTEGER, 1)])[0]
+    assert result.successful, result.reason
+    assert sim.get_parameter('cmd_timeout').type_ == Parameter.Type.DOUBLE
+    assert sim.cmd_timeout_s == 1.0
+    refused = sim.set_parameters([Parameter('real_time_factor', Parameter.Type.INTEGER, -1)])[0]
+    assert not refused.successful and 'INTEGER' not in refused.reason
+
+
+def test_a_simulator_refuses_to_start_beside_another_clock_publisher(ros_context):
+    player = Node('bag_player', context=ros_context, namespace='/elsewhere')
+    player.create_publisher(Clock, '/clock', 10)
+    with pytest.raises(InputError) as error:
+        SimulatorNode(context=ros_context, namespace='/robot2')
+    message = str(error.value)
+    assert '/elsewhere/bag_player publishes /clock' in message
+    assert f'ROS_DOMAIN_ID {ros_context.get_domain_id()}' in message
+    assert 'namespace /robot2' in message
+    player.destroy_node()
+
+
+def test_a_misspelt_command_line_parameter_is_named_with_the_closest_declared_one():
+    context = rclpy.Context()
+    rclpy.init(args=['simulator', '--ros-args', '-p', 'wheel_radiu:=0.1', '-p',
+                     'cmd_timeout:=1'], context=context)
+    try:
+        sim = SimulatorNode(context=context, parameter_overrides=[
+            Parameter('autostart', value=False), Parameter('not_given_by_the_user', value=1)])
+        assert warn_undeclared_parameters(sim) == [('wheel_radiu', 'wheel_radius')]
+        assert sim.cmd_timeout_s == 1.0
+        sim.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

@@ -275,3 +275,16 @@ def test_sim_time_is_the_default_unless_the_command_line_chooses():
         'teleop_keyboard', '--ros-args', '-p', 'use_sim_time:=true']
     chosen = ['teleop_keyboard', '--ros-args', '-p', 'use_sim_time:=false']
     assert with_sim_time_default(chosen) == chosen
+
+
+def test_a_whole_number_speed_is_taken_at_runtime_and_a_negative_one_fails_on_its_range(
+        ros_context):
+    teleop = TeleopKeyboardNode(context=ros_context, parameter_overrides=[sim_time_override()])
+    result = teleop.set_parameters([Parameter('speed', Parameter.Type.INTEGER, 1)])[0]
+    assert result.successful, result.reason
+    assert teleop.speed_m_s == 1.0
+    assert teleop.get_parameter('speed').type_ == Parameter.Type.DOUBLE
+    refused = teleop.set_parameters([Parameter('speed', Parameter.Type.INTEGER, -1)])[0]
+    assert not refused.successful
+    assert 'INTEGER' not in refused.reason and 'speed' in refused.reason
+    teleop.destroy_node()

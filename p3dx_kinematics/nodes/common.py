@@ -235,8 +235,9 @@ class SignalLatch:
     A node's callbacks and its ``shutdown()`` (zero command, saving results) are never cut
     short: the first signal asks the spin loop to end, a second one while the node shuts
     down is noted and not obeyed, a third raises KeyboardInterrupt to abort the rest, but
-    not inside an ``abort_deferred()`` block (writing the data files): there it is raised
-    when the block ends. ``received`` is the first signal's number, or None.
+    not inside an ``abort_deferred()`` block (writing the data files): there it is noted
+    (``abort_pending``) for the next ``abort_if_requested()``, which comes after the data
+    and before the figures. ``received`` is the first signal's number, or None.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -282,16 +283,18 @@ class SignalLatch:
 
     @contextlib.contextmanager
     def deferring_abort(self):
-        """Run a block that a third signal may not cut short; it aborts at the block's end."""
+        """Run a block that a third signal may not cut short (it sets ``abort_pending``)."""
         self._deferring += 1
         try:
             yield
         finally:
             self._deferring -= 1
-            if not self._deferring and self.abort_pending \
-                    and threading.current_thread() is threading.main_thread():
-                self.abort_pending = False
-                raise KeyboardInterrupt
+
+    def abort_if_pending(self):
+        """Raise the KeyboardInterrupt that a third signal deferred (main thread only)."""
+        if self.abort_pending and threading.current_thread() is threading.main_thread():
+            self.abort_pending = False
+            raise KeyboardInterrupt
 
     @property
     def exit_code(self):
@@ -304,10 +307,16 @@ def abort_deferred():
     Return a context in which the installed SignalLatch's abort waits (no latch: no effect).
 
     For the few quick steps that must end once begun whatever the user presses: writing a
-    run's CSV and JSON, stopping the robot.
+    run's CSV and JSON, stopping the robot. ``abort_if_requested()`` after them obeys it.
     """
     latch = SignalLatch.installed
     return latch.deferring_abort() if latch is not None else contextlib.nullcontext()
+
+
+def abort_if_requested():
+    """Raise KeyboardInterrupt if a third signal came during an ``abort_deferred`` block."""
+    if SignalLatch.installed is not None:
+        SignalLatch.installed.abort_if_pending()
 
 
 def _say(message):

@@ -30,9 +30,9 @@ import threading
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import abort_deferred, declare_parameter, \
-    pose_from_odometry, quaternion_to_yaw, run_node, spin_in_slices, stamp_to_seconds, \
-    with_sim_time_default
+from p3dx_kinematics.nodes.common import abort_deferred, abort_if_requested, \
+    declare_parameter, pose_from_odometry, quaternion_to_yaw, run_node, spin_in_slices, \
+    stamp_to_seconds, with_sim_time_default
 from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
@@ -122,7 +122,7 @@ class PathPlotterNode(Node):
         problem = self.writer.check_writable()
         if problem is not None:
             # Found now, not after the whole run: nothing would be saved.
-            raise InputError(f'{problem}; expected a folder path where results can be written')
+            raise InputError(problem)
 
         self.saved_runs = []
         self.failed_saves = []
@@ -351,6 +351,7 @@ class PathPlotterNode(Node):
             with abort_deferred():
                 metrics = recording.metrics()
                 paths = self.writer.write_data(recording, metrics)
+            abort_if_requested()
             paths.update(self.writer.write_figures(recording,
                                                    error_plot=self.scenario != 'teleop'))
         except Exception as error:  # noqa: B902 - a failed save must not end the recording

@@ -149,6 +149,7 @@ class ProfileFollowerNode(Node):
             self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
         self._stop_timeout_timer = None
         self._last_odom_s = None
+        self._period_checked = False
         refuse_parameter_changes(
             self, 'profile_follower reads its parameters once, at start: restart it to '
                   'change them')
@@ -182,6 +183,9 @@ class ProfileFollowerNode(Node):
     def _on_odom(self, msg):
         stamp_s = stamp_to_seconds(msg.header.stamp)
         went_back = self._last_odom_s is not None and stamp_s < self._last_odom_s
+        if not self._period_checked and self._last_odom_s is not None \
+                and stamp_s > self._last_odom_s:
+            self._warn_short_segments(stamp_s - self._last_odom_s)
         self._last_odom_s = stamp_s
         if went_back and self.phase in (RUNNING, SETTLING):
             self._abort_on_reset(stamp_s)
@@ -199,6 +203,19 @@ class ProfileFollowerNode(Node):
         self._tick(stamp_s)
         if self.phase in (RUNNING, SETTLING):
             self.lockstep.answer(msg.header.stamp, self._wheel_command())
+
+    def _warn_short_segments(self, period_s):
+        """Warn once if segments are shorter than the odom period ``period_s`` [s]."""
+        self._period_checked = True
+        short = self.profile.count_shorter_than(period_s - CLOCK_RESOLUTION_S)
+        self._metrics['segments_shorter_than_odom_period'] = short
+        if short:
+            self.get_logger().warning(
+                f'{short} of {len(self.profile)} segment(s) last less than the odom period '
+                f'{period_s:g} s: the wheels get the segment in force at each odom sample, so '
+                'such a segment is held for a whole period or, when no sample falls in it, '
+                'skipped; ideal_odom follows the file exactly (the error shows the '
+                'difference). Lengthen them or raise the simulator\'s publish_rate')
 
     def _abort_on_reset(self, stamp_s):
         # The exact model and the segment schedule belong to the old time line.

@@ -19,7 +19,8 @@ import time
 
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE, init_rclpy
+from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE, init_rclpy, \
+    warn_undeclared_parameters
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.teleop_commands import top_speed_m_s
@@ -294,6 +295,7 @@ def main(args=None):
     code = EXIT_OK
     try:
         node = SpeedGuiNode()
+        warn_undeclared_parameters(node)
         application = QApplication(sys.argv[:1])
         window = SpeedWindow(top_speed_m_s(), node.target_name)
         SpeedGuiController(node, window)
@@ -302,6 +304,7 @@ def main(args=None):
         spinner = RosSpinThread(executor).start()
         signal.signal(signal.SIGINT, lambda *_: application.quit())
         signal.signal(signal.SIGTERM, lambda *_: application.quit())
+        signal.signal(signal.SIGHUP, lambda *_: application.quit())
         wake = QTimer()  # lets the Python signal handlers run while Qt waits
         wake.timeout.connect(lambda: None)
         wake.start(200)

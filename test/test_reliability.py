@@ -1,0 +1,287 @@
+"""
+Never lose a run, refuse every bad input (issue 15), as a user meets it: real processes.
+
+Each test starts the console scripts as a user does, sends real signals to the real
+process (Ctrl-C is SIGINT, closing the terminal SIGHUP, ``kill`` SIGTERM) once the run is
+under way, and reads what is on disk afterwards. The runs are real time, so that a signal
+finds them in the middle; the waits are safety nets, never measurements.
+"""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from p3dx_sim.clock_guard import WINDOW_S
+import pytest
+
+BIN = Path(sys.executable).parent
+pytestmark = pytest.mark.e2e
+# Each of these seconds of wall time is a safety net against a hung process.
+START_LIMIT_S = 60.0
+END_LIMIT_S = 60.0
+
+
+class Process:
+    """A console script in a process of its own; its stderr goes to a file we can read."""
+
+    def __init__(self, tmp_path, name, *arguments):
+        self.log = tmp_path / f'{name}_{time.monotonic_ns()}.err'
+        self._stream = open(self.log, 'w')
+        self.popen = subprocess.Popen([str(BIN / name), *arguments], stdin=subprocess.DEVNULL,
+                                      stdout=subprocess.DEVNULL, stderr=self._stream)
+
+    @property
+    def stderr(self):
+        return self.log.read_text(errors='replace')
+
+    def wait_for(self, text, limit_s=START_LIMIT_S):
+        """Wait until ``text`` is in stderr; fail if the process ends first."""
+        deadline = time.monotonic() + limit_s
+        while text not in self.stderr:
+            assert self.popen.poll() is None, f'ended with {self.popen.returncode}:\n{self.stderr}'
+            assert time.monotonic() < deadline, f'no {text!r} in:\n{self.stderr}'
+            time.sleep(0.05)
+
+    def signal(self, *signals, gap_s=0.3):
+        """Send ``signals`` to the process, ``gap_s`` apart."""
+        for number in signals:
+            self.popen.send_signal(number)
+            time.sleep(gap_s)
+
+    def end(self, limit_s=END_LIMIT_S):
+        """Wait for the process to end; return its exit code."""
+        try:
+            return self.popen.wait(timeout=limit_s)
+        finally:
+            self.close()
+
+    def close(self):
+        if self.popen.poll() is None:
+            self.popen.kill()
+            self.popen.wait()
+        self._stream.close()
+
+
+@pytest.fixture
+def processes():
+    """Collect Process objects; kill whatever a failed test left running."""
+    started = []
+    yield started
+    for process in reversed(started):
+        process.close()
+
+
+def start(processes, tmp_path, name, *arguments):
+    process = Process(tmp_path, name, *arguments)
+    processes.append(process)
+    return process
+
+
+def demo_go_to_pose(processes, tmp_path, results):
+    """Start p3dx_demo go_to_pose at real time; return it once the robot drives."""
+    demo = start(processes, tmp_path, 'p3dx_demo', 'go_to_pose', 'show:=false',
+                 'real_time_factor:=1', f'results_dir:={results}')
+    demo.wait_for('start [')
+    time.sleep(1.0)  # a second of driving: there is something to save
+    return demo
+
+
+def metrics(results, scenario):
+    return json.loads((results / f'{scenario}_metrics.json').read_text())
+
+
+def assert_no_traceback(process):
+    assert 'Traceback' not in process.stderr and 'rosout' not in process.stderr, process.stderr
+
+
+# ---- 1, 2 and SIGTERM: p3dx_demo saves after any signal, data first ----------------------
+
+@pytest.mark.parametrize('signals, code', [
+    ((signal.SIGINT, signal.SIGINT), 130),  # Ctrl-C twice, 0.3 s apart
+    ((signal.SIGHUP,), 129),                # the terminal closed
+    ((signal.SIGTERM,), 143),               # kill
+])
+def test_p3dx_demo_saves_the_whole_run_after_signals_and_exits_128_plus_the_signal(
+        processes, tmp_path, signals, code):
+    results = tmp_path / 'R'
+    demo = demo_go_to_pose(processes, tmp_path, results)
+    demo.signal(*signals)
+    assert demo.end() == code
+    assert_no_traceback(demo)
+    for suffix in ('trajectory.csv', 'metrics.json', 'trajectory.png', 'error.png'):
+        assert (results / f'go_to_pose_{suffix}').stat().st_size > 0
+    saved = metrics(results, 'go_to_pose')
+    assert saved['interrupted'] == signal.Signals(signals[0]).name
+    assert saved['samples'] > 10
+
+
+def test_a_third_ctrl_c_aborts_the_figures_but_the_csv_and_json_are_on_disk(
+        processes, tmp_path):
+    results = tmp_path / 'R'
+    demo = demo_go_to_pose(processes, tmp_path, results)
+    demo.signal(signal.SIGINT, signal.SIGINT, signal.SIGINT, gap_s=0.02)
+    assert demo.end() == 130
+    assert_no_traceback(demo)
+    assert metrics(results, 'go_to_pose')['interrupted'] == 'SIGINT'
+    lines = (results / 'go_to_pose_trajectory.csv').read_text().splitlines()
+    assert len(lines) > 10 and lines[0].startswith('t_s')
+    assert not list(results.glob('.*.tmp')), 'a half-written file was left'
+
+
+# ---- 1, 2: standalone path_plotter -----------------------------------------------------
+
+@pytest.mark.parametrize('signals, saves_figures', [
+    ((signal.SIGINT, signal.SIGINT), True),
+    ((signal.SIGHUP,), True),
+    ((signal.SIGINT, signal.SIGINT, signal.SIGINT), False),
+])
+def test_standalone_path_plotter_saves_the_data_whatever_signals_come(
+        processes, tmp_path, signals, saves_figures):
+    results = tmp_path / 'R'
+    ros = ['--ros-args', '-r', '__ns:=/plotter_signals']
+    simulator = start(processes, tmp_path, 'simulator', *ros)
+    plotter = start(processes, tmp_path, 'path_plotter', *ros, '-p', 'scenario:=teleop',
+                    '-p', f'results_dir:={results}', '-p', 'show:=false')
+    plotter.wait_for('recording scenario')
+    simulator.wait_for('running')
+    time.sleep(1.5)
+    plotter.signal(*signals, gap_s=0.2 if saves_figures else 0.02)
+    code = plotter.end()
+    simulator.signal(signal.SIGINT)
+    assert simulator.end() == 0
+    assert_no_traceback(plotter)
+    # A node that runs until it is stopped exits 0 on a signal, unless one aborts it.
+    assert code == (0 if saves_figures else 130)
+    assert metrics(results, 'teleop')['samples'] > 10
+    assert (results / 'teleop_trajectory.csv').stat().st_size > 0
+    if saves_figures:
+        assert (results / 'teleop_trajectory.png').stat().st_size > 0
+
+
+# ---- 5: standalone scenario nodes say they were interrupted ------------------------------
+
+@pytest.mark.parametrize('scenario, command, started, number', [
+    ('go_to_pose', ['go_to_pose', '40', '40', '1.57'], 'start [', signal.SIGINT),
+    ('go_to_pose', ['go_to_pose', '40', '40', '1.57'], 'start [', signal.SIGHUP),
+    ('profile', ['profile_follower'], 'profile starts', signal.SIGTERM),
+    ('profile', ['profile_follower'], 'profile starts', signal.SIGHUP),
+])
+def test_an_interrupted_scenario_node_exits_128_plus_the_signal_and_the_metrics_say_so(
+        processes, tmp_path, scenario, command, started, number):
+    results = tmp_path / 'R'
+    ros = ['--ros-args', '-r', f'__ns:=/interrupted_{scenario}']
+    simulator = start(processes, tmp_path, 'simulator', *ros, '-p', 'wait_for_clients:=2')
+    plotter = start(processes, tmp_path, 'path_plotter', *ros, '-p', f'scenario:={scenario}',
+                    '-p', f'results_dir:={results}', '-p', 'show:=false')
+    node = start(processes, tmp_path, *command, *ros)
+    node.wait_for(started)
+    time.sleep(1.0)
+    node.signal(number)
+    assert node.end() == 128 + number
+    assert 'interrupted' in node.stderr
+    assert_no_traceback(node)
+    time.sleep(1.0)  # the final scenario_info reaches path_plotter
+    plotter.signal(signal.SIGINT)
+    assert plotter.end() == 0
+    simulator.signal(signal.SIGINT)
+    assert simulator.end() == 0
+    assert metrics(results, scenario)['interrupted'] == signal.Signals(number).name
+
+
+# ---- 3, 4, 6, 8: p3dx_demo refuses before anything runs ---------------------------------
+
+def run_demo(*arguments):
+    return subprocess.run([str(BIN / 'p3dx_demo'), 'go_to_pose', 'show:=false', *arguments],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_p3dx_demo_refuses_ros_args_results_dir_with_one_line_naming_it(tmp_path):
+    wanted = tmp_path / 'X'
+    done = run_demo(f'results_dir:={tmp_path / "R"}', '--ros-args', '-p',
+                    f'results_dir:={wanted}')
+    assert done.returncode == 2
+    errors = [line for line in done.stderr.splitlines() if 'error' in line]
+    assert len(errors) == 1 and f'results_dir:={wanted}' in errors[0], done.stderr
+    assert 'running' not in done.stderr  # the simulator never ran
+    assert not wanted.exists() and not any((tmp_path / 'R').iterdir())
+
+
+def test_p3dx_demo_refuses_a_misspelt_parameter_and_names_the_right_one(tmp_path):
+    done = run_demo(f'results_dir:={tmp_path}', '--ros-args', '-p', 'kalpha:=20')
+    assert done.returncode == 2
+    assert 'kalpha:=20' in done.stderr and 'did you mean k_alpha?' in done.stderr
+    assert 'Traceback' not in done.stderr
+
+
+@pytest.mark.parametrize('value', ['-1', '0', 'nan'])
+def test_p3dx_demo_refuses_a_timeout_that_is_not_positive_before_anything_starts(
+        tmp_path, value):
+    done = run_demo(f'results_dir:={tmp_path}', f'timeout:={value}')
+    assert done.returncode == 2
+    assert f'timeout:={value}' in done.stderr
+    assert 'p3dx_sim' not in done.stderr  # no node was made
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason='/proc refuses a new folder to root only '
+                                               'after the permission bits said yes')
+def test_an_impossible_results_dir_is_refused_before_the_run_even_for_root():
+    done = run_demo('results_dir:=/proc/forbidden')
+    assert done.returncode == 2
+    assert '/proc/forbidden' in done.stderr and 'running' not in done.stderr
+
+
+def test_standalone_path_plotter_with_an_impossible_results_dir_exits_2(tmp_path):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('not a folder')
+    done = subprocess.run([str(BIN / 'path_plotter'), '--ros-args', '-p',
+                           f'results_dir:={blocker / "R"}', '-p', 'show:=false'],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert str(blocker / 'R') in done.stderr and 'Traceback' not in done.stderr
+
+
+# ---- 8: every node warns about a parameter it does not declare ---------------------------
+
+@pytest.mark.parametrize('command, given, closest', [
+    (['simulator'], 'wheel_radiu:=0.1', 'wheel_radius'),
+    (['path_plotter', '--ros-args', '-p', 'show:=false'], 'results_dri:=/tmp/x',
+     'results_dir'),
+])
+def test_a_misspelt_parameter_is_warned_about_with_the_closest_declared_name(
+        processes, tmp_path, command, given, closest):
+    arguments = command[1:] if '--ros-args' in command else ['--ros-args']
+    node = start(processes, tmp_path, command[0], *arguments, '-p', given,
+                 '-r', '__ns:=/misspelt')
+    name = given.split(':=')[0]
+    node.wait_for(f'did you mean {closest}?')
+    node.signal(signal.SIGINT)
+    assert node.end() == 0
+    assert node.stderr.count(f'parameter {name} ') == 1
+
+
+# ---- 7: one simulator per ROS domain ---------------------------------------------------
+
+def test_a_second_simulator_exits_2_naming_both_and_the_domain_and_the_first_runs_on(
+        processes, tmp_path):
+    first = start(processes, tmp_path, 'simulator', '--ros-args', '-r', '__ns:=/robot1')
+    first.wait_for('simulator running')
+    # Past its own watch: the first one now knows that whoever appears is the newcomer.
+    time.sleep(WINDOW_S + 0.5)
+    domain = os.environ['ROS_DOMAIN_ID']
+    for namespace, extra in (('/robot2', ['-p', 'real_time_factor:=0', '-p',
+                                          'wait_for_clients:=2']),
+                             ('/robot1', [])):
+        second = start(processes, tmp_path, 'simulator', '--ros-args', '-r',
+                       f'__ns:={namespace}', *extra)
+        assert second.end() == 2
+        message = second.stderr
+        assert f'ROS_DOMAIN_ID {domain}' in message and '/robot1/p3dx_sim' in message
+        assert f'namespace {namespace}' in message and 'Traceback' not in message
+    assert first.popen.poll() is None, first.stderr
+    first.signal(signal.SIGINT)
+    assert first.end() == 0
+    assert 'another simulator' not in first.stderr
