@@ -18,7 +18,8 @@ def quote_input(text, limit=QUOTE_LIMIT):
     """
     Return ``text`` in double quotes for an error message: short, one line, printable.
 
-    Control characters (a NUL byte, a tab, a line end) are shown escaped (``\\x00``); beyond
+    Control characters (a NUL byte, a tab, a line end) are shown escaped, as Python writes
+    them in a string literal (a NUL byte as backslash, x, 00); beyond
     ``limit`` characters the text is cut with an ellipsis and its full length is given, so
     a 10 MB line does not become a 10 MB message.
     """

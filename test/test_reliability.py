@@ -226,8 +226,8 @@ def test_p3dx_demo_refuses_a_timeout_that_is_not_positive_before_anything_starts
     assert 'p3dx_sim' not in done.stderr  # no node was made
 
 
-@pytest.mark.skipif(os.geteuid() != 0, reason='/proc refuses a new folder to root only '
-                                               'after the permission bits said yes')
+@pytest.mark.skipif(os.geteuid() != 0,
+                    reason='the case of root, to whom the permission bits of /proc say yes')
 def test_an_impossible_results_dir_is_refused_before_the_run_even_for_root():
     done = run_demo('results_dir:=/proc/forbidden')
     assert done.returncode == 2

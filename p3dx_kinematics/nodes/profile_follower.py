@@ -215,7 +215,7 @@ class ProfileFollowerNode(Node):
                 f'{period_s:g} s: the wheels get the segment in force at each odom sample, so '
                 'such a segment is held for a whole period or, when no sample falls in it, '
                 'skipped; ideal_odom follows the file exactly (the error shows the '
-                'difference). Lengthen them or raise the simulator\'s publish_rate')
+                "difference). Lengthen them or raise the simulator's publish_rate")
 
     def _abort_on_reset(self, stamp_s):
         # The exact model and the segment schedule belong to the old time line.
