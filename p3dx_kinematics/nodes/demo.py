@@ -43,11 +43,16 @@ GO_TO_POSE_START = (0.0, 0.0, -math.pi)
 NO_TTY_MESSAGE_DEMO = (
     'p3dx_demo teleop reads the keyboard and needs an interactive terminal (stdin is not '
     'a TTY): start it from a terminal')
-# The parameters p3dx_demo sets on its nodes that have an argument of p3dx_demo instead.
-DEMO_ARGUMENT_OF = {'results_dir': 'results_dir', 'show': 'show', 'profile': 'profile',
-                    'speed': 'speed', 'real_time_factor': 'real_time_factor',
-                    'goal': 'x', 'initial_pose': None, 'wait_for_clients': None,
-                    'scenario': None, 'use_sim_time': None}
+# How to give p3dx_demo the parameters it sets on its nodes itself; the others it sets
+# for each scenario (use_sim_time, scenario, initial_pose, wait_for_clients) cannot change.
+DEMO_ARGUMENT_HINT = {
+    'results_dir': 'write results_dir:={value} before --ros-args',
+    'show': 'write show:={value} before --ros-args',
+    'profile': 'write profile:={value} before --ros-args',
+    'speed': 'write speed:={value} before --ros-args',
+    'real_time_factor': 'write real_time_factor:={value} before --ros-args',
+    'goal': 'write the goal as x:=... y:=... theta:=... before --ros-args',
+}
 
 
 def build_argument_parser():
@@ -113,10 +118,6 @@ def check_options(options):
                          'per scenario, e.g. timeout:=600')
 
 
-def _format_parameter(name, value):
-    return f'{name}:={value}'
-
-
 def ros_argument_problems(nodes, set_by_demo):
     """
     Return the error lines about the ``--ros-args`` parameters given to a scenario's nodes.
@@ -130,19 +131,13 @@ def ros_argument_problems(nodes, set_by_demo):
     declared = set().union(*(declared_parameter_names(node) for node in nodes))
     problems = []
     for name in sorted(set(given) & set(set_by_demo)):
-        written = _format_parameter(name, given[name].value)
-        argument = DEMO_ARGUMENT_OF.get(name)
-        if argument == 'x':
-            hint = 'write the goal as x:=... y:=... theta:=... (before --ros-args)'
-        elif argument is not None:
-            hint = f'write {written} before --ros-args'
-        else:
-            hint = 'it cannot be changed here'
-        problems.append(f'--ros-args -p {written}: p3dx_demo sets {name} itself; {hint}')
+        value = given[name].value
+        hint = DEMO_ARGUMENT_HINT.get(name, 'it cannot be changed here').format(value=value)
+        problems.append(f'--ros-args -p {name}:={value}: p3dx_demo sets {name} itself; {hint}')
     for name, closest in undeclared_names(given, declared):
         hint = f'; did you mean {closest}?' if closest else ''
-        problems.append(f'--ros-args -p {_format_parameter(name, given[name].value)}: no node '
-                        f'of the scenario has a parameter {name}{hint}')
+        problems.append(f'--ros-args -p {name}:={given[name].value}: no node of the '
+                        f'scenario has a parameter {name}{hint}')
     return problems
 
 
