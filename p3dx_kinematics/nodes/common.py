@@ -235,9 +235,10 @@ class SignalLatch:
     A node's callbacks and its ``shutdown()`` (zero command, saving results) are never cut
     short: the first signal asks the spin loop to end, a second one while the node shuts
     down is noted and not obeyed, a third raises KeyboardInterrupt to abort the rest, but
-    not inside an ``abort_deferred()`` block (writing the data files): there it is noted
-    (``abort_pending``) for the next ``abort_if_requested()``, which comes after the data
-    and before the figures. ``received`` is the first signal's number, or None.
+    not inside an ``abort_deferred()`` block (stopping the robot, writing the data files):
+    there it is noted (``abort_pending``) and raised by the next ``abort_if_requested()``,
+    which comes after the data and before the figures, or when the block ends.
+    ``received`` is the first signal's number, or None.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -283,12 +284,19 @@ class SignalLatch:
 
     @contextlib.contextmanager
     def deferring_abort(self):
-        """Run a block that a third signal may not cut short (it sets ``abort_pending``)."""
+        """
+        Run a block that a third signal may not cut short; it aborts when the block ends.
+
+        Inside, the third signal only sets ``abort_pending``, which ``abort_if_pending()``
+        obeys at an earlier point of the block's own choosing (after the data files).
+        """
         self._deferring += 1
         try:
             yield
         finally:
             self._deferring -= 1
+            if not self._deferring:
+                self.abort_if_pending()
 
     def abort_if_pending(self):
         """Raise the KeyboardInterrupt that a third signal deferred (main thread only)."""
@@ -399,7 +407,8 @@ def _shut_down_node(node, latch, code):
         if node is not None:
             shutdown = getattr(node, 'shutdown', None)
             if callable(shutdown):
-                shutdown()
+                with latch.deferring_abort():
+                    shutdown()
             code = getattr(node, 'exit_code', code) if code == EXIT_OK else code
             node.destroy_node()
     except KeyboardInterrupt:

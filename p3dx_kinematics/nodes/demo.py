@@ -294,6 +294,8 @@ def run_scenario(name, options, context, latch, key_source=None):
         while not should_quit():
             spinner.join(SPIN_SLICE_S)
     finally:
+        # Stopping the robot and writing the data end whatever signals come; a third one
+        # skips the figures, or aborts once they are done (SignalLatch).
         with abort_deferred():
             spinner.stop()
             executor.shutdown()
@@ -301,7 +303,7 @@ def run_scenario(name, options, context, latch, key_source=None):
                 scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
                 for node in scenario.nodes:
                     interrupt_node(node, latch.received)
-        scenario.destroy()
+            scenario.destroy()
     if latch.stop_requested:
         code = latch.exit_code
     elif isinstance(spinner.error, InputError):
