@@ -13,7 +13,8 @@ transient-local ``p3dx_sim/state`` topic:
   (as V-REP does); running -> no change.
 - ``pause``: running -> paused (time frozen, commands kept).
 - ``stop``: -> stopped: the wheels' set points are zeroed and time freezes; the pose stays
-  where the run ended, so plots can be saved.
+  where the run ended, so plots can be saved. No odom follows a stop: the last one, its
+  twist too, is the state at the instant of the stop.
 - ``reset``: the robot at rest at ``initial_pose``, time 0, set points zero; the state
   (running, paused, stopped) is kept.
 
@@ -22,6 +23,9 @@ N lockstep clients have joined; false waits in ``paused`` for ``start``. The ste
 on a steady (wall-clock) timer, never on simulation time, and in lockstep with the clients
 of ``p3dx_kinematics.nodes.lockstep`` (path_plotter, profile_follower, go_to_pose): no step
 past the sample of time t until each of them has answered t.
+
+One ROS domain hosts one simulator: a simulator that finds another one (``clock_guard``)
+stops with exit code 2 and a message naming both and the ROS_DOMAIN_ID.
 """
 
 from dataclasses import fields
@@ -38,6 +42,7 @@ from p3dx_kinematics.nodes.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP
 from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_sim.clock_guard import ClockGuard
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
 from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
 from rcl_interfaces.msg import SetParametersResult
@@ -62,6 +67,9 @@ MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
 MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
+ODOM_TWIST_AT_REST = 1e-9
+"""odom twist components below this [m/s, rad/s] are published as exactly 0."""
+
 # The physical parameters a user may set: ROS name, P3dxPhysicalParameters field,
 # description, range. Their defaults come from the motor_model preset; a ramp of 0 is none.
 MOTOR_PARAMETERS = (
@@ -99,6 +107,10 @@ class SimulatorNode(Node):
         """Declare and validate the parameters, build the physics, start (or wait)."""
         super().__init__('p3dx_sim', **kwargs)
         self._declare_parameters()
+        # One simulator per ROS domain (clock_guard): refuse before publishing /clock.
+        self.refusal = None
+        self._clock_guard = ClockGuard(self)
+        self._clock_guard.check_at_start()
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
                                    self.physical_parameters)
@@ -140,6 +152,7 @@ class SimulatorNode(Node):
             self._set_state(RUNNING)
         else:
             self._state_pub.publish(String(data=PAUSED))
+        self._clock_guard.start(self._refuse_to_run)
         waiting = (f', waiting for {self.wait_for_clients} lockstep client(s)'
                    if self._waiting_for_clients else '')
         self.get_logger().info(
@@ -277,7 +290,7 @@ class SimulatorNode(Node):
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
-        if self.state != RUNNING:
+        if self.state != RUNNING or self.refusal is not None:
             return
         self._anchor_wall_s = time.monotonic()
         self._anchor_steps = self.physics.step_count
@@ -382,6 +395,9 @@ class SimulatorNode(Node):
     def _publish_state_topics(self):
         physics = self.physics
         x, y, theta, forward, lateral, yaw_rate = physics.state()
+        # A body coming to rest decays towards 0 without reaching it (1e-109 m/s): at rest.
+        forward, lateral, yaw_rate = (0.0 if abs(v) < ODOM_TWIST_AT_REST else v
+                                      for v in (forward, lateral, yaw_rate))
         odom = self._odom_msg
         self._fill_stamp(odom.header.stamp)
         odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
@@ -505,6 +521,14 @@ class SimulatorNode(Node):
         self._last_command_time_s = 0.0
         self._publish_clock()
         self._publish_sample()
+
+    def _refuse_to_run(self, message):
+        """Stop stepping for good: another simulator runs on this ROS domain (clock_guard)."""
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        self.state = STOPPED
+        self.refusal = InputError(message)
 
     def shutdown(self):
         """Zero the wheel set points (called by run_node before the node is destroyed)."""
