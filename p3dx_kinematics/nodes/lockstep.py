@@ -58,6 +58,13 @@ MEMBERSHIP_READER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
 ANSWER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+# The clients' writers keep their recent answers for a recorder that discovers them late
+# (path_plotter reads the scenario node's commands from them): at 50 Hz, 100 s of sim
+# time, more than any discovery delay at any real-time factor. The simulator's reader is
+# volatile (ANSWER_QOS): it never sees old answers.
+ANSWER_HISTORY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
+                                reliability=ReliabilityPolicy.RELIABLE,
+                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def stamp_to_nanoseconds(stamp):
@@ -257,7 +264,7 @@ class LockstepClient:
         if not self.enabled:
             return
         self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
-        self._answers = node.create_publisher(JointState, ANSWER_TOPIC, ANSWER_QOS)
+        self._answers = node.create_publisher(JointState, ANSWER_TOPIC, ANSWER_HISTORY_QOS)
         self._answer = JointState()
         self._answer.header.frame_id = self.client_id
         self._membership.publish(String(data=f'{JOIN} {self.client_id}'))

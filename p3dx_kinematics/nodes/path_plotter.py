@@ -38,8 +38,8 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import abort_deferred, abort_if_requested, \
     declare_parameter, pose_from_odometry, quaternion_to_yaw, run_node, spin_in_slices, \
     stamp_to_seconds, with_sim_time_default
-from p3dx_kinematics.nodes.lockstep import ANSWER_QOS, ANSWER_TOPIC, LockstepClient, \
-    WHEEL_JOINTS
+from p3dx_kinematics.nodes.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
+    LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
@@ -165,9 +165,10 @@ class PathPlotterNode(Node):
                                  LATCHED_QOS)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS)
         self.create_subscription(JointState, 'joint_states', self._on_joint_states, ODOM_QOS)
-        # The scenario node's lockstep answers carry its wheel command for each sample.
+        # The scenario node's lockstep answers carry its wheel command for each sample;
+        # the writers keep them, so a late discovery loses none.
         self.create_subscription(JointState, ANSWER_TOPIC, self._on_lockstep_answer,
-                                 ANSWER_QOS)
+                                 ANSWER_HISTORY_QOS)
         self.lockstep = LockstepClient(self, enabled=lockstep)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
