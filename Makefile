@@ -31,7 +31,8 @@ demo: $(STAMP)
 	$(BIN)/p3dx_demo $(DEMO_SCENARIOS)
 
 # The real ros2 command line and launch (no wheels on PyPI) for the tests of the ros2 route,
-# when the kit is there; without it those tests skip and say how to get them.
+# and the interfaces without wheels (tf2_msgs for /tf), when the kit is there; without it
+# those tests skip and say how to get them.
 ROS2_CLI_KIT ?= ../shared/ros2-cli-kit
 
 test: $(STAMP)
@@ -39,6 +40,10 @@ test: $(STAMP)
 	elif [ -f $(ROS2_CLI_KIT)/install.sh ]; then \
 	  bash $(ROS2_CLI_KIT)/install.sh $(VENV) && touch $(VENV)/.ros2-cli-kit; \
 	else echo "make test: no $(ROS2_CLI_KIT): the ros2 launch tests will be skipped"; fi
+	@if [ -f $(VENV)/.ros2-interfaces ]; then :; \
+	elif [ -f $(ROS2_CLI_KIT)/install-interfaces.sh ]; then \
+	  bash $(ROS2_CLI_KIT)/install-interfaces.sh $(VENV) && touch $(VENV)/.ros2-interfaces; \
+	else echo "make test: no $(ROS2_CLI_KIT): the /tf tests will be skipped"; fi
 	QT_QPA_PLATFORM=offscreen bash test/isolated.sh $(BIN)/python -m pytest -q
 
 # Refresh the pictures of the README: the demo's plots and the speed GUI.

@@ -5,7 +5,9 @@ Publishes ``/clock`` at every physics step and ``odom``, ``joint_states`` (and, 
 ``vrep_compat``, ``/pioneerPosition`` and ``/simulationTime``) at ``publish_rate`` in
 simulation time; subscribes ``cmd_vel``, ``wheel_cmd`` [left, right] (and ``/motorsVel``).
 Services ``p3dx_sim/start|pause|stop|reset`` drive the state published on the
-transient-local ``p3dx_sim/state`` topic:
+transient-local ``p3dx_sim/state`` topic. ``p3dx_sim.robot_state`` adds ``/tf`` with each
+odom sample, ``/tf_static`` and the latched ``robot_description`` (frames: parameters
+``odom_frame``, ``base_frame``, ``frame_prefix``, which odom's frame ids follow too):
 
 - ``start``: paused -> running; stopped -> a new run from ``initial_pose`` at time 0
   (as V-REP does); running -> no change.
@@ -35,6 +37,8 @@ from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysicalParameters, P3dxPhysics
+from p3dx_sim.robot_description import p3dx_model
+from p3dx_sim.robot_state import declare_frame_parameters, RobotStatePublisher
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -66,6 +70,7 @@ class SimulatorNode(Node):
         """Declare and validate the parameters, build the physics, start (or wait)."""
         super().__init__('p3dx_sim', **kwargs)
         self._declare_parameters()
+        self.frames = declare_frame_parameters(self)
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
                                    self.physical_parameters)
@@ -76,6 +81,8 @@ class SimulatorNode(Node):
         self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
         self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
+        self._robot_state = RobotStatePublisher(self, self.frames, p3dx_model(
+            self.geometry, self.physical_parameters, self.frames.base_frame))
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
         self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
         self._vrep_pose_pub = self._vrep_time_pub = None
@@ -311,7 +318,8 @@ class SimulatorNode(Node):
     def _build_messages(self):
         """Build the messages once; publishing refills them (message construction is slow)."""
         self._clock_msg = ClockMsg()
-        self._odom_msg = make_odometry(Time(), self.physics.pose)
+        self._odom_msg = make_odometry(Time(), self.physics.pose, frame_id=self.frames.odom,
+                                       child_frame_id=self.frames.base)
         self._joint_msg = JointState()
         self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
         self._vrep_pose_msg = Twist()
@@ -335,6 +343,7 @@ class SimulatorNode(Node):
         odom.pose.pose.orientation.w = math.cos(theta / 2.0)
         odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
         odom.twist.twist.angular.z = yaw_rate
+        self._robot_state.publish(odom, physics.wheel_angles)
         self._odom_pub.publish(odom)
         joints = self._joint_msg
         joints.header.stamp = odom.header.stamp
