@@ -1,4 +1,4 @@
-"""Specification of the P3-DX's URDF: generated from the simulator's parameters, installed as is."""
+"""Specification of the P3-DX URDF: generated from the simulator parameters, installed as is."""
 
 from pathlib import Path
 import xml.etree.ElementTree as ElementTree
