@@ -12,6 +12,12 @@ pose is published on ``ideal_odom`` with the odom stamp. When the goal is reache
 and ``p3dx_sim/stop`` is called instead of an answer, so that the run ends on that very
 sample and path_plotter saves the ``go_to_pose_*`` results.
 
+A new goal on ``goal_pose`` (what rviz2's "2D Goal Pose" tool publishes; parameter
+``accept_goal_pose``, default true) replaces the goal while the run goes on: it acts from
+the next odom sample on, the run continues to it, the latched ``goal_pose`` and
+``scenario_info`` are published again, and the final metrics record the last goal and
+every change. The goal and the ideal twin are drawn on ``goal_markers`` (rviz2).
+
 Usage: ``go_to_pose [x y theta] [--ros-args -p k_rho:=1.0 ...]``; three positional numbers
 override the ``goal`` parameter.
 """
@@ -27,8 +33,9 @@ from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import (
     declare_parameter, EXIT_FAILURE, EXIT_OK, IDEAL_ODOM_QOS, make_odometry, pose_from_odometry,
-    refuse_parameter_changes, run_node, stamp_to_seconds, with_sim_time_default,
-    yaw_to_quaternion)
+    quaternion_to_yaw, refuse_parameter_changes, run_node, stamp_to_seconds,
+    with_sim_time_default, yaw_to_quaternion)
+from p3dx_kinematics.nodes.goal_markers import GoalMarkers
 from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
@@ -58,6 +65,9 @@ STOP_SERVICE_WAIT_S = 5.0
 LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+GOAL_QOS = QoSProfile(depth=5, history=HistoryPolicy.KEEP_LAST,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
 
 
 def positional_goal(argv):
@@ -96,12 +106,7 @@ class GoToPoseNode(Node):
             max_wheel_speed_rad_s=self._max_wheel_speed))
         self.kinematics = kinematics
         self.gains = PolarGains(self._k_rho, self._k_alpha, self._k_beta)
-        self.controller = PolarController(
-            self.goal, self.gains,
-            TwistLimits(self._max_linear_speed, self._max_angular_speed, kinematics),
-            position_tolerance_m=self._position_tolerance,
-            heading_tolerance_rad=self._heading_tolerance,
-            allow_reverse=self._allow_reverse, turn_gain=self._turn_gain)
+        self.controller = self._make_controller(self.goal)
         if self.controller.warning:
             self.get_logger().warning(self.controller.warning)
 
@@ -113,6 +118,11 @@ class GoToPoseNode(Node):
         self._odom_sub = self.create_subscription(
             Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
+        if self._accept_goal_pose:
+            # Volatile: rviz2's goal tool publishes volatile, and a transient-local reader
+            # would not match it. The node's own latched goal_pose comes back as no change.
+            self.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, GOAL_QOS)
+        self._markers = GoalMarkers(self)
         refuse_parameter_changes(
             self, 'go_to_pose reads its parameters once, at start: restart it to change them')
         self.lockstep = LockstepClient(self, enabled=self._lockstep)
@@ -126,6 +136,9 @@ class GoToPoseNode(Node):
         self._next_control_s = None
         self._stop_timer = None
         self._last_wheels = (0.0, 0.0)
+        self._odom_frame = 'odom'
+        self._pending_goal = None
+        self.goal_changes = []
         self._publish_goal_pose()
         self._publish_scenario_info({})
         x, y, theta = self.goal
@@ -196,6 +209,10 @@ class GoToPoseNode(Node):
             self, 'lockstep', True,
             'answer every odom sample with the command (lockstep client of the simulator); '
             'false: publish cmd_vel unsynchronised')
+        self._accept_goal_pose = declare_parameter(
+            self, 'accept_goal_pose', True,
+            'take a new goal from the goal_pose topic (rviz2 "2D Goal Pose") while running; '
+            'the run continues to it and the metrics record every change')
         self._stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
             'call p3dx_sim/stop when the goal is reached or the timeout runs out')
@@ -211,8 +228,19 @@ class GoToPoseNode(Node):
 
     # -- messages -----------------------------------------------------------------------
 
+    def _make_controller(self, goal):
+        return PolarController(
+            goal, self.gains,
+            TwistLimits(self._max_linear_speed, self._max_angular_speed, self.kinematics),
+            position_tolerance_m=self._position_tolerance,
+            heading_tolerance_rad=self._heading_tolerance,
+            allow_reverse=self._allow_reverse, turn_gain=self._turn_gain)
+
     def _gains_metrics(self):
         return {'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta}
+
+    def _goal_metrics(self):
+        return {'goal': list(self.goal), 'goal_changes': list(self.goal_changes)}
 
     def _gains_text(self):
         return f'k_rho={self._k_rho:g}, k_alpha={self._k_alpha:g}, k_beta={self._k_beta:g}'
@@ -230,7 +258,7 @@ class GoToPoseNode(Node):
     def _publish_goal_pose(self):
         msg = PoseStamped()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = 'odom'
+        msg.header.frame_id = self._odom_frame
         msg.pose.position.x = float(self.goal[0])
         msg.pose.position.y = float(self.goal[1])
         msg.pose.orientation = yaw_to_quaternion(self.goal[2])
@@ -257,6 +285,10 @@ class GoToPoseNode(Node):
         stamp_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
         if self.history is None:
+            if msg.header.frame_id and msg.header.frame_id != self._odom_frame:
+                # A robot with a frame_prefix: the goal is in its odom frame.
+                self._odom_frame = msg.header.frame_id
+                self._publish_goal_pose()
             self._start(stamp_s, pose)
         elif stamp_s < self._last_stamp_s:
             if self.result is None:
@@ -268,16 +300,56 @@ class GoToPoseNode(Node):
         # The exact pose at t does not depend on the command for t: publish it first, before
         # a finishing run calls p3dx_sim/stop.
         velocity = self.history.body_velocity_at(stamp_s)
+        ideal_pose = self.history.pose_at(stamp_s)
         self._ideal_pub.publish(make_odometry(
-            msg.header.stamp, self.history.pose_at(stamp_s), velocity[0], velocity[2]))
+            msg.header.stamp, ideal_pose, velocity[0], velocity[2],
+            frame_id=self._odom_frame, child_frame_id=msg.child_frame_id or 'base_link'))
+        self._markers.publish(msg.header.stamp, self._odom_frame, self.goal, ideal_pose)
         if self.result is not None:
             return
+        if self._pending_goal is not None and not repeated:
+            self._apply_goal_change(msg.header.stamp, stamp_s)
         if not repeated and stamp_s + 1e-9 >= self._next_control_s:
             self._control(msg.header.stamp, stamp_s, pose, msg.twist.twist.linear.x,
                           msg.twist.twist.angular.z)
         elif self.lockstep.enabled:
             # Between control instants (or a sample sent again) the last command holds.
             self.lockstep.answer(msg.header.stamp, self._last_wheels)
+
+    def _on_goal_pose(self, msg):
+        """Take a goal_pose in the odom frame as the goal from the next odom sample on."""
+        position = msg.pose.position
+        goal = (position.x, position.y, quaternion_to_yaw(msg.pose.orientation))
+        if msg.header.frame_id not in ('', self._odom_frame):
+            self.get_logger().warning(
+                f'goal_pose ignored: it is in frame {msg.header.frame_id!r}; go_to_pose takes '
+                f'goals in the odom frame {self._odom_frame!r} (rviz2: set Fixed Frame to it)')
+            return
+        if not all(math.isfinite(value) for value in goal):
+            self.get_logger().warning(f'goal_pose ignored: not finite: {list(goal)}')
+            return
+        current = self._pending_goal or self.goal
+        if abs(goal[0] - current[0]) <= 1e-9 and abs(goal[1] - current[1]) <= 1e-9 \
+                and abs(wrap_angle(goal[2] - current[2])) <= 1e-9:
+            return  # the node's own goal_pose, or a goal that changes nothing
+        if self.result is not None:
+            self.get_logger().info('goal_pose ignored: the run is over')
+            return
+        self._pending_goal = (float(goal[0]), float(goal[1]), wrap_angle(goal[2]))
+
+    def _apply_goal_change(self, stamp, stamp_s):
+        goal, self._pending_goal = self._pending_goal, None
+        self.goal = goal
+        self.controller = self._make_controller(goal)
+        self.goal_changes.append({'time_s': round(stamp_s - self.start_time_s, 6),
+                                  'goal': list(goal)})
+        self.get_logger().info(
+            f'new goal [{goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f} rad] from goal_pose at '
+            f't={stamp_s:.3f} s; the run continues to it')
+        self._publish_goal_pose()
+        self._publish_scenario_info({})
+        self._markers.publish(stamp, self._odom_frame, self.goal,
+                              self.history.pose_at(stamp_s), force=True)
 
     def _on_sim_state(self, msg):
         # The sim clock stands still once stopped: the sim-time timeout would never come.
@@ -291,7 +363,7 @@ class GoToPoseNode(Node):
         self.lockstep.leave()
         self.result = {
             'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
-            'aborted': reason, **self._gains_metrics(),
+            'aborted': reason, **self._goal_metrics(), **self._gains_metrics(),
         }
         self.exit_code = EXIT_FAILURE
         self.get_logger().error(
@@ -339,7 +411,8 @@ class GoToPoseNode(Node):
         heading_error = math.degrees(wrap_angle(pose[2] - self.goal[2]))
         start_distance = math.hypot(self.goal[0] - self.start_pose[0],
                                     self.goal[1] - self.start_pose[1])
-        bound = start_distance / self._max_linear_speed
+        # The straight-line bound assumes one goal from the start: none after a change.
+        bound = None if self.goal_changes else start_distance / self._max_linear_speed
         self.result = {
             'time_to_goal_s': round(elapsed, 6) if reached else None,
             'goal_reached': reached,
@@ -347,8 +420,8 @@ class GoToPoseNode(Node):
             'final_distance_to_goal_m': distance,
             'final_heading_error_to_goal_deg': heading_error,
             'straight_line_bound_s': bound,
-            'time_to_goal_ratio': elapsed / bound if reached and bound > 0.0 else None,
-            **self._gains_metrics(),
+            'time_to_goal_ratio': elapsed / bound if reached and bound else None,
+            **self._goal_metrics(), **self._gains_metrics(),
         }
         self.exit_code = EXIT_OK if reached else EXIT_FAILURE
         if reached:
