@@ -11,7 +11,7 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with
+from p3dx_kinematics.launch_support import end_launch_with, rviz_actions
 
 
 def _argument(name, value_type):
@@ -60,5 +60,6 @@ def generate_launch_description():
                 'results_dir': _argument('results_dir', str),
                 'show': _argument('show', bool),
             }]),
+        *rviz_actions(),
         end_launch_with(scenario_node),
     ])

@@ -17,6 +17,7 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+from p3dx_kinematics.launch_support import rviz_actions
 
 
 def _argument(name, value_type):
@@ -74,4 +75,5 @@ def generate_launch_description():
                 'use_sim_time': True,
                 'speed': _argument('speed', float),
             }]),
+        *rviz_actions(),
     ])

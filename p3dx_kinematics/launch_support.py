@@ -4,9 +4,15 @@ What the package's launch files share (imported by ``launch/*.launch.py`` only).
 The product needs no ``launch`` package: only a launch file imports this module.
 """
 
-from launch.actions import EmitEvent, RegisterEventHandler
+import os
+
+from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
+from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunction, \
+    RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
 
 
 def end_launch_with(scenario_node):
@@ -24,3 +30,38 @@ def end_launch_with(scenario_node):
                                'ending the launch')
         return [EmitEvent(event=Shutdown(reason=f'{event.action.name} finished'))]
     return RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))
+
+
+def rviz_actions():
+    """
+    Return the ``rviz`` launch argument and the action that starts rviz2 when asked.
+
+    ``rviz:=true`` starts rviz2 with the package's ``rviz/p3dx.rviz`` on simulation time
+    when the rviz2 package is installed, and says plainly in one line when it is not (the
+    scenario runs the same either way). No robot_state_publisher is started: the simulator
+    publishes the robot's TF and ``robot_description`` itself (see p3dx_sim.robot_state).
+    """
+    return [
+        DeclareLaunchArgument(
+            'rviz', default_value='false',
+            description='also start rviz2 with rviz/p3dx.rviz (when rviz2 is installed)'),
+        OpaqueFunction(function=_start_rviz),
+    ]
+
+
+def _start_rviz(context):
+    if LaunchConfiguration('rviz').perform(context).strip().lower() not in ('true', '1'):
+        return []
+    try:
+        get_package_share_directory('rviz2')
+    except PackageNotFoundError:
+        return [LogInfo(msg='rviz:=true: rviz2 is not installed (on Ubuntu: sudo apt install '
+                            'ros-jazzy-rviz2), so no rviz2 window; the scenario runs without '
+                            'it')]
+    config = os.path.join(get_package_share_directory('p3dx_kinematics'), 'rviz', 'p3dx.rviz')
+    return [
+        LogInfo(msg=f'rviz:=true: starting rviz2 with {config}; the simulator publishes TF '
+                    'and robot_description itself (no robot_state_publisher needed)'),
+        Node(package='rviz2', executable='rviz2', name='rviz2', output='log',
+             arguments=['-d', config], parameters=[{'use_sim_time': True}]),
+    ]
