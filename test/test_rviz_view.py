@@ -1,6 +1,8 @@
 """
-The rviz2 view: the installed config shows what the simulator and go_to_pose publish, and
-``rviz:=true`` under the real ``ros2 launch`` says rviz2 is absent and runs the scenario.
+The rviz2 view: the config, its installation, and ``rviz:=true`` without rviz2.
+
+The installed config shows what the simulator and go_to_pose publish; ``rviz:=true`` under
+the real ``ros2 launch`` says rviz2 is absent and runs the scenario all the same.
 
 There is no rviz2 on these machines; the launch test needs the ros2 CLI kit (skipped with
 the way to get it otherwise).
