@@ -11,11 +11,12 @@ the model of ``p3dx_sim.robot_description`` (the same parameters the physics ste
 ``/tf`` (tf2_msgs/TFMessage, reliable, depth 100)
     With every ``odom`` sample, stamped with that sample's sim time: ``odom`` ->
     ``base_link`` (the pose of odom itself, REP-105) and ``base_link`` -> ``left_wheel``,
-    ``right_wheel`` (the wheel angles of ``joint_states``). The simulator publishes the
-    wheels itself rather than leaving them to robot_state_publisher: the pip route has no
-    robot_state_publisher, the angles are the physics' own at exactly the odom stamp, and
-    a robot_state_publisher would need a second copy of the URDF as a launch parameter that
-    could disagree with the simulator's ``wheel_radius``.
+    ``right_wheel`` (the wheel angles of ``joint_states``), while anyone subscribes. The
+    simulator publishes the wheels itself rather than leaving them to
+    robot_state_publisher: the pip route has no robot_state_publisher, the angles are the
+    physics' own at exactly the odom stamp, and a robot_state_publisher would need a second
+    copy of the URDF as a launch parameter that could disagree with the simulator's
+    ``wheel_radius``.
 
 Frame names come from ``declare_frame_parameters``: ``odom_frame``, ``base_frame``,
 ``frame_prefix``. ``tf2_msgs`` has no wheel on PyPI: without it (a venv without the ros2 CLI
@@ -115,9 +116,12 @@ class RobotStatePublisher:
         Publish ``/tf`` for the odom sample ``odom`` (a filled nav_msgs/Odometry).
 
         ``wheel_angles_rad`` is (left, right) [rad], the joint_states positions. Every
-        transform carries the odom's stamp; odom -> base is the odom pose itself.
+        transform carries the odom's stamp; odom -> base is the odom pose itself. Nothing
+        is sent while nobody subscribes (/tf is volatile: nobody misses anything), which
+        keeps a lockstep run without a TF listener as fast as without TF (the message costs
+        about 30 us per sample, a subscriber count about 1 us).
         """
-        if not self.enabled:
+        if not self.enabled or self._tf_pub.get_subscription_count() == 0:
             return
         base, left, right = self._tf_msg.transforms
         pose = odom.pose.pose
