@@ -16,6 +16,9 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
+LAUNCH_HINT = ('the launch package is not installed in this venv (no wheel on PyPI): run '
+               '../shared/ros2-cli-kit/install.sh .venv (make test does it when the kit is '
+               'there), or use a ROS 2 Jazzy install')
 
 
 def displays():
@@ -49,6 +52,44 @@ def test_setup_installs_the_urdf_and_the_rviz_config():
     text = (ROOT / 'setup.py').read_text()
     assert "('share/' + package_name + '/urdf', glob('urdf/*.urdf'))" in text
     assert "('share/' + package_name + '/rviz', glob('rviz/*.rviz'))" in text
+
+
+def start_rviz(monkeypatch, value, installed):
+    """Run the rviz action of the launch files with ``rviz:=value``; return its actions."""
+    pytest.importorskip('launch_ros', reason=LAUNCH_HINT)
+    from ament_index_python.packages import PackageNotFoundError
+    from launch import LaunchContext
+    from p3dx_kinematics import launch_support
+
+    def share(package):
+        if package == 'rviz2' and not installed:
+            raise PackageNotFoundError(package)
+        return f'/opt/ros/jazzy/share/{package}'
+    monkeypatch.setattr(launch_support, 'get_package_share_directory', share)
+    context = LaunchContext()
+    context.launch_configurations['rviz'] = value
+    return launch_support._start_rviz(context)
+
+
+def text_of(log_info):
+    return ''.join(part.text for part in log_info.msg)
+
+
+def test_rviz_true_starts_rviz2_with_the_view_when_it_is_installed(monkeypatch):
+    log, node = start_rviz(monkeypatch, 'true', installed=True)
+    assert (node.node_package, node.node_executable) == ('rviz2', 'rviz2')
+    text = text_of(log)
+    assert '/opt/ros/jazzy/share/p3dx_kinematics/rviz/p3dx.rviz' in text
+    assert 'no robot_state_publisher' in text
+
+
+def test_rviz_true_without_rviz2_logs_one_line_and_starts_nothing(monkeypatch):
+    (log,) = start_rviz(monkeypatch, 'true', installed=False)
+    assert 'rviz2 is not installed' in text_of(log)
+
+
+def test_rviz_false_starts_nothing(monkeypatch):
+    assert start_rviz(monkeypatch, 'false', installed=True) == []
 
 
 @pytest.mark.e2e
