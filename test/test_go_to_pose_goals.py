@@ -88,6 +88,9 @@ def test_a_goal_pose_while_running_becomes_the_goal_and_the_metrics_record_it(ro
     assert metrics['goal_changes'][0]['goal'] == pytest.approx(list(NEW_GOAL))
     assert metrics['final_distance_to_goal_m'] < 0.05
     assert metrics['straight_line_bound_s'] is None and metrics['time_to_goal_ratio'] is None
+    # The closed-loop twin was given the new goal at the same sample and reached it too.
+    assert metrics['twin_goal_reached'] is True
+    assert metrics['twin_final_distance_to_goal_m'] < 0.05
     # The latched goal_pose and the title follow the new goal (path_plotter draws them).
     latest = fake.goal_poses[-1]
     assert (latest.pose.position.x, latest.pose.position.y) == (1.0, 1.0)
