@@ -13,14 +13,15 @@ would cost a lockstep run time for nobody.
 """
 
 from p3dx_kinematics.nodes.common import yaw_to_quaternion
+from p3dx_kinematics.robot_geometry import P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import Marker, MarkerArray
 
 MARKERS_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-FOOTPRINT_M = (0.455, 0.381)
-"""Length and width [m] of the drawn footprint (the P3-DX chassis)."""
+FOOTPRINT_M = (P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M)
+"""Length and width [m] of the drawn footprint: the simulator's chassis."""
 FOOTPRINT_HEIGHT_M = 0.05
 """Height [m] of the drawn footprint box."""
 ARROW_LENGTH_M = 0.5
