@@ -350,7 +350,13 @@ class SimulatorNode(Node):
                 self._timer.reset()
 
     def _on_lockstep_resend(self):
+        self._resend_sample()
+
+    def _resend_sample(self):
+        # The whole awaited sample: a recorder keeps joint_states' wheel speeds with the
+        # odom of the same stamp (a repeat replaces, so sending it twice changes nothing).
         self._odom_pub.publish(self._odom_msg)
+        self._joint_pub.publish(self._joint_msg)
 
     def _on_lockstep_roster(self):
         if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
@@ -433,7 +439,7 @@ class SimulatorNode(Node):
         if state == RUNNING:
             self._waiting_for_clients = False
             if self._lockstep.await_sample(self._odom_msg.header.stamp):
-                self._odom_pub.publish(self._odom_msg)
+                self._resend_sample()
         self._restart_stepping()
 
     # ------------------------------------------------------------------ commands
