@@ -11,7 +11,7 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with
+from p3dx_kinematics.launch_support import end_launch_with, rviz_actions
 
 
 def _argument(name, value_type):
@@ -70,5 +70,6 @@ def generate_launch_description():
                 'run_name': _argument('run_name', str),
                 'show': _argument('show', bool),
             }]),
+        *rviz_actions(),
         end_launch_with(scenario_node),
     ])

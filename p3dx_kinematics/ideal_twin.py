@@ -57,6 +57,16 @@ class ClosedLoopTwin:
         self.history.set_twist(time_s, *self._twist)
         return command
 
+    def drive_to_new_goal(self, controller):
+        """
+        Drive on with ``controller`` (a new goal) from the next ``control`` call.
+
+        The twin keeps its pose and its current command until then; a twin that had reached
+        the old goal starts again (``done`` false).
+        """
+        self.controller = controller
+        self.done_time_s = None
+
     def pose_at(self, time_s):
         """Return the twin's pose [x, y, theta] at ``time_s`` (frame I)."""
         return self.history.pose_at(time_s)

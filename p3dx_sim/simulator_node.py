@@ -6,8 +6,11 @@ Publishes ``/clock`` at every physics step and ``odom``, ``joint_states`` (and, 
 simulation time; subscribes ``cmd_vel``, ``wheel_cmd`` [left, right] (and ``/motorsVel``).
 The transient-local ``p3dx_sim/config`` (std_msgs/String, JSON) says once what the run
 simulates: ``motor_model`` (``p3dx_sim.motor_models``), step, rates and every physical
-parameter. Services ``p3dx_sim/start|pause|stop|reset`` drive the state published on the
-transient-local ``p3dx_sim/state`` topic:
+parameter. ``p3dx_sim.robot_state`` adds ``/tf`` with each odom sample, ``/tf_static`` and
+the latched ``robot_description`` (frames: parameters ``odom_frame``, ``base_frame``,
+``frame_prefix``, which odom's frame ids follow too). Services
+``p3dx_sim/start|pause|stop|reset`` drive the state published on the transient-local
+``p3dx_sim/state`` topic:
 
 - ``start``: paused -> running; stopped -> a new run from ``initial_pose`` at time 0
   (as V-REP does); running -> no change.
@@ -45,6 +48,8 @@ from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_sim.clock_guard import ClockGuard
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
 from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
+from p3dx_sim.robot_description import p3dx_model
+from p3dx_sim.robot_state import declare_frame_parameters, RobotStatePublisher
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -107,6 +112,7 @@ class SimulatorNode(Node):
         """Declare and validate the parameters, build the physics, start (or wait)."""
         super().__init__('p3dx_sim', **kwargs)
         self._declare_parameters()
+        self.frames = declare_frame_parameters(self)
         # One simulator per ROS domain (clock_guard): refuse before publishing /clock.
         self.refusal = None
         self._clock_guard = ClockGuard(self)
@@ -123,6 +129,8 @@ class SimulatorNode(Node):
         self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
         self._config_pub = self.create_publisher(String, 'p3dx_sim/config', STATE_QOS)
         self._config_pub.publish(String(data=json.dumps(self.config())))
+        self._robot_state = RobotStatePublisher(self, self.frames, p3dx_model(
+            self.geometry, self.physical_parameters, self.frames.base_frame))
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
         self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
         self._vrep_pose_pub = self._vrep_time_pub = None
@@ -355,7 +363,13 @@ class SimulatorNode(Node):
                 self._timer.reset()
 
     def _on_lockstep_resend(self):
+        self._resend_sample()
+
+    def _resend_sample(self):
+        # The whole awaited sample: a recorder keeps joint_states' wheel speeds with the
+        # odom of the same stamp (a repeat replaces, so sending it twice changes nothing).
         self._odom_pub.publish(self._odom_msg)
+        self._joint_pub.publish(self._joint_msg)
 
     def _on_lockstep_roster(self):
         if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
@@ -378,7 +392,8 @@ class SimulatorNode(Node):
     def _build_messages(self):
         """Build the messages once; publishing refills them (message construction is slow)."""
         self._clock_msg = ClockMsg()
-        self._odom_msg = make_odometry(Time(), self.physics.pose)
+        self._odom_msg = make_odometry(Time(), self.physics.pose, frame_id=self.frames.odom,
+                                       child_frame_id=self.frames.base)
         self._joint_msg = JointState()
         self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
         self._vrep_pose_msg = Twist()
@@ -405,6 +420,7 @@ class SimulatorNode(Node):
         odom.pose.pose.orientation.w = math.cos(theta / 2.0)
         odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
         odom.twist.twist.angular.z = yaw_rate
+        self._robot_state.publish(odom, physics.wheel_angles)
         self._odom_pub.publish(odom)
         joints = self._joint_msg
         joints.header.stamp = odom.header.stamp
@@ -439,7 +455,7 @@ class SimulatorNode(Node):
         if state == RUNNING:
             self._waiting_for_clients = False
             if self._lockstep.await_sample(self._odom_msg.header.stamp):
-                self._odom_pub.publish(self._odom_msg)
+                self._resend_sample()
         self._restart_stepping()
 
     # ------------------------------------------------------------------ commands

@@ -55,3 +55,19 @@ def test_twin_reaches_short_and_awkward_goals(goal, start):
     assert twin.done
     x, y, _ = twin.pose_at(twin.done_time_s)
     assert math.hypot(x - goal[0], y - goal[1]) < 0.05
+
+
+def test_a_twin_that_arrived_drives_on_to_a_new_goal():
+    twin = run_twin(goal=(1.0, 0.0, 0.0), start=(0.0, 0.0, 0.0), start_time_s=0.0)
+    arrived_s = twin.done_time_s
+    new_goal = (1.0, 1.0, math.pi / 2)
+    twin.drive_to_new_goal(PolarController(new_goal))
+    assert not twin.done
+    time_s = arrived_s
+    while not twin.done and time_s < arrived_s + 100.0:
+        time_s += PERIOD_S
+        twin.control(time_s)
+    x, y, theta = twin.pose_at(twin.done_time_s)
+    assert twin.done_time_s > arrived_s
+    assert math.hypot(x - 1.0, y - 1.0) < 0.05
+    assert abs(math.remainder(theta - math.pi / 2, 2 * math.pi)) < math.radians(2.0)
