@@ -13,6 +13,7 @@ from pathlib import Path
 import subprocess
 
 import pytest
+from ros_harness import latest_run
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -109,5 +110,6 @@ def test_rviz_true_without_rviz2_says_so_and_the_scenario_runs_to_its_end(ros2_e
     assert done.returncode == 0, output
     absent = [line for line in output.splitlines() if 'rviz:=true' in line]
     assert len(absent) == 1 and 'rviz2 is not installed' in absent[0], output
-    metrics = json.loads((results / 'go_to_pose_metrics.json').read_text())
+    metrics = json.loads((latest_run(results, 'go_to_pose') / 'go_to_pose_metrics.json')
+                         .read_text())
     assert metrics['goal_reached'] is True
