@@ -21,6 +21,7 @@ from matplotlib.legend_handler import HandlerTuple
 from matplotlib.patches import Polygon
 import numpy as np
 from p3dx_kinematics.robot_footprint import footprint_in_robot_frame, place
+from p3dx_kinematics.run_recording import interpolate_poses
 
 # Held while a figure renders: matplotlib shares its FreeType font objects between figures,
 # so the live window (Qt thread) and a save (ROS thread) must not render at the same time.
@@ -141,6 +142,8 @@ class TrajectoryPlot:
         ax.add_collection(self.ghosts)
         self.time_marks, = ax.plot([], [], '|', color='black', markersize=7,
                                    markeredgewidth=1.2, linestyle='none', zorder=4.5)
+        self.exact_time_marks, = ax.plot([], [], '|', color=EXACT_COLOUR, markersize=7,
+                                         markeredgewidth=1.2, linestyle='none', zorder=4.6)
         self._labels = []
         self._legend_key = None
         self._title = None
@@ -189,12 +192,17 @@ class TrajectoryPlot:
         times, poses = recording.sim.times_s, recording.sim.poses
         if len(times) < 2:
             self.time_marks.set_data([], [])
+            self.exact_time_marks.set_data([], [])
             self.ghosts.set_verts([])
             return
         interval = time_mark_interval_s(times[-1] - times[0])
         marks = np.arange(times[0] + interval, times[-1], interval)
         indices = np.searchsorted(times, marks)
         self.time_marks.set_data(poses[indices, 0], poses[indices, 1])
+        # The same instants on the exact path: the gap between two marks of one time is
+        # the lag of the simulated robot.
+        exact = interpolate_poses(recording.exact.times_s, recording.exact.poses, marks)
+        self.exact_time_marks.set_data(exact[:, 0], exact[:, 1])
         # At most half a dozen ghosts (every other mark on a long run): outlines with the
         # nose, so each shows where the robot was and which way it faced.
         every = max(1, int(math.ceil(len(indices) / MAX_GHOSTS)))
@@ -258,6 +266,7 @@ class TrajectoryPlot:
     def dynamic_artists(self):
         """Return the artists that change with every new sample (drawn on top when blitting)."""
         return [self.ghosts, self.sim_line, self.exact_line, self.time_marks,
+                self.exact_time_marks,
                 *self.sim_body.values(), *self.exact_body.values(), self.start_marker,
                 self.goal_marker, self.sim_pose, self.exact_pose, self.sim_arrow,
                 self.exact_arrow, self.goal_arrow, *self._labels]

@@ -285,6 +285,20 @@ class RunRecording:
             return np.full(len(sim), np.nan)
         return np.hypot(sim[:, 0] - self.goal[0], sim[:, 1] - self.goal[1])
 
+    def outcome(self):
+        """
+        Return how the run ended, from the scenario's own word.
+
+        ``interrupted`` (a signal: its ``interrupted`` metric), ``aborted`` (the scenario
+        gave up: its ``aborted`` reason), ``completed`` (its final info came), else
+        ``unfinished`` (no final word: teleop, or a scenario node that vanished).
+        """
+        if self.scenario_metrics.get('interrupted'):
+            return 'interrupted'
+        if self.scenario_metrics.get('aborted'):
+            return 'aborted'
+        return 'completed' if self.final else 'unfinished'
+
     def commanded_twists(self):
         """
         Return the commanded ``(v [m/s], omega [rad/s])`` per odom sample, (N, 2), NaN: none.
@@ -353,6 +367,7 @@ class RunRecording:
             'final_heading_error_rad': None,
             'final_heading_error_deg': None,
             'max_abs_heading_error_deg': None,
+            'outcome': self.outcome(),
             'exact_model': self.exact_label,
             'events': [{'t_s': time_s, 'label': label} for time_s, label in self.events],
             'simulator': self.simulator,

@@ -57,7 +57,7 @@ def test_profile_and_go_to_pose_write_their_results_and_sane_metrics(tmp_path, c
     # Table 1 lasts 38 s; the default motor model (vrep) ends within 0.04 m of the model.
     assert 38.0 < profile['sim_duration_s'] < 42.0
     assert profile['final_position_error_m'] < 0.04
-    assert profile['simulator']['motor_model'] == 'vrep'
+    assert profile['simulator']['motor_model'] == 'vrep' and profile['outcome'] == 'completed'
     assert profile['simulator']['physical_parameters']['max_acceleration_m_s2'] == 20.0
     go_to_pose = read_metrics(tmp_path, 'go_to_pose')
     assert go_to_pose['goal_reached'] is True

@@ -117,6 +117,7 @@ def test_p3dx_demo_saves_the_whole_run_after_signals_and_exits_128_plus_the_sign
         assert (latest_run(results, 'go_to_pose') / f'go_to_pose_{suffix}').stat().st_size > 0
     saved = metrics(results, 'go_to_pose')
     assert saved['interrupted'] == signal.Signals(signals[0]).name
+    assert saved['outcome'] == 'interrupted'
     assert saved['samples'] > 10
 
 

@@ -195,3 +195,16 @@ def test_copy_is_independent_of_later_samples():
 def test_non_finite_pose_is_rejected():
     with pytest.raises(ValueError):
         RunRecording('profile').add_sim_pose(0.0, [math.nan, 0, 0])
+
+
+@pytest.mark.parametrize('final, metrics, outcome', [
+    (True, {}, 'completed'),
+    (None, {}, 'unfinished'),
+    (False, {'interrupted': 'SIGINT'}, 'interrupted'),
+    (True, {'aborted': 'the simulation was reset'}, 'aborted'),
+])
+def test_metrics_say_how_the_run_ended(final, metrics, outcome):
+    recording = RunRecording('go_to_pose')
+    recording.add_sim_pose(0.0, [0.0, 0.0, 0.0])
+    recording.set_info(metrics=metrics, final=final)
+    assert recording.metrics()['outcome'] == outcome
