@@ -46,6 +46,7 @@ TIME_MARK_INTERVALS_S = (1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0, 60
 MAX_TIME_MARKS = 12
 MAX_GHOSTS = 6
 EVENT_COLOUR = '0.25'
+EVENT_CROWD_M = 0.05
 SCENARIO_NAMES = {
     'teleop': 'Keyboard teleoperation',
     'profile': 'Wheel-speed profile',
@@ -121,7 +122,7 @@ class TrajectoryPlot:
                                      linestyle='none', label='start', zorder=5)
         self.goal_marker, = ax.plot([], [], '*', markersize=17, color=GOAL_COLOUR,
                                     markeredgecolor='black', markeredgewidth=0.6,
-                                    linestyle='none', label='goal', zorder=5)
+                                    linestyle='none', label='goal', zorder=8.5)
         self.sim_pose, = ax.plot([], [], 'o', color=SIM_COLOUR, markersize=9,
                                  markeredgecolor='black', markeredgewidth=0.6,
                                  linestyle='none', label='simulated pose', zorder=7)
@@ -131,7 +132,7 @@ class TrajectoryPlot:
         # The exact arrow is narrower and on top, so both show when the poses coincide.
         self.sim_arrow = self._arrow(SIM_COLOUR, width=0.010, zorder=6)
         self.exact_arrow = self._arrow(EXACT_COLOUR, width=0.005, zorder=8)
-        self.goal_arrow = self._arrow(GOAL_COLOUR, width=0.007, zorder=6)
+        self.goal_arrow = self._arrow(GOAL_COLOUR, width=0.007, zorder=8.4)
         # The robots drawn to scale: the simulated one filled, the exact one in outline,
         # and faint ghosts of the simulated one at the time marks.
         self._footprint = footprint_in_robot_frame()
@@ -212,10 +213,15 @@ class TrajectoryPlot:
             self._labels.append(self.axes.annotate(
                 f'{mark - times[0]:g} s', (poses[i, 0], poses[i, 1]), xytext=(4, 4),
                 textcoords='offset points', fontsize=7, color='0.2', zorder=9))
+        placed = []
         for number, (event_s, _) in enumerate(recording.events, start=1):
             i = min(int(np.searchsorted(times, event_s)), len(times) - 1)
+            # Events at (nearly) one place, as at a pivot: side by side, not on top.
+            here = poses[i, :2]
+            crowd = sum(np.hypot(*(here - other)) < EVENT_CROWD_M for other in placed)
+            placed.append(here)
             self._labels.append(self.axes.annotate(
-                str(number), (poses[i, 0], poses[i, 1]), xytext=(-10, -12),
+                str(number), (poses[i, 0], poses[i, 1]), xytext=(-10 + 15 * crowd, -12),
                 textcoords='offset points', fontsize=8, color='white', weight='bold',
                 ha='center', va='center', zorder=10,
                 bbox={'boxstyle': 'circle,pad=0.2', 'facecolor': EVENT_COLOUR,
