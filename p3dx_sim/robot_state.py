@@ -25,15 +25,11 @@ kit's interfaces) one info line says TF is off and why, and everything else runs
 
 import math
 
-from p3dx_kinematics.nodes.common import declare_parameter
+from p3dx_kinematics.nodes.common import declare_parameter, LATCHED_QOS
 from p3dx_sim.robot_description import p3dx_urdf, RobotFrames
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-"""QoS of ``robot_description`` and ``/tf_static`` (as robot_state_publisher and tf2_ros)."""
 TF_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                     reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.VOLATILE)

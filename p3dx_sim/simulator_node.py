@@ -40,7 +40,8 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, make_odometry, run_node
+from p3dx_kinematics.nodes.common import declare_parameter, LATCHED_QOS, make_odometry, \
+    run_node
 from p3dx_kinematics.nodes.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
 from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
@@ -53,15 +54,14 @@ from p3dx_sim.robot_state import declare_frame_parameters, RobotStatePublisher
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
-STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STATE_QOS = LATCHED_QOS
+"""QoS of ``p3dx_sim/state`` and ``p3dx_sim/config``: latched for late joiners."""
 LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
 # Paced runs (real_time_factor > 0) step on a steady timer that fires once per physics
 # step of wall time, but never more often than this [s]: every wake-up costs the executor

@@ -32,6 +32,10 @@ EXIT_INTERRUPTED = 130
 """Exit code of Ctrl-C (SIGINT); SIGTERM gives 143 and SIGHUP 129 (128 + the signal)."""
 SPIN_SLICE_S = 0.1
 """Longest wait [s, wall clock] of run_node's executor before it looks for a signal."""
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""QoS of state that late joiners need (sim state and config, scenario_info, goal_pose)."""
 IDEAL_ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
                             reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -35,7 +35,8 @@ from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.ideal_twin import ClosedLoopTwin
 from p3dx_kinematics.nodes.common import (
-    declare_parameter, EXIT_FAILURE, EXIT_OK, IDEAL_ODOM_QOS, make_odometry, pose_from_odometry,
+    declare_parameter, EXIT_FAILURE, EXIT_OK, IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry,
+    pose_from_odometry,
     quaternion_to_yaw, refuse_parameter_changes, run_node, stamp_to_seconds,
     with_sim_time_default, yaw_to_quaternion)
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
@@ -70,9 +71,6 @@ IDEAL_MODEL_LABELS = {
 # Wall-clock seconds to wait for the p3dx_sim/stop answer before finishing anyway.
 STOP_SERVICE_WAIT_S = 5.0
 
-LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 GOAL_QOS = QoSProfile(depth=5, history=HistoryPolicy.KEEP_LAST,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)

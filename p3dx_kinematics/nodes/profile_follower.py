@@ -32,8 +32,8 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, EXIT_FAILURE, EXIT_OK, \
-    IDEAL_ODOM_QOS, make_odometry, pose_from_odometry, refuse_parameter_changes, run_node, \
-    stamp_to_seconds
+    IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, pose_from_odometry, refuse_parameter_changes, \
+    run_node, stamp_to_seconds
 from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.profiles import load_profile
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
@@ -42,7 +42,7 @@ from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray, String
@@ -57,8 +57,6 @@ STOP_RESPONSE_TIMEOUT_S = 5.0
 # (a rounding artefact of t0 + d_0 + ... in floating point) is due now, not one tick later.
 CLOCK_RESOLUTION_S = 1e-9
 
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # Best effort matches a reliable and a sensor-style (best-effort) odom publisher alike.
 ODOM_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
