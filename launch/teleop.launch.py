@@ -2,8 +2,8 @@
 Assignment point 2: the simulator, path_plotter, speed_gui and teleop_keyboard.
 
 teleop_keyboard reads the keyboard, so it needs a terminal of its own: by default it is
-started in a new xterm (``prefix:='xterm -e'``). Without one, launch with
-``prefix:=''`` and ``teleop:=false`` and run ``ros2 run p3dx_kinematics teleop_keyboard
+started in a new xterm (``prefix:='xterm -e'``). Without one, launch with ``teleop:=false``
+(launch refuses an empty ``prefix:=``) and run ``ros2 run p3dx_kinematics teleop_keyboard
 --ros-args -p use_sim_time:=true -p speed:=0.5`` in a second terminal.
 
 ros2 launch p3dx_kinematics teleop.launch.py speed:=0.5

@@ -45,6 +45,7 @@ import math
 
 from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 
@@ -304,8 +305,8 @@ def parse_goal(values, source='goal'):
     try:
         if isinstance(values, (str, bytes)):
             raise TypeError('a string is not a list of numbers')
-        numbers = [float(value) for value in values]
-    except (TypeError, ValueError):
+        numbers = [parse_number(value, source) for value in values]
+    except (TypeError, InputError):
         raise InputError(
             f'{source} must be three numbers x [m], y [m], theta [rad], got {values!r}') from None
     if len(numbers) != 3 or not all(math.isfinite(number) for number in numbers):

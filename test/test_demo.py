@@ -44,6 +44,7 @@ def test_launch_style_arguments_are_kept_away_from_rcl():
     assert ros == ['--ros-args', '-p', 'k_rho:=1.0', '--']
     options = demo.build_argument_parser().parse_args(
         demo.launch_style_to_options(own + ['--theta', '1.5']))
+    demo.check_options(options)  # the goal's texts become numbers
     assert (options.x, options.y, options.theta) == (10.0, 5.0, 1.5)
 
 
@@ -101,3 +102,15 @@ def test_an_unwritable_results_dir_exits_2_before_anything_runs(tmp_path, capsys
     blocker.write_text('not a folder')
     assert run_demo(blocker / 'results', 'profile') == 2
     assert str(blocker / 'results') in capsys.readouterr().err
+
+
+def test_goal_and_start_take_number_expressions_and_errors_name_the_argument(capsys):
+    options = demo.build_argument_parser().parse_args(demo.launch_style_to_options(
+        ['go_to_pose', 'theta:=-3*pi/4', 'x:=2', 'start:=1,-0.5,pi']))
+    demo.check_options(options)
+    assert (options.x, options.y, options.theta) == pytest.approx((2.0, 40.0, -3 * math.pi / 4))
+    assert options.start == pytest.approx((1.0, -0.5, math.pi))
+    assert demo.main(['p3dx_demo', 'go_to_pose', 'theta:=pj', 'show:=false']) == 2
+    assert 'theta:=pj' in capsys.readouterr().err
+    assert demo.main(['p3dx_demo', 'go_to_pose', 'start:=1,2', 'show:=false']) == 2
+    assert 'start:=1,2: expected x,y,theta' in capsys.readouterr().err

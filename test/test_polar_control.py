@@ -375,3 +375,10 @@ def test_the_response_time_lags_the_twist_like_a_first_order_system():
     assert run.poses[1] == pytest.approx((expected_x, 0.0, 0.0), abs=1e-15)
     assert run.path_length_m == pytest.approx(expected_x, abs=1e-15)
     assert not run.reached and run.time_to_goal_s == math.inf
+
+
+def test_goal_takes_the_number_expressions_of_pose_calculator():
+    assert parse_goal(['1.5', '-pi/2', '3*pi/4']) == pytest.approx(
+        (1.5, -math.pi / 2, 3 * math.pi / 4))
+    with pytest.raises(InputError, match='three numbers'):
+        parse_goal(['1', 'pj', '0'])

@@ -31,6 +31,7 @@ from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
+from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.parameter_names import undeclared_names
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
@@ -69,10 +70,13 @@ def build_argument_parser():
                         help='one or more of: ' + ', '.join(SCENARIOS))
     parser.add_argument('--profile', default='taller2_profile.txt',
                         help='profile scenario: file in resources/ or a path')
-    parser.add_argument('--x', type=float, default=40.0, help='go_to_pose goal x [m]')
-    parser.add_argument('--y', type=float, default=40.0, help='go_to_pose goal y [m]')
-    parser.add_argument('--theta', type=float, default=math.pi / 2,
-                        help='go_to_pose goal heading [rad]')
+    parser.add_argument('--x', default='40', help='go_to_pose goal x [m]')
+    parser.add_argument('--y', default='40', help='go_to_pose goal y [m]')
+    parser.add_argument('--theta', default='pi/2',
+                        help='go_to_pose goal heading [rad]; pi/2, -3*pi/4 work too')
+    parser.add_argument('--start', default='',
+                        help='start pose x,y,theta [m, m, rad] (default: 0,0,-pi for '
+                             'go_to_pose, 0,0,0 otherwise)')
     parser.add_argument('--speed', type=float, default=0.5, help='teleop speed [m/s]')
     parser.add_argument('--real_time_factor', type=float, default=1.0,
                         help='1.0 real time, 0 as fast as possible')
@@ -107,19 +111,40 @@ def split_ros_arguments(argv):
 
 
 def launch_style_to_options(argv):
-    """Turn ``name:=value`` tokens into ``--name value`` for argparse."""
+    """
+    Turn ``name:=value`` tokens into ``--name=value`` for argparse.
+
+    One token, so that a value that starts with a minus (``theta:=-3*pi/4``) is not taken
+    for an option.
+    """
     options = []
     for token in argv:
         if ':=' in token and not token.startswith('-'):
             name, value = token.split(':=', 1)
-            options.extend([f'--{name}', value])
+            options.append(f'--{name}={value}')
         else:
             options.append(token)
     return options
 
 
 def check_options(options):
-    """Raise InputError for option values that no scenario could run with."""
+    """
+    Turn the goal and start into numbers; raise InputError for values no scenario can use.
+
+    The goal and start take the number expressions of pose_calculator (``pi/2``); an error
+    names the argument as it was typed (``theta:=pj``).
+    """
+    for name in ('x', 'y', 'theta'):
+        text = getattr(options, name)
+        setattr(options, name, parse_number(text, f'{name}:={text}'))
+    if options.start:
+        parts = options.start.split(',')
+        if len(parts) != 3:
+            raise InputError(f'start:={options.start}: expected x,y,theta '
+                             '(three numbers separated by commas, e.g. start:=0,0,-pi)')
+        options.start = tuple(parse_number(part, f'start:={options.start}') for part in parts)
+    else:
+        options.start = None
     if not (math.isfinite(options.timeout) and options.timeout > 0.0):
         raise InputError(f'timeout:={options.timeout:g}: expected a wall-clock limit > 0 s '
                          'per scenario, e.g. timeout:=600')
@@ -170,7 +195,8 @@ class Scenario:
                 context=context, parameter_overrides=self._parameters(
                     scenario=name, results_dir=options.results_dir, use_sim_time=True,
                     run_name=options.run_name, **shown)))
-            initial_pose = GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0)
+            initial_pose = options.start or (
+                GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0))
             # The simulator starts once its lockstep clients are there: path_plotter, and
             # the scenario node unless it is teleop (which drives unsynchronised).
             clients = [node for node in self.nodes if getattr(node, 'lockstep', None)]

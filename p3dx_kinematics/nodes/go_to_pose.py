@@ -415,6 +415,12 @@ class GoToPoseNode(Node):
             self.twin = ClosedLoopTwin(self._make_controller(), pose, stamp_s, self.kinematics)
         self.get_logger().info(
             f'start [{pose[0]:.3f}, {pose[1]:.3f}, {pose[2]:.3f} rad] at t={stamp_s:.3f} s')
+        distance = math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1])
+        if distance < self._position_tolerance:
+            self.get_logger().warning(
+                f'the goal is {distance:.3f} m from the start, within position_tolerance '
+                f'({self._position_tolerance:g} m): the robot only turns in place to the goal '
+                'heading')
 
     def _control(self, stamp, stamp_s, pose, measured_linear, measured_angular):
         period = 1.0 / self._control_rate
