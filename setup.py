@@ -35,6 +35,7 @@ setup(
             'path_plotter = p3dx_kinematics.nodes.path_plotter:main',
             'pose_calculator = p3dx_kinematics.pose_calculator:main',
             'p3dx_demo = p3dx_kinematics.nodes.demo:main',
+            'p3dx_ctl = p3dx_kinematics.nodes.ctl:main',
         ],
     },
 )
