@@ -22,7 +22,7 @@ SIM_SERVICES = ('start', 'pause', 'stop', 'reset')
 _SIM_BUTTON_TIPS = {
     'start': 'p3dx_sim/start: run the simulation',
     'pause': 'p3dx_sim/pause: freeze the simulation (sim time stands still)',
-    'stop': 'p3dx_sim/stop: end the simulation; path_plotter saves its results',
+    'stop': 'p3dx_sim/stop: end this run; path_plotter saves it (Start begins a new run)',
     'reset': 'p3dx_sim/reset: robot back to initial_pose, sim time back to 0',
 }
 _STATE_COLOURS = {'running': '#1b7f3a', 'paused': '#b36b00', 'stopped': '#a61b1b'}

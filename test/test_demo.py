@@ -6,7 +6,11 @@ import math
 from p3dx_kinematics.nodes import demo
 from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_UP
 import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from ros_harness import latest_run
+from std_srvs.srv import Trigger
 
 FAST_HEADLESS = ['real_time_factor:=0', 'show:=false']
 
@@ -20,6 +24,51 @@ def run_demo(results_dir, *arguments, key_source=None):
 def read_metrics(results_dir, scenario):
     return json.loads((latest_run(results_dir, scenario) / f'{scenario}_metrics.json')
                       .read_text())
+
+
+class StopStartKeys:
+    """
+    Drive up, stop the simulation (speed_gui's Stop), start it again, drive, then quit.
+
+    The stop and start go through the services from a node of its own (its own context),
+    asynchronously, spun from poll(): poll() runs in the demo's executor and must not block.
+    """
+
+    def __init__(self):
+        self.polls = 0
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = Node('stop_start_keys', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.clients = {name: self.node.create_client(Trigger, f'p3dx_sim/{name}')
+                        for name in ('stop', 'start')}
+        self.pending = ['stop', 'start']
+        self.future = None
+        self.quiet_polls = 0
+
+    def poll(self):
+        self.polls += 1
+        self.executor.spin_once(timeout_sec=0.0)
+        if self.polls > 3000:  # a safety net: quit whatever happened
+            return [KEY_CTRL_C]
+        if self.future is not None and not self.future.done():
+            return []
+        if self.future is not None:
+            self.future, self.quiet_polls = None, 0
+        self.quiet_polls += 1
+        if self.pending and self.quiet_polls > 25 and \
+                self.clients[self.pending[0]].service_is_ready():
+            self.future = self.clients[self.pending.pop(0)].call_async(Trigger.Request())
+            return []
+        if not self.pending and self.quiet_polls > 25:
+            return [KEY_CTRL_C]
+        return [KEY_UP]
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
 
 
 class ScriptedKeys:
@@ -68,6 +117,21 @@ def test_profile_and_go_to_pose_write_their_results_and_sane_metrics(tmp_path, c
     table = capsys.readouterr().out
     assert f'Results in {tmp_path}' in table
     assert 'profile' in table and 'go_to_pose' in table
+
+
+@pytest.mark.e2e
+def test_teleop_stop_saves_the_run_and_start_begins_a_new_one_in_a_new_folder(tmp_path):
+    keys = StopStartKeys()
+    try:
+        assert run_demo(tmp_path, 'teleop', 'speed:=0.5', key_source=keys) == 0
+    finally:
+        keys.close()
+    assert not keys.pending  # both services were called, and the demo ran on after Stop
+    runs = sorted(path for path in (tmp_path / 'teleop').iterdir() if path.name != 'latest')
+    assert len(runs) == 2, runs
+    first, second = (json.loads((run / 'teleop_metrics.json').read_text()) for run in runs)
+    assert first['samples'] > 10 and second['samples'] >= 2
+    assert second['sim_start_time_s'] == 0.0  # a new run from initial_pose at time 0
 
 
 @pytest.mark.e2e

@@ -233,11 +233,12 @@ class Scenario:
         Return whether the scenario has ended.
 
         profile and go_to_pose end when their task is done and the results are saved;
-        teleop ends when the driver quits or the simulation is stopped and saved.
+        teleop ends when the driver quits. A stop of the simulation (speed_gui's Stop) saves
+        that run into its folder, and the next Start begins a new run in a new folder.
         """
         task_done = self.task.finished.done()
         if self.name == 'teleop':
-            return task_done or self.results_written()
+            return task_done
         # A failed task (e.g. the sim was reset) does not stop the sim: save on destroy.
         return task_done and (self.results_written() or self.task.exit_code != EXIT_OK)
 
