@@ -82,3 +82,26 @@ class WheelSpeedLog:
                 break
             segments.append((right, left, min(end, time_s) - start))
         return pose_after_segments(self.initial_pose, segments)
+
+
+def integrate_rk4(pose, body_velocity, duration_s, steps):
+    """
+    Integrate xi_dot_I = R(theta)^-1 [x_dot_R, y_dot_R, theta_dot] numerically.
+
+    Classic fourth-order Runge-Kutta over ``steps`` equal steps of ``duration_s``; the body
+    velocity is constant in the robot frame. Returns the pose as a numpy array, unwrapped.
+    """
+    vx, vy, w = body_velocity
+
+    def derivative(state):
+        c, s = math.cos(state[2]), math.sin(state[2])
+        return np.array([c * vx - s * vy, s * vx + c * vy, w])
+    state = np.asarray(pose, dtype=float)
+    h = duration_s / steps
+    for _ in range(steps):
+        k1 = derivative(state)
+        k2 = derivative(state + h / 2 * k1)
+        k3 = derivative(state + h / 2 * k2)
+        k4 = derivative(state + h * k3)
+        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return state

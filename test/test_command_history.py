@@ -5,7 +5,7 @@ import math
 import numpy as np
 from p3dx_kinematics.command_history import CommandHistory
 import pytest
-from reference_kinematics import arc_end_pose, HALF_AXLE_M, WHEEL_RADIUS_M
+from reference_kinematics import arc_end_pose, HALF_AXLE_M, integrate_rk4, WHEEL_RADIUS_M
 
 
 TABLE_1 = [(7.0, 0.0, 8.0), (2.0, 1.0, 10.0), (6.0, 2.0, 10.0), (-4.0, -2.0, 10.0)]
@@ -28,20 +28,12 @@ TABLE_1_END_POSE = [0.49625377, -0.49919418, 0.27634968]
 
 
 def unicycle_rk4(pose, segments, step_s):
-    """Integrate x' = v cos(theta), y' = v sin(theta), theta' = omega with RK4 (numpy)."""
+    """Integrate the unicycle through (right, left, duration) segments with RK4 steps."""
     state = np.asarray(pose, dtype=float)
     for right, left, duration in segments:
         v = WHEEL_RADIUS_M * (right + left) / 2.0
         omega = WHEEL_RADIUS_M * (right - left) / (2.0 * HALF_AXLE_M)
-
-        def rate(s, v=v, omega=omega):
-            return np.array([v * math.cos(s[2]), v * math.sin(s[2]), omega])
-        for _ in range(round(duration / step_s)):
-            k1 = rate(state)
-            k2 = rate(state + step_s / 2.0 * k1)
-            k3 = rate(state + step_s / 2.0 * k2)
-            k4 = rate(state + step_s * k3)
-            state = state + step_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        state = integrate_rk4(state, (v, 0.0, omega), duration, round(duration / step_s))
     return state
 
 

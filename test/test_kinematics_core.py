@@ -13,23 +13,9 @@ from p3dx_kinematics.se2 import (arc_coefficients, inverse_rotation_matrix,
                                  pose_after_constant_twist, rotation_matrix)
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics, FixedStandardWheel
 import pytest
+from reference_kinematics import integrate_rk4
 
-
-def integrate_rk4(pose, body_velocity, duration_s, steps=20000):
-    """Integrate xi_dot_I = R(theta)^-1 xi_dot_R numerically (fourth-order Runge-Kutta)."""
-    def derivative(state):
-        c, s = math.cos(state[2]), math.sin(state[2])
-        vx, vy, w = body_velocity
-        return np.array([c * vx - s * vy, s * vx + c * vy, w])
-    state = np.asarray(pose, dtype=float)
-    h = duration_s / steps
-    for _ in range(steps):
-        k1 = derivative(state)
-        k2 = derivative(state + h / 2 * k1)
-        k3 = derivative(state + h / 2 * k2)
-        k4 = derivative(state + h * k3)
-        state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return state
+RK4_STEPS = 20000
 
 
 def assert_pose_close(actual, expected, tolerance=1e-9):
@@ -67,7 +53,7 @@ def test_rotation_matrix_maps_global_to_robot_frame():
 ])
 def test_constant_twist_matches_fine_numerical_integration(pose, velocity, duration):
     assert_pose_close(pose_after_constant_twist(pose, velocity, duration),
-                      integrate_rk4(pose, velocity, duration))
+                      integrate_rk4(pose, velocity, duration, RK4_STEPS))
 
 
 @pytest.mark.parametrize('pieces', [2, 7, 100])
