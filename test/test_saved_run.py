@@ -1,0 +1,74 @@
+"""Reading a run folder back: the trajectory table, the metrics, and clear refusals."""
+
+import json
+import math
+
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.handin.saved_run import load_run
+import pytest
+
+HEADER = 't_s,sim_x_m,sim_y_m,sim_theta_rad,exact_x_m,exact_y_m,exact_theta_rad\n'
+
+
+def write_run(folder, rows, metrics=None, header=HEADER):
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / 'profile_trajectory.csv').write_text(header + ''.join(rows))
+    (folder / 'profile_metrics.json').write_text(
+        json.dumps(metrics if metrics is not None else {'scenario': 'profile'}))
+    return folder
+
+
+def test_columns_and_metrics_are_read_through_the_latest_link(tmp_path):
+    run = write_run(tmp_path / 'profile' / '20261215-120000',
+                    ['0.0,0,0,0,0,0,0\n', '0.02,0.01,0.0,0.5,0.01,nan,0.5\n'],
+                    {'scenario': 'profile', 'final_position_error_m': 0.25})
+    (tmp_path / 'profile' / 'latest').symlink_to(run.name)
+    saved = load_run(tmp_path / 'profile' / 'latest')
+    assert saved.name == '20261215-120000'
+    assert saved.scenario == 'profile'
+    assert saved.metrics['final_position_error_m'] == 0.25
+    assert saved.times_s.tolist() == [0.0, 0.02]
+    assert saved.sim_poses[1].tolist() == [0.01, 0.0, 0.5]
+    assert math.isnan(saved.exact_poses[1, 1])
+    assert all(math.isnan(value) for value in saved.column('phase'))
+
+
+def test_a_run_without_exact_columns_has_nan_exact_poses(tmp_path):
+    run = write_run(tmp_path / 'teleop', ['0.0,1,2,3\n'],
+                    header='t_s,sim_x_m,sim_y_m,sim_theta_rad\n')
+    assert math.isnan(load_run(run).exact_poses[0, 0])
+
+
+def test_a_missing_folder_is_named(tmp_path):
+    with pytest.raises(InputError, match='no such run folder'):
+        load_run(tmp_path / 'nowhere')
+
+
+def test_a_folder_without_a_trajectory_says_what_it_expected(tmp_path):
+    with pytest.raises(InputError, match=r'no \*_trajectory.csv'):
+        load_run(tmp_path)
+
+
+def test_a_malformed_value_names_line_and_column(tmp_path):
+    run = write_run(tmp_path / 'run', ['0.0,0,0,0,0,0,0\n', '0.02,0,abc,0,0,0,0\n'])
+    with pytest.raises(InputError, match=r'line 3: column sim_y_m: "abc" is not a number'):
+        load_run(run)
+
+
+def test_a_short_row_names_its_line(tmp_path):
+    run = write_run(tmp_path / 'run', ['0.0,0,0\n'])
+    with pytest.raises(InputError, match='line 2: 3 values, expected 7'):
+        load_run(run)
+
+
+def test_times_out_of_order_are_refused(tmp_path):
+    run = write_run(tmp_path / 'run', ['0.1,0,0,0,0,0,0\n', '0.1,0,0,0,0,0,0\n'])
+    with pytest.raises(InputError, match='increasing order'):
+        load_run(run)
+
+
+def test_broken_metrics_json_names_its_line(tmp_path):
+    run = write_run(tmp_path / 'run', ['0.0,0,0,0,0,0,0\n'])
+    (run / 'profile_metrics.json').write_text('{\n"a": }')
+    with pytest.raises(InputError, match='line 2: not valid JSON'):
+        load_run(run)
