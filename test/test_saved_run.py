@@ -39,6 +39,20 @@ def test_a_run_without_exact_columns_has_nan_exact_poses(tmp_path):
     assert math.isnan(load_run(run).exact_poses[0, 0])
 
 
+def test_an_exact_model_run_draws_the_exact_robot(tmp_path):
+    run = write_run(tmp_path / 'motions', ['0.0,1,2,3\n'],
+                    header='t_s,exact_x_m,exact_y_m,exact_theta_rad\n')
+    saved = load_run(run)
+    assert not saved.has_simulation
+    assert saved.robot_poses[0].tolist() == [1.0, 2.0, 3.0]
+
+
+def test_a_header_without_poses_is_refused(tmp_path):
+    run = write_run(tmp_path / 'run', ['0.0,1\n'], header='t_s,sim_x_m\n')
+    with pytest.raises(InputError, match='line 1: expected a header with t_s'):
+        load_run(run)
+
+
 def test_a_missing_folder_is_named(tmp_path):
     with pytest.raises(InputError, match='no such run folder'):
         load_run(tmp_path / 'nowhere')

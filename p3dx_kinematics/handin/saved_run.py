@@ -5,8 +5,9 @@ A run folder (``results/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` or a scenar
 ``latest`` link) holds ``<scenario>_trajectory.csv`` and ``<scenario>_metrics.json`` as
 path_plotter writes them (see ``p3dx_kinematics.run_recording.CSV_COLUMNS``): one row per
 odom sample, poses in the global frame I [m, rad], simulation time [s], NaN where a value
-is missing. Anything that is not such a folder is refused with an InputError that names
-the path and what was expected. No rclpy.
+is missing. A run of the exact model alone (point 1's motions, no simulator) has the
+``exact_*`` pose columns and no ``sim_*`` ones. Anything that is not such a folder is
+refused with an InputError that names the path and what was expected. No rclpy.
 """
 
 import csv
@@ -19,7 +20,8 @@ from p3dx_kinematics.errors import InputError, quote_input
 
 TRAJECTORY_SUFFIX = '_trajectory.csv'
 METRICS_SUFFIX = '_metrics.json'
-REQUIRED_COLUMNS = ('t_s', 'sim_x_m', 'sim_y_m', 'sim_theta_rad')
+SIM_COLUMNS = ('sim_x_m', 'sim_y_m', 'sim_theta_rad')
+EXACT_COLUMNS = ('exact_x_m', 'exact_y_m', 'exact_theta_rad')
 
 
 class SavedRun:
@@ -49,18 +51,24 @@ class SavedRun:
         return self.columns['t_s']
 
     @property
+    def has_simulation(self):
+        """Return True when the run has the simulated robot's poses (``sim_*`` columns)."""
+        return all(name in self.columns for name in SIM_COLUMNS)
+
+    @property
     def sim_poses(self):
-        """Return the simulated robot's poses, (N, 3): x [m], y [m], theta [rad] in I."""
-        return np.column_stack([self.columns[name] for name in
-                                ('sim_x_m', 'sim_y_m', 'sim_theta_rad')])
+        """Return the simulated robot's poses, (N, 3): x [m], y [m], theta [rad] in I (or NaN)."""
+        return np.column_stack([self.column(name) for name in SIM_COLUMNS])
 
     @property
     def exact_poses(self):
         """Return the exact model's poses, (N, 3) in I; all NaN when the run had none."""
-        names = ('exact_x_m', 'exact_y_m', 'exact_theta_rad')
-        if not all(name in self.columns for name in names):
-            return np.full((len(self.times_s), 3), math.nan)
-        return np.column_stack([self.columns[name] for name in names])
+        return np.column_stack([self.column(name) for name in EXACT_COLUMNS])
+
+    @property
+    def robot_poses(self):
+        """Return the poses of the robot to draw: the simulated one, else the exact model."""
+        return self.sim_poses if self.has_simulation else self.exact_poses
 
     def column(self, name):
         """Return column ``name`` as a float array, all NaN when this run has no such column."""
@@ -128,10 +136,10 @@ def _read_trajectory(path):
     if not rows:
         raise InputError(f'{path}: empty file (expected a header line and samples)')
     header = [name.strip() for name in rows[0]]
-    missing = [name for name in REQUIRED_COLUMNS if name not in header]
-    if missing:
-        raise InputError(f'{path}: line 1: missing column(s) {", ".join(missing)} '
-                         f'(expected a header with {", ".join(REQUIRED_COLUMNS)}, ...)')
+    if 't_s' not in header or not (set(SIM_COLUMNS) <= set(header)
+                                   or set(EXACT_COLUMNS) <= set(header)):
+        raise InputError(f'{path}: line 1: expected a header with t_s and the pose columns '
+                         f'{", ".join(SIM_COLUMNS)} or {", ".join(EXACT_COLUMNS)}')
     values = np.empty((len(rows) - 1, len(header)))
     for line_number, row in enumerate(rows[1:], start=2):
         if len(row) != len(header):
