@@ -1,7 +1,7 @@
 """
-Assignment point 4: the simulator at [0, 0, -pi], go_to_pose and path_plotter.
+Assignment point 4: the simulator (start:=, default 0,0,-pi), go_to_pose and path_plotter.
 
-ros2 launch p3dx_kinematics go_to_pose.launch.py x:=40.0 y:=40.0 theta:=1.5708
+ros2 launch p3dx_kinematics go_to_pose.launch.py x:=40 y:=40 theta:=pi/2 start:=0,0,-pi
 """
 
 import math
@@ -12,7 +12,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with, rviz_actions
+from p3dx_kinematics.launch_support import end_launch_with, rviz_actions, \
+    start_pose_argument, start_pose_parameter
 
 
 def _argument(name, value_type):
@@ -38,6 +39,7 @@ def generate_launch_description():
         DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
         DeclareLaunchArgument('theta', default_value=repr(math.pi / 2),
                               description='goal heading [rad]'),
+        start_pose_argument('0,0,-pi'),
         DeclareLaunchArgument(
             'real_time_factor', default_value='1.0',
             description='simulation speed: 1.0 real time, 0 as fast as possible'),
@@ -58,7 +60,7 @@ def generate_launch_description():
         Node(
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
             parameters=[{
-                'initial_pose': [0.0, 0.0, -math.pi],
+                'initial_pose': start_pose_parameter(),
                 'real_time_factor': _argument('real_time_factor', float),
                 'motor_model': _argument('motor_model', str),
                 # path_plotter and the scenario node: the run starts when both are there.

@@ -11,7 +11,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with, rviz_actions
+from p3dx_kinematics.launch_support import end_launch_with, rviz_actions, \
+    start_pose_argument, start_pose_parameter
 
 
 def _argument(name, value_type):
@@ -35,6 +36,7 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'profile', default_value='taller2_profile.txt',
             description='wheel-speed profile: a file name in the package resources/ or a path'),
+        start_pose_argument('0,0,0'),
         DeclareLaunchArgument(
             'real_time_factor', default_value='1.0',
             description='simulation speed: 1.0 real time, 0 as fast as possible'),
@@ -55,6 +57,7 @@ def generate_launch_description():
         Node(
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
             parameters=[{
+                'initial_pose': start_pose_parameter(),
                 'real_time_factor': _argument('real_time_factor', float),
                 'motor_model': _argument('motor_model', str),
                 # path_plotter and the scenario node: the run starts when both are there.

@@ -17,7 +17,8 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import rviz_actions
+from p3dx_kinematics.launch_support import rviz_actions, start_pose_argument, \
+    start_pose_parameter
 
 
 def _argument(name, value_type):
@@ -40,6 +41,7 @@ def generate_launch_description():
                               description='start teleop_keyboard from this launch file'),
         DeclareLaunchArgument('gui', default_value='true',
                               description='start the speed_gui window'),
+        start_pose_argument('0,0,0'),
         DeclareLaunchArgument(
             'real_time_factor', default_value='1.0',
             description='simulation speed (keep 1.0 for driving by hand)'),
@@ -60,6 +62,7 @@ def generate_launch_description():
         Node(
             package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
             parameters=[{
+                'initial_pose': start_pose_parameter(),
                 'real_time_factor': _argument('real_time_factor', float),
                 'motor_model': _argument('motor_model', str),
                 'wait_for_clients': 1,  # path_plotter: the recording starts at time 0

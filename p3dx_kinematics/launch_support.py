@@ -5,14 +5,19 @@ The product needs no ``launch`` package: only a launch file imports this module.
 """
 
 import os
+from typing import List
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunction, \
     RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
+from launch.substitution import Substitution
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.number_expressions import parse_number
 
 
 def end_launch_with(scenario_node):
@@ -30,6 +35,42 @@ def end_launch_with(scenario_node):
                                'ending the launch')
         return [EmitEvent(event=Shutdown(reason=f'{event.action.name} finished'))]
     return RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))
+
+
+def start_pose_argument(default):
+    """
+    Return the ``start`` launch argument: the robot's start pose ``x,y,theta`` [m, m, rad].
+
+    ``default`` is its text, e.g. ``'0,0,-pi'``. The three numbers take the expressions of
+    pose_calculator (``start:=1,2,-3*pi/4``), as ``p3dx_demo``'s ``start:=`` does.
+    """
+    return DeclareLaunchArgument(
+        'start', default_value=default,
+        description='start pose x,y,theta [m, m, rad] in the global frame; '
+                    'number expressions as in pose_calculator, e.g. 0,0,-pi')
+
+
+def start_pose_parameter():
+    """Return the simulator's ``initial_pose`` parameter value, from the ``start`` argument."""
+    return ParameterValue(_StartPose(), value_type=List[float])
+
+
+class _StartPose(Substitution):
+    """The ``start`` argument turned into a YAML list of three floats for ``initial_pose``."""
+
+    def describe(self):
+        """Say what this substitution is, for launch's own messages."""
+        return 'start pose from start:=x,y,theta'
+
+    def perform(self, context):
+        """Return ``[x, y, theta]``; raise InputError naming the argument as typed."""
+        text = LaunchConfiguration('start').perform(context)
+        parts = text.split(',')
+        if len(parts) != 3:
+            raise InputError(f'start:={text}: expected x,y,theta (three numbers separated '
+                             'by commas, e.g. start:=0,0,-pi)')
+        pose = [parse_number(part, f'start:={text}') for part in parts]
+        return '[' + ', '.join(repr(value) for value in pose) + ']'
 
 
 def rviz_actions():

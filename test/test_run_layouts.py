@@ -165,19 +165,33 @@ def test_profile_under_ros2_launch_ends_by_itself_with_the_p3dx_demo_samples(
 
 def test_namespaced_go_to_pose_launch_reaches_its_goal_with_the_p3dx_demo_samples(
         ros2_env, tmp_path):
+    """The same goal and start pose, typed as expressions, give the same run in both."""
     done = run([str(BIN / 'p3dx_demo'), 'go_to_pose', 'x:=1.0', 'y:=0.5', 'theta:=0.0',
-                'real_time_factor:=0', 'show:=false', f'results_dir:={tmp_path / "demo"}',
-                '--ros-args', '-r', '__ns:=/launch_goal_ref'])
+                'start:=0.5,-0.5,3*pi/4', 'real_time_factor:=0', 'show:=false',
+                f'results_dir:={tmp_path / "demo"}', '--ros-args', '-r', '__ns:=/launch_goal_ref'])
     assert done.returncode == 0, done.stderr
     done = ros2_launch_namespaced(
         ros2_env, tmp_path, 'robot1', 'go_to_pose.launch.py', x=1.0, y=0.5, theta=0.0,
-        real_time_factor=0, show='false', results_dir=tmp_path / 'launched')
+        start='0.5,-0.5,3*pi/4', real_time_factor=0, show='false',
+        results_dir=tmp_path / 'launched')
     assert done.returncode == 0, done.stdout + done.stderr
     launched = latest_run(tmp_path / 'launched', 'go_to_pose')
     metrics = json.loads((launched / 'go_to_pose_metrics.json').read_text())
     assert metrics['goal_reached'] is True
+    first_pose = read_csv(launched / 'go_to_pose_trajectory.csv')[0, 1:4]
+    assert first_pose.tolist() == pytest.approx([0.5, -0.5, 3 * math.pi / 4], abs=1e-12)
     assert same_samples(latest_run(tmp_path / 'demo', 'go_to_pose') / 'go_to_pose_trajectory.csv',
                         launched / 'go_to_pose_trajectory.csv')
+
+
+def test_a_bad_start_pose_ends_the_launch_naming_it_as_typed(ros2_env, tmp_path):
+    results = tmp_path / 'results'
+    done = run(['ros2', 'launch', 'p3dx_kinematics', 'go_to_pose.launch.py', 'start:=1,2,pj',
+                'real_time_factor:=0', 'show:=false', f'results_dir:={results}'],
+               env=ros2_env, timeout_s=60.0)
+    assert done.returncode == 1
+    assert 'start:=1,2,pj: expected a number' in done.stdout + done.stderr
+    assert not results.exists()
 
 
 def test_a_bad_profile_ends_the_launch_non_zero_and_writes_no_results(ros2_env, tmp_path):
