@@ -56,6 +56,13 @@ KIT_HINT = ('the real ros2 command line and launch are not installed in this ven
 
 
 @pytest.fixture(scope='session')
+def qt_app():
+    """Return the QApplication of the test session: one per process, alive to its end."""
+    from PyQt5.QtWidgets import QApplication
+    return QApplication.instance() or QApplication(['pytest'])
+
+
+@pytest.fixture(scope='session')
 def ros2_env(tmp_path_factory):
     """
     Return the environment of a colcon-built workspace with the real ``ros2``, or skip.

@@ -3,6 +3,7 @@
 import json
 import math
 
+import numpy as np
 from p3dx_kinematics.nodes import demo
 from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_UP
 import pytest
@@ -145,6 +146,65 @@ def test_teleop_drives_with_injected_keys_and_saves_on_quit(tmp_path):
     assert not (run / 'teleop_error.png').exists()
     metrics = read_metrics(tmp_path, 'teleop')
     assert metrics['path_length_sim_m'] > 0.1
+
+
+class SpeedWindowUser:
+    """
+    A person at the speed window of ``p3dx_demo teleop gui:=true``: sets 0.9 m/s, then drives.
+
+    ``operate`` runs in the Qt thread (a QTimer): it finds the window and types the speed
+    once the controls are alive. ``poll`` is the key source, in the executor's thread: no
+    key until the teleop node has confirmed the new speed, then ``up``, then Ctrl-C.
+    """
+
+    def __init__(self, speed_m_s=0.9, drive_polls=40):
+        self.speed_m_s, self.drive_polls = speed_m_s, drive_polls
+        self.window = None
+        self.polls = self.driven = 0
+
+    def operate(self):
+        from p3dx_kinematics.speed_window import SpeedWindow
+        from PyQt5.QtWidgets import QApplication
+        if self.window is None:
+            windows = [widget for widget in QApplication.topLevelWidgets()
+                       if isinstance(widget, SpeedWindow) and widget.isVisible()]
+            if windows and windows[0].speed_controls_enabled:
+                self.window = windows[0]
+                self.window.spin_box.setValue(self.speed_m_s)
+
+    def poll(self):
+        self.polls += 1
+        if self.polls > 5000:  # a safety net: quit whatever happened
+            return [KEY_CTRL_C]
+        if self.window is None or self.window.confirmed_speed != self.speed_m_s:
+            return []
+        self.driven += 1
+        return [KEY_UP] if self.driven <= self.drive_polls else [KEY_CTRL_C]
+
+
+@pytest.mark.e2e
+def test_teleop_with_gui_drives_at_the_speed_set_in_the_window(tmp_path, qt_app):
+    from PyQt5.QtCore import QTimer
+    user = SpeedWindowUser()
+    timer = QTimer()
+    timer.timeout.connect(user.operate)
+    timer.start(50)
+    try:
+        assert run_demo(tmp_path, 'teleop', 'gui:=true', 'speed:=0.3', key_source=user) == 0
+    finally:
+        timer.stop()
+    assert user.driven > user.drive_polls, 'the window never set the speed'
+    assert not user.window.isVisible()  # closed with the scenario
+    trajectory = latest_run(tmp_path, 'teleop') / 'teleop_trajectory.csv'
+    header = trajectory.read_text().splitlines()[0].split(',')
+    speeds = np.genfromtxt(trajectory, delimiter=',', skip_header=1)[:, header.index('sim_v_m_s')]
+    assert np.nanmax(speeds) == pytest.approx(0.9, abs=0.01)
+
+
+def test_gui_without_the_teleop_scenario_is_refused(tmp_path, capsys):
+    assert run_demo(tmp_path, 'profile', 'gui:=true') == 2
+    assert 'gui:=true: the speed GUI changes the teleop speed' in capsys.readouterr().err
+    assert not (tmp_path / 'profile').exists()
 
 
 def test_a_bad_profile_exits_2_before_anything_runs(tmp_path, capsys):

@@ -16,7 +16,6 @@ from p3dx_kinematics.teleop_commands import Motion, top_speed_m_s
 from p3dx_kinematics.teleop_keys import QueueKeySource
 from PyQt5.QtCore import Qt
 from PyQt5.QtTest import QTest
-from PyQt5.QtWidgets import QApplication
 import pytest
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
@@ -62,11 +61,6 @@ def wait_until(predicate, timeout_s=5.0):
             return False
         QTest.qWait(10)
     return True
-
-
-@pytest.fixture
-def qt_app():
-    return QApplication.instance() or QApplication([])
 
 
 @pytest.fixture

@@ -7,9 +7,9 @@ executor, and prints a table of the metrics at the end. The arguments are those 
 launch files, written ``name:=value`` as for ``ros2 launch`` (or ``--name value``);
 ``--ros-args ...`` is passed on to every node; a parameter that no node of the scenario
 declares, or one that p3dx_demo sets itself (``-p results_dir:=X``: write
-``results_dir:=X``), is refused before the simulator runs. The teleop scenario runs
-without the speed GUI: start ``speed_gui`` in another terminal to change the speed while
-driving.
+``results_dir:=X``), is refused before the simulator runs. ``p3dx_demo teleop gui:=true``
+opens speed_gui's window as well: one Qt application in the main thread holds it and the
+live plot, and its node spins with the others.
 
 Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``common.SignalLatch``): the
 robot is stopped and the run saved, CSV and JSON first; a second signal is noted, a third
@@ -30,10 +30,12 @@ from p3dx_kinematics.nodes.common import abort_deferred, declared_parameter_name
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
+from p3dx_kinematics.nodes.speed_gui import open_speed_window, SpeedGuiNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.parameter_names import undeclared_names
+from p3dx_kinematics.qt_display import qt_window_problem
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
@@ -78,6 +80,8 @@ def build_argument_parser():
                         help='start pose x,y,theta [m, m, rad] (default: 0,0,-pi for '
                              'go_to_pose, 0,0,0 otherwise)')
     parser.add_argument('--speed', type=float, default=0.5, help='teleop speed [m/s]')
+    parser.add_argument('--gui', type=str.lower, choices=('true', 'false'), default='false',
+                        help='teleop: also open the speed GUI window')
     parser.add_argument('--real_time_factor', type=float, default=1.0,
                         help='1.0 real time, 0 as fast as possible')
     parser.add_argument('--motor_model', choices=tuple(MOTOR_MODELS), default=DEFAULT_MOTOR_MODEL,
@@ -145,6 +149,13 @@ def check_options(options):
         options.start = tuple(parse_number(part, f'start:={options.start}') for part in parts)
     else:
         options.start = None
+    if options.gui == 'true':
+        if 'teleop' not in options.scenarios:
+            raise InputError('gui:=true: the speed GUI changes the teleop speed; run the '
+                             'teleop scenario (p3dx_demo teleop gui:=true)')
+        window_problem = qt_window_problem()
+        if window_problem is not None:
+            raise InputError(f'gui:=true: {window_problem}')
     if not (math.isfinite(options.timeout) and options.timeout > 0.0):
         raise InputError(f'timeout:={options.timeout:g}: expected a wall-clock limit > 0 s '
                          'per scenario, e.g. timeout:=600')
@@ -206,6 +217,10 @@ class Scenario:
                     motor_model=options.motor_model,
                     initial_pose=[float(v) for v in initial_pose],
                     wait_for_clients=sum(node.lockstep.enabled for node in clients))))
+            self.speed_gui = None
+            if name == 'teleop' and options.gui == 'true':
+                self.speed_gui = self._add(SpeedGuiNode(
+                    context=context, parameter_overrides=self._parameters(use_sim_time=True)))
             problems = ros_argument_problems(self.nodes, self.set_by_demo)
             if problems:
                 raise InputError('\n'.join(problems))
@@ -250,7 +265,9 @@ class Scenario:
 
     def destroy(self):
         """Stop the robot and destroy the nodes (path_plotter saves unsaved data first)."""
-        for node in (self.task, self.plotter, self.simulator):
+        for node in (self.task, self.plotter, self.simulator, self.speed_gui):
+            if node is None:
+                continue
             shutdown = getattr(node, 'shutdown', None)
             if callable(shutdown):
                 shutdown()
@@ -324,10 +341,12 @@ def run_scenario(name, options, context, latch, key_source=None):
 
     try:
         spinner.start()
-        if scenario.plotter.show:
-            # A finished scenario's window holds (path_plotter's hold) until closed.
-            run_live_window(scenario.plotter, lambda: latch.stop_requested,
-                            run_over=lambda: not spinner.is_alive())
+        with _speed_window(scenario.speed_gui, should_quit) as run_speed_window:
+            if scenario.plotter.show:
+                # A finished scenario's window holds (path_plotter's hold) until closed.
+                run_live_window(scenario.plotter, lambda: latch.stop_requested,
+                                run_over=lambda: not spinner.is_alive())
+            run_speed_window()
         while not should_quit():
             spinner.join(SPIN_SLICE_S)
     finally:
@@ -357,6 +376,50 @@ def run_scenario(name, options, context, latch, key_source=None):
         code = scenario.exit_code()
     saved = scenario.plotter.saved_runs
     return code, (saved[-1] if saved else None)
+
+
+@contextlib.contextmanager
+def _speed_window(node, should_quit):
+    """
+    Show the speed window of ``node`` (a SpeedGuiNode, or None: no window) in this thread.
+
+    Yields a function that runs the Qt event loop while the window is open: the live
+    plot's loop serves the window while the plot is open, this one when there is no plot
+    or after it has closed. The window closes once ``should_quit()`` (the scenario is over
+    or a signal came; a held plot window stays) and when the block ends.
+    """
+    if node is None:
+        yield lambda: None
+        return
+    from PyQt5.QtCore import QTimer
+    from PyQt5.QtWidgets import QApplication
+
+    application = QApplication.instance() or QApplication(['p3dx_demo'])
+    controller = open_speed_window(node)
+    # At the screen's right edge, clear of the live plot (which opens at the left).
+    screen = application.primaryScreen().availableGeometry()
+    controller.window.move(screen.right() - controller.window.frameGeometry().width(),
+                           screen.top())
+    own_loop = []
+
+    def watch_scenario():
+        if should_quit():
+            controller.window.close()
+            if own_loop:
+                application.quit()
+    watch = QTimer()  # also lets the Python signal handlers run while Qt waits
+    watch.timeout.connect(watch_scenario)
+    watch.start(int(1000 * SPIN_SLICE_S))
+
+    def run():
+        if controller.window.isVisible():
+            own_loop.append(True)
+            application.exec_()
+    try:
+        yield run
+    finally:
+        watch.stop()
+        controller.close()
 
 
 def format_metrics_table(results):

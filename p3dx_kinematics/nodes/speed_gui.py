@@ -81,6 +81,7 @@ class SpeedGuiNode(Node):
         self._request_in_flight = False
         self._request_sent_s = 0.0
         self._pending_speed = None
+        self._requests_sent = 0
 
         try:
             self._set_client = self.create_client(SetParameters,
@@ -96,8 +97,12 @@ class SpeedGuiNode(Node):
         self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
         self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
                                  qos_profile_parameter_events)
-        self.create_subscription(String, 'p3dx_sim/state',
-                                 lambda msg: self.on_sim_state(msg.data), SIM_STATE_QOS)
+        self.last_sim_state = None
+        self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, SIM_STATE_QOS)
+
+    def _on_sim_state(self, message):
+        self.last_sim_state = message.data
+        self.on_sim_state(message.data)
 
     def resolve_target(self, target):
         """Return the fully qualified name of ``target`` (relative names join our namespace)."""
@@ -128,6 +133,7 @@ class SpeedGuiNode(Node):
 
     def _send_speed(self, speed_m_s):
         self._request_sent_s = time.monotonic()
+        self._requests_sent += 1
         parameter = Parameter('speed', Parameter.Type.DOUBLE, float(speed_m_s))
         request = SetParameters.Request(parameters=[parameter.to_parameter_msg()])
         future = self._set_client.call_async(request)
@@ -138,6 +144,9 @@ class SpeedGuiNode(Node):
         if result is None or not result.results:
             self.on_status(f'speed {speed_m_s:.2f} m/s: no answer from {self.target_name}')
         elif result.results[0].successful:
+            # The target's answer is the confirmation: a parameter event may come late or,
+            # sent before our subscription matched, not at all.
+            self.on_speed(speed_m_s)
             self.on_status(f'{self.target_name} speed set to {speed_m_s:.2f} m/s')
         else:
             self.on_status(f'{self.target_name} refused {speed_m_s:.2f} m/s: '
@@ -152,9 +161,12 @@ class SpeedGuiNode(Node):
     def refresh_speed(self):
         """Ask the target node for its current speed; the answer goes to ``on_speed``."""
         future = self._get_client.call_async(GetParameters.Request(names=['speed']))
-        future.add_done_callback(self._on_speed_read)
+        requests_sent = self._requests_sent
+        future.add_done_callback(lambda done: self._on_speed_read(requests_sent, done))
 
-    def _on_speed_read(self, future):
+    def _on_speed_read(self, requests_sent, future):
+        if requests_sent != self._requests_sent:
+            return  # a speed was sent since: this answer may predate it
         result = future.result()
         if result is not None and result.values and \
                 result.values[0].type == ParameterType.PARAMETER_DOUBLE:
@@ -252,6 +264,8 @@ class SpeedGuiController(QObject):
         self.speed_received.connect(self._on_speed)
         self.status_received.connect(window.show_status)
         self.sim_state_received.connect(window.show_sim_state)
+        if node.last_sim_state is not None:  # it came before this window (p3dx_demo)
+            window.show_sim_state(node.last_sim_state)
         window.speed_requested.connect(node.request_speed)
         window.sim_service_requested.connect(node.call_sim_service)
         window.emergency_stop_requested.connect(node.emergency_stop)
@@ -259,6 +273,12 @@ class SpeedGuiController(QObject):
         self.timer.timeout.connect(self.poll_target)
         self.timer.start(TARGET_POLL_PERIOD_MS)
         self.poll_target()
+
+    def close(self):
+        """Close the window and stop polling: the node may be destroyed after this."""
+        self.timer.stop()
+        self.node.on_speed = self.node.on_status = self.node.on_sim_state = _ignore
+        self.window.close()
 
     def _on_speed(self, speed_m_s):
         if self._available:
@@ -279,6 +299,21 @@ class SpeedGuiController(QObject):
             self.window.show_status(f'waiting for {self.node.target_name} ...')
 
 
+def open_speed_window(node):
+    """
+    Create and show the speed window of ``node`` (a SpeedGuiNode); return its controller.
+
+    Call it in the Qt (main) thread once the process's QApplication exists: the window
+    shares its event loop with any other window (``p3dx_demo teleop gui:=true`` runs it
+    next to path_plotter's live window). The caller keeps the controller (it owns the
+    window) and runs the event loop.
+    """
+    window = SpeedWindow(top_speed_m_s(), node.target_name)
+    controller = SpeedGuiController(node, window)
+    window.show()
+    return controller
+
+
 def main(args=None):
     """Open the speed window; return the exit code (2 without a display or on a bad parameter)."""
     if not (display_available() or os.environ.get('QT_QPA_PLATFORM')):
@@ -297,8 +332,7 @@ def main(args=None):
         node = SpeedGuiNode()
         warn_undeclared_parameters(node)
         application = QApplication(sys.argv[:1])
-        window = SpeedWindow(top_speed_m_s(), node.target_name)
-        SpeedGuiController(node, window)
+        controller = open_speed_window(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         spinner = RosSpinThread(executor).start()
@@ -308,8 +342,8 @@ def main(args=None):
         wake = QTimer()  # lets the Python signal handlers run while Qt waits
         wake.timeout.connect(lambda: None)
         wake.start(200)
-        window.show()
         code = application.exec_()
+        controller.close()
     except InputError as error:
         print(f'error: {error}', file=sys.stderr)
         code = EXIT_USAGE
