@@ -179,7 +179,7 @@ class Terminal:
                     break
         return text in self.screen
 
-    def type(self, keys):
+    def press(self, keys):
         os.write(self.fd, keys)
 
     def wait(self, timeout_s=60.0):
@@ -229,7 +229,7 @@ def test_teleop_with_the_gui_is_driven_and_steered_by_the_ctl_commands(tmp_path)
                 assert _ctl('p3dx_ctl start', env).returncode == 0
         assert _ctl('p3dx_ctl state', env).stdout.strip() == 'running'
     finally:
-        terminal.type(b'\x03')  # Ctrl-C on the raw keyboard: the driver quits
+        terminal.press(b'\x03')  # Ctrl-C on the raw keyboard: the driver quits
         code = terminal.wait()
     assert code == 0, terminal.screen[-2000:]
     assert (latest_run(tmp_path, 'teleop') / 'teleop_trajectory.png').exists()
