@@ -17,12 +17,20 @@ If a wheel would have to turn faster than the motor limit (r phi_dot = v +- l om
 |phi_dot| <= max_wheel_speed), v and omega are scaled down together: the robot keeps the
 path's curvature and drives it as fast as the motors allow.
 
-Hold to drive: a motion lasts while its key repeats and ends ``key_timeout`` seconds of
-the given clock after the last key press (0 latches it until another key). The clock is
-whatever the caller passes (the node passes its ROS clock, i.e. simulation time).
+Speed keys: ``+``/``-`` scale both speeds (v_s and omega_s, so R stays), ``r``/``f`` the
+linear speed alone and ``t``/``g`` the turning rate alone, by 1.1 per press, as
+teleop_twist_keyboard's q/z, w/x and e/c do (those letters drive here).
+
+Hold to drive: a motion lasts while its key repeats. It ends ``key_timeout`` seconds of
+the given clock after a single press (long enough to bridge the terminal's delay before
+the first repeat) and ``repeat_timeout`` seconds after the last press once the key
+repeats, so a released key stops the robot soon. ``key_timeout`` 0 latches every motion
+until another key. The clock is whatever the caller passes (the node passes its ROS
+clock, i.e. simulation time).
 """
 
 import enum
+import math
 
 from p3dx_kinematics import teleop_keys as keys
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
@@ -33,6 +41,9 @@ SPEED_STEP_FACTOR = 1.1
 """'+' multiplies the speed by this, '-' divides by it."""
 MIN_KEY_SPEED_M_S = 0.01
 """'-' never takes the speed below this [m/s] (a speed must be > 0)."""
+MIN_KEY_TURN_RATE_RAD_S = 0.01
+"""'g' never takes the turning rate below this [rad/s]."""
+GRAVITY_M_S2 = 9.81
 
 
 class Motion(enum.Enum):
@@ -45,8 +56,8 @@ class Motion(enum.Enum):
     TURN_RIGHT = ('turn right', 0, -1)
     FORWARD_LEFT = ('forward-left arc', 1, 1)
     FORWARD_RIGHT = ('forward-right arc', 1, -1)
-    BACKWARD_LEFT = ('backward-left arc', -1, -1)
-    BACKWARD_RIGHT = ('backward-right arc', -1, 1)
+    BACKWARD_LEFT = ('back-left arc', -1, -1)
+    BACKWARD_RIGHT = ('back-right arc', -1, 1)
 
     @property
     def label(self):
@@ -67,8 +78,12 @@ class Motion(enum.Enum):
 class Command(enum.Enum):
     """A key that does something other than driving."""
 
-    SPEED_UP = 'speed up'
-    SPEED_DOWN = 'speed down'
+    SPEED_UP = 'both speeds up'
+    SPEED_DOWN = 'both speeds down'
+    LINEAR_UP = 'linear speed up'
+    LINEAR_DOWN = 'linear speed down'
+    TURN_UP = 'turning rate up'
+    TURN_DOWN = 'turning rate down'
     HELP = 'help'
     QUIT = 'quit'
 
@@ -87,17 +102,51 @@ KEY_BINDINGS = {
     ' ': Motion.STOP, 'k': Motion.STOP, 'x': Motion.STOP, keys.KEY_ESC: Motion.STOP,
     '+': Command.SPEED_UP, '=': Command.SPEED_UP,
     '-': Command.SPEED_DOWN, '_': Command.SPEED_DOWN,
+    'r': Command.LINEAR_UP, 'f': Command.LINEAR_DOWN,
+    't': Command.TURN_UP, 'g': Command.TURN_DOWN,
     'h': Command.HELP, '?': Command.HELP,
     keys.KEY_CTRL_C: Command.QUIT, keys.KEY_CTRL_D: Command.QUIT, keys.KEY_EOF: Command.QUIT,
 }
 
-HELP_TEXT = """\
-Hold a key to drive: the robot stops key_timeout s after the last key (0: keys latch).
-  forward-left  q u         forward    w i Up          forward-right  e o
-  turn left     a j Left    stop       space k x Esc   turn right     d l Right
-  back-left     z m         backward   s , Down        back-right     c .
-  speed x1.1    + =         speed /1.1 - _             help           h ?
-  quit          Ctrl-C (stops the robot first)"""
+SCREEN_COLUMNS = 80
+"""Every line of the teleop screen fits a terminal this wide (the status line one less)."""
+
+
+def key_map_lines(key_timeout_s, repeat_timeout_s):
+    """
+    Return the key map shown at start and on ``h``: four lines of at most 79 characters.
+
+    ``key_timeout_s`` and ``repeat_timeout_s`` [s] are the release times of HoldToDrive.
+    """
+    if key_timeout_s == 0.0:
+        release = 'keys latch (key_timeout 0): space stops'
+    else:
+        release = (f'released, stops {key_timeout_s:.2f} s after a tap, '
+                   f'{min(repeat_timeout_s, key_timeout_s):.2f} s after holding')
+    return [
+        f'Hold a key to drive; {release}',
+        '  forward w i Up   backward s , Down   turn left a j Left  turn right d l Right',
+        '  arcs q u  e o   back arcs z m  c .   stop space k x Esc  keys h  quit Ctrl-C',
+        '  speeds x1.1 /1.1: + - both   r f linear only   t g turning only',
+    ]
+
+
+STATE_LABELS = {'running': 'running', 'paused': 'PAUSED', 'stopped': 'STOPPED', None: 'no sim'}
+"""The simulator states of ``p3dx_sim/state`` as the status line shows them (None: unknown)."""
+
+
+def status_line(sim_state, speed_m_s, turn_rate_rad_s, motion, linear_m_s, angular_rad_s):
+    """
+    Return the one-line status: simulator state, speeds, motion and the twist sent.
+
+    ``sim_state`` is 'running', 'paused', 'stopped' or None (no simulator state seen);
+    when it is paused or stopped the motion field says that keys are ignored. At most 79
+    characters for any speed the node accepts.
+    """
+    label = STATE_LABELS.get(sim_state, str(sim_state)[:7])
+    doing = motion.label if sim_state in ('running', None) else 'keys ignored'
+    return (f'{label:<7} | set {speed_m_s:.2f} m/s {turn_rate_rad_s:5.2f} rad/s | '
+            f'{doing:<17} v {linear_m_s:+.2f} w {angular_rad_s:+.2f} | h keys')
 
 
 def top_speed_m_s(geometry=None):
@@ -150,19 +199,97 @@ def twist_for_motion(motion, speed_m_s, turn_radius_m=DEFAULT_TURN_RADIUS_M, geo
 
 
 def stepped_speed(speed_m_s, command, top_speed_m_s):
-    """Return the speed [m/s] after a '+' or '-' key, kept within [0.01, top speed]."""
-    if command is Command.SPEED_UP:
+    """Return the speed [m/s] after a speed-up or speed-down key, within [0.01, top speed]."""
+    if command in (Command.SPEED_UP, Command.LINEAR_UP):
         new_speed = speed_m_s * SPEED_STEP_FACTOR
-    elif command is Command.SPEED_DOWN:
+    elif command in (Command.SPEED_DOWN, Command.LINEAR_DOWN):
         new_speed = speed_m_s / SPEED_STEP_FACTOR
     else:
-        raise ValueError(f'not a speed command: {command!r}')
+        raise ValueError(f'not a linear speed command: {command!r}')
     return min(top_speed_m_s, max(MIN_KEY_SPEED_M_S, round(new_speed, 3)))
+
+
+SPEED_COMMANDS = (Command.SPEED_UP, Command.SPEED_DOWN, Command.LINEAR_UP,
+                  Command.LINEAR_DOWN, Command.TURN_UP, Command.TURN_DOWN)
+
+
+def stepped_speeds(speed_m_s, turn_radius_m, command, top_speed_m_s,
+                   turn_radius_range_m=(0.05, 10.0)):
+    """
+    Return ``(speed [m/s], turn_radius [m])`` after one of the SPEED_COMMANDS.
+
+    The turning rate is omega_s = speed / turn_radius, so: both (+ -) steps the speed and
+    keeps R (omega_s follows); linear only (r f) steps the speed and scales R with it
+    (omega_s stays); turning only (t g) steps omega_s by 1.1 (rounded to 0.001 rad/s, at
+    least 0.01 rad/s) and sets R = speed / omega_s. R stays within ``turn_radius_range_m``,
+    which bounds omega_s at the ends.
+    """
+    if command in (Command.SPEED_UP, Command.SPEED_DOWN):
+        return stepped_speed(speed_m_s, command, top_speed_m_s), turn_radius_m
+    low, high = turn_radius_range_m
+    if command in (Command.LINEAR_UP, Command.LINEAR_DOWN):
+        new_speed = stepped_speed(speed_m_s, command, top_speed_m_s)
+        radius = turn_radius_m * new_speed / speed_m_s
+        return new_speed, min(high, max(low, radius))
+    rate = turning_rate(speed_m_s, turn_radius_m)
+    if command is Command.TURN_UP:
+        rate *= SPEED_STEP_FACTOR
+    elif command is Command.TURN_DOWN:
+        rate /= SPEED_STEP_FACTOR
+    else:
+        raise ValueError(f'not a speed command: {command!r}')
+    rate = max(MIN_KEY_TURN_RATE_RAD_S, round(rate, 3))
+    return speed_m_s, min(high, max(low, speed_m_s / rate))
+
+
+def braking_deceleration_m_s2(config):
+    """
+    Return the deceleration [m/s^2] a released robot can reach in the simulator, or None.
+
+    ``config`` is the JSON of ``p3dx_sim/config``. The smallest of three limits: the
+    firmware ramp ``trans_decel_m_s2`` (null: none), the motor torque's
+    ``max_acceleration_m_s2`` and the tyres' grip mu * g * (1 - caster_load_share).
+    None when the config lacks the figures (another simulator).
+    """
+    try:
+        figures = config['physical_parameters']
+        ramp = figures['trans_decel_m_s2']
+        limits = [float(figures['max_acceleration_m_s2']),
+                  float(figures['friction_coefficient']) * GRAVITY_M_S2
+                  * (1.0 - float(figures['caster_load_share']))]
+    except (KeyError, TypeError, ValueError):
+        return None
+    if ramp is not None:
+        limits.append(float(ramp))
+    deceleration = min(limits)
+    return deceleration if math.isfinite(deceleration) and deceleration > 0.0 else None
+
+
+def release_note(config, speed_m_s, key_timeout_s, repeat_timeout_s):
+    """
+    Return one line (<= 79 characters) on how far a released robot runs on, or None.
+
+    The distance from the last key press: speed times the release time of a held key,
+    plus the braking distance v^2 / (2 a) at ``braking_deceleration_m_s2``.
+    """
+    deceleration = braking_deceleration_m_s2(config)
+    if deceleration is None or key_timeout_s == 0.0:
+        return None
+    hold_s = min(key_timeout_s, repeat_timeout_s)
+    braking_m = speed_m_s ** 2 / (2.0 * deceleration)
+    return (f'motor_model {config.get("motor_model", "?")}: brakes at {deceleration:.1f} '
+            f'm/s^2; at {speed_m_s:.2f} m/s a held key runs on '
+            f'~{speed_m_s * hold_s + braking_m:.2f} m')
 
 
 class HoldToDrive:
     """
-    The motion in force, ended ``key_timeout_s`` after the last key press.
+    The motion in force, ended ``key_timeout_s`` after a single press of its key.
+
+    Once its key repeats (a second press of the same motion within the timeout) it ends
+    ``repeat_timeout_s`` after the last press instead: the terminal's key repeat comes
+    every 30-50 ms, but the first repeat only after a delay of 0.25-0.66 s, which the
+    longer ``key_timeout_s`` bridges.
 
     Times are seconds of one clock chosen by the caller. If that clock goes backwards
     (the simulation was reset), a motion in force stops at once instead of waiting for
@@ -170,11 +297,17 @@ class HoldToDrive:
     the motion resumes for what is left of its timeout when time moves again.
     """
 
-    def __init__(self, key_timeout_s):
-        """Start stopped; ``key_timeout_s`` [s] >= 0, where 0 latches every motion."""
+    def __init__(self, key_timeout_s, repeat_timeout_s=None):
+        """
+        Start stopped; ``key_timeout_s`` [s] >= 0 (0 latches every motion).
+
+        ``repeat_timeout_s`` [s] > 0, or None (the default): key_timeout_s for every press.
+        """
         self.key_timeout_s = key_timeout_s
+        self.repeat_timeout_s = repeat_timeout_s
         self._motion = Motion.STOP
         self._last_press_s = None
+        self._repeating = False
 
     @property
     def key_timeout_s(self):
@@ -186,6 +319,24 @@ class HoldToDrive:
         if not value >= 0.0:
             raise ValueError(f'key_timeout_s must be >= 0, got {value!r}')
         self._key_timeout_s = float(value)
+
+    @property
+    def repeat_timeout_s(self):
+        """Return the hold time [s] after the last press of a repeating key (None: none)."""
+        return self._repeat_timeout_s
+
+    @repeat_timeout_s.setter
+    def repeat_timeout_s(self, value):
+        if value is not None and not value > 0.0:
+            raise ValueError(f'repeat_timeout_s must be > 0 or None, got {value!r}')
+        self._repeat_timeout_s = None if value is None else float(value)
+
+    @property
+    def timeout_s(self):
+        """Return how long [s] after the last press the motion in force ends (0: latched)."""
+        if self._repeating and self._repeat_timeout_s is not None:
+            return min(self._key_timeout_s, self._repeat_timeout_s)
+        return self._key_timeout_s
 
     @property
     def motion(self):
@@ -200,6 +351,9 @@ class HoldToDrive:
     def press(self, motion, now_s):
         """Record a key press for ``motion`` at ``now_s``; return whether the motion changed."""
         changed = motion is not self._motion
+        self._repeating = (not changed and motion is not Motion.STOP
+                           and self._last_press_s is not None
+                           and 0.0 <= now_s - self._last_press_s <= self._key_timeout_s)
         self._motion = motion
         self._last_press_s = now_s
         return changed
@@ -208,6 +362,7 @@ class HoldToDrive:
         """End the motion now (Ctrl-C, an emergency stop); return whether it was moving."""
         was_moving = self.moving
         self._motion = Motion.STOP
+        self._repeating = False
         return was_moving
 
     def expire(self, now_s):
@@ -216,6 +371,6 @@ class HoldToDrive:
             return False
         clock_went_back = now_s < self._last_press_s
         # The tolerance keeps 10.9 - 10.3 (= 0.59999...) from missing a 0.6 s timeout.
-        if clock_went_back or now_s - self._last_press_s >= self._key_timeout_s - 1e-9:
+        if clock_went_back or now_s - self._last_press_s >= self.timeout_s - 1e-9:
             return self.stop()
         return False

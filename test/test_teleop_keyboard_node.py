@@ -39,6 +39,7 @@ class Driver(Node):
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(String, 'scenario_info',
                                  lambda msg: self.infos.append(json.loads(msg.data)), qos)
+        self.sim_state = self.create_publisher(String, 'p3dx_sim/state', qos)
         self.set_parameters_client = self.create_client(
             SetParameters, 'teleop_keyboard/set_parameters')
 
@@ -103,20 +104,21 @@ def test_keys_publish_the_twists_of_the_speed_rule(rig):
     assert teleop.motion is Motion.STOP
 
 
-def test_motion_lasts_while_keys_repeat_and_stops_key_timeout_later_on_sim_time(rig):
-    teleop, keys, driver, executor, advance_clock = rig(key_timeout=0.6, publish_rate=10.0)
+def test_motion_lasts_while_keys_repeat_and_stops_repeat_timeout_later_on_sim_time(rig):
+    teleop, keys, driver, executor, advance_clock = rig(key_timeout=0.6, repeat_timeout=0.3,
+                                                        publish_rate=10.0)
     press(executor, driver, keys, 'w')
     for t in (1.2, 1.4, 1.6, 1.8, 2.0):  # key repeats every 0.2 s of sim time
         advance_clock(t)
         keys.push('w')
         assert spin_until(executor, lambda: len(keys) == 0, 2.0)  # read at this sim time
         assert teleop.motion is Motion.FORWARD
-    advance_clock(2.5)
-    assert teleop.motion is Motion.FORWARD  # 0.5 s after the last key
+    advance_clock(2.25)
+    assert teleop.motion is Motion.FORWARD  # 0.25 s after the last (repeated) key
     moving_messages = len(driver.twists)
     assert moving_messages >= 6  # the key press + rate-timer messages at 10 Hz of sim time
     assert all(twist.linear.x == 0.5 for twist in driver.twists)
-    advance_clock(2.65)
+    advance_clock(2.35)
     assert spin_until(executor, lambda: teleop.motion is Motion.STOP, 2.0)
     assert spin_until(executor, lambda: driver.twists[-1].linear.x == 0.0, 2.0)
     assert driver.twists[-1].angular.z == 0.0
@@ -124,6 +126,60 @@ def test_motion_lasts_while_keys_repeat_and_stops_key_timeout_later_on_sim_time(
     advance_clock(3.5)
     spin_until(executor, lambda: False, 0.05)
     assert len(driver.twists) == stopped_messages  # one zero twist, then silence
+
+
+def test_a_single_press_drives_for_key_timeout(rig):
+    teleop, keys, driver, executor, advance_clock = rig(key_timeout=0.6, repeat_timeout=0.2)
+    press(executor, driver, keys, 'w')  # at 1.0 s
+    advance_clock(1.55)
+    assert teleop.motion is Motion.FORWARD
+    advance_clock(1.65)
+    assert spin_until(executor, lambda: teleop.motion is Motion.STOP, 2.0)
+
+
+def publish_sim_state(executor, teleop, driver, state):
+    """Publish ``state`` on p3dx_sim/state (latched, as the simulator does) until it arrives."""
+    driver.sim_state.publish(String(data=state))
+    assert spin_until(executor, lambda: teleop.sim_state == state, 5.0)
+
+
+def test_pausing_stops_the_motion_and_motion_keys_wait_for_running(rig):
+    teleop, keys, driver, executor, _ = rig(speed=0.5)
+    assert teleop.sim_state is None  # no simulator state yet: keys drive
+    assert press(executor, driver, keys, 'w') == (0.5, 0.0)
+    count = len(driver.twists)
+    publish_sim_state(executor, teleop, driver, 'paused')
+    assert spin_until(executor, lambda: len(driver.twists) > count, 2.0)
+    assert (driver.twists[-1].linear.x, driver.twists[-1].angular.z) == (0.0, 0.0)
+    assert teleop.motion is Motion.STOP
+    count = len(driver.twists)
+    keys.push('w', 'a')
+    assert spin_until(executor, lambda: len(keys) == 0, 2.0)
+    spin_until(executor, lambda: False, 0.05)
+    assert len(driver.twists) == count and teleop.motion is Motion.STOP
+    assert teleop.status_text().startswith('PAUSED  |')
+    assert 'keys ignored' in teleop.status_text()
+    publish_sim_state(executor, teleop, driver, 'running')
+    assert press(executor, driver, keys, 'a') == (0.0, 1.0)
+
+
+def test_turning_and_linear_speed_keys_change_one_speed_each(rig):
+    teleop, keys, driver, executor, _ = rig(speed=0.5, turn_radius=0.5)
+    keys.push('t')  # turning rate 1.0 -> 1.1 rad/s, speed kept
+    assert spin_until(executor, lambda: teleop.get_parameter('turn_radius').value != 0.5, 2.0)
+    assert teleop.get_parameter('turn_radius').value == pytest.approx(0.5 / 1.1)
+    assert press(executor, driver, keys, 'a') == pytest.approx((0.0, 1.1))
+    assert press(executor, driver, keys, ' ') == (0.0, 0.0)
+    keys.push('r')  # linear 0.5 -> 0.55 m/s, turning rate kept
+    assert spin_until(executor, lambda: teleop.speed_m_s == pytest.approx(0.55), 2.0)
+    assert press(executor, driver, keys, 'w') == pytest.approx((0.55, 0.0))
+    assert press(executor, driver, keys, 'j') == pytest.approx((0.0, 1.1))
+    keys.push('+')  # both: 0.605 m/s and 1.21 rad/s
+    assert spin_until(executor, lambda: teleop.speed_m_s == pytest.approx(0.605), 2.0)
+    assert teleop.turn_rate_rad_s == pytest.approx(1.21)
+    keys.push('g', 'f')
+    assert spin_until(executor, lambda: teleop.speed_m_s == pytest.approx(0.55), 2.0)
+    assert teleop.turn_rate_rad_s == pytest.approx(1.1)
 
 
 def test_paused_sim_clock_neither_expires_nor_repeats_and_a_reset_stops(rig):
@@ -174,7 +230,7 @@ def test_runtime_speed_change_takes_effect_at_once(rig):
     assert spin_until(executor, lambda: driver.infos[-1]['metrics']['speed_m_s'] == 0.3, 2.0)
     assert driver.infos[-1]['scenario'] == 'teleop'
     assert driver.infos[-1]['title'] == 'speed 0.30-0.50 m/s'
-    assert 'speed 0.30 m/s' in teleop.status_text()
+    assert 'set 0.30 m/s' in teleop.status_text()
 
 
 def test_invalid_runtime_speed_is_refused_with_a_reason(rig):
@@ -257,9 +313,9 @@ def test_teleop_in_a_terminal_shows_the_status_and_ctrl_c_quits_cleanly():
     process = subprocess.Popen([script, '--ros-args', '-p', 'speed:=0.8'], stdin=slave,
                                stdout=slave, stderr=subprocess.PIPE)
     try:
-        assert 'speed 0.80 m/s' in read_until(master, 'h help')
+        assert 'set 0.80 m/s' in read_until(master, 'h keys')
         os.write(master, b'w')
-        assert 'forward' in read_until(master, 'v +0.80 m/s')
+        assert 'forward' in read_until(master, 'v +0.80')
         os.write(master, b'\x03')
         assert process.wait(timeout=20) == 0
         assert termios.tcgetattr(slave) == saved

@@ -3,7 +3,8 @@
 
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.teleop_commands import (
-    binding_for_key, Command, HoldToDrive, Motion, stepped_speed, top_speed_m_s,
+    binding_for_key, braking_deceleration_m_s2, Command, HoldToDrive, key_map_lines, Motion,
+    release_note, status_line, stepped_speed, stepped_speeds, top_speed_m_s,
     twist_for_motion)
 from p3dx_kinematics.teleop_keys import (
     decode_keys, KEY_CTRL_C, KEY_DOWN, KEY_ESC, KEY_LEFT, KEY_RIGHT, KEY_UNKNOWN, KEY_UP,
@@ -154,3 +155,93 @@ def test_frozen_clock_expires_nothing_and_a_clock_going_back_stops():
 def test_negative_timeout_is_refused():
     with pytest.raises(ValueError):
         HoldToDrive(-1.0)
+
+
+def test_a_repeating_key_ends_repeat_timeout_after_its_last_press():
+    hold = HoldToDrive(0.6, repeat_timeout_s=0.2)
+    hold.press(Motion.FORWARD, 0.0)
+    assert not hold.expire(0.5)  # the terminal's delay before the first repeat
+    hold.press(Motion.FORWARD, 0.5)  # a repeat: from now on 0.2 s
+    hold.press(Motion.FORWARD, 0.53)
+    assert not hold.expire(0.72)
+    assert hold.expire(0.73)
+    hold.press(Motion.FORWARD, 1.0)  # a new press after the stop is a tap again
+    assert not hold.expire(1.5)
+    assert hold.expire(1.6)
+
+
+def test_a_different_motion_key_is_a_new_tap():
+    hold = HoldToDrive(0.6, repeat_timeout_s=0.2)
+    hold.press(Motion.FORWARD, 0.0)
+    hold.press(Motion.FORWARD, 0.5)
+    hold.press(Motion.TURN_LEFT, 0.55)
+    assert not hold.expire(1.1)
+    assert hold.expire(1.15)
+
+
+def test_repeat_timeout_is_capped_by_key_timeout():
+    hold = HoldToDrive(0.3, repeat_timeout_s=1.0)
+    hold.press(Motion.BACKWARD, 0.0)
+    hold.press(Motion.BACKWARD, 0.1)
+    assert hold.expire(0.4)
+
+
+def test_linear_and_turning_keys_step_one_speed_and_both_keys_keep_the_radius():
+    # omega_s = v_s / R = 0.5 / 0.5 = 1.0 rad/s at the start.
+    assert stepped_speeds(0.5, 0.5, Command.SPEED_UP, 1.2) == (0.55, 0.5)
+    speed, radius = stepped_speeds(0.5, 0.5, Command.LINEAR_UP, 1.2)
+    assert (speed, speed / radius) == pytest.approx((0.55, 1.0))
+    speed, radius = stepped_speeds(0.5, 0.5, Command.LINEAR_DOWN, 1.2)
+    assert (speed, speed / radius) == pytest.approx((0.455, 1.0))
+    speed, radius = stepped_speeds(0.5, 0.5, Command.TURN_UP, 1.2)
+    assert (speed, speed / radius) == pytest.approx((0.5, 1.1))
+    speed, radius = stepped_speeds(0.5, 0.5, Command.TURN_DOWN, 1.2)
+    assert (speed, speed / radius) == pytest.approx((0.5, 0.909))
+    # R stays within its range: 0.5 m/s over 0.05 m is the fastest turn, 10 rad/s.
+    assert stepped_speeds(0.5, 0.05, Command.TURN_UP, 1.2) == (0.5, 0.05)
+    assert binding_for_key('r') is Command.LINEAR_UP and binding_for_key('G') is Command.TURN_DOWN
+
+
+def test_key_map_fits_80_columns_and_names_every_bound_key():
+    lines = key_map_lines(10.0, 10.0)  # the widest figures the parameters allow
+    assert len(lines) == 4 and max(len(line) for line in lines) <= 79
+    assert lines[0] == ('Hold a key to drive; released, stops 10.00 s after a tap, 10.00 s '
+                        'after holding')
+    text = ' '.join(lines)
+    for key in 'wiasjdlqueozmc.,kxhrftg+-':
+        assert f' {key} ' in f' {text} ' or f' {key}' in text, key
+    latched = key_map_lines(0.0, 0.2)[0]
+    assert latched == 'Hold a key to drive; keys latch (key_timeout 0): space stops'
+
+
+def test_status_line_at_its_longest_is_79_columns():
+    widest = status_line('stopped', 1.2, 24.0, Motion.FORWARD_RIGHT, -1.2, -7.27)
+    assert widest == ('STOPPED | set 1.20 m/s 24.00 rad/s | keys ignored      v -1.20 w -7.27 '
+                      '| h keys')
+    running = status_line('running', 1.2, 24.0, Motion.FORWARD_RIGHT, 0.9, -1.8)
+    assert running == ('running | set 1.20 m/s 24.00 rad/s | forward-right arc v +0.90 w -1.80 '
+                       '| h keys')
+    assert len(widest) == len(running) == 79
+    assert status_line(None, 0.5, 1.0, Motion.STOP, 0.0, 0.0).startswith('no sim  | ')
+
+
+VREP_CONFIG = {'motor_model': 'vrep', 'physical_parameters': {
+    'max_acceleration_m_s2': 20.0, 'friction_coefficient': 0.8, 'caster_load_share': 0.2,
+    'trans_decel_m_s2': None}}
+
+
+def test_braking_is_the_smallest_of_ramp_motor_and_grip():
+    # Grip: 0.8 * 9.81 m/s^2 * (1 - 0.2) of the weight on the driven tyres = 6.2784 m/s^2.
+    assert braking_deceleration_m_s2(VREP_CONFIG) == pytest.approx(6.2784)
+    ramped = {'physical_parameters': dict(VREP_CONFIG['physical_parameters'],
+                                          trans_decel_m_s2=0.3)}
+    assert braking_deceleration_m_s2(ramped) == 0.3
+    assert braking_deceleration_m_s2({'motor_model': 'other'}) is None
+
+
+def test_release_note_gives_the_run_on_distance():
+    # 0.9 m/s * 0.2 s + 0.9^2 / (2 * 6.2784) = 0.18 + 0.0645 = 0.24 m.
+    note = release_note(VREP_CONFIG, 0.9, 0.6, 0.2)
+    assert note == 'motor_model vrep: brakes at 6.3 m/s^2; at 0.90 m/s a held key runs on ~0.24 m'
+    assert len(note) <= 79
+    assert release_note(VREP_CONFIG, 0.9, 0.0, 0.2) is None  # latched keys: no release

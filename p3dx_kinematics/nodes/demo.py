@@ -34,6 +34,7 @@ from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKe
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.parameter_names import undeclared_names
+from p3dx_kinematics.teleop_screen import StderrThroughScreen, TeleopScreen
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
@@ -176,9 +177,12 @@ def ros_argument_problems(nodes, set_by_demo):
 class Scenario:
     """The nodes of one scenario and the rule that says when it is over."""
 
-    def __init__(self, name, options, context, key_source=None):
+    def __init__(self, name, options, context, key_source=None, screen=None):
         """
         Create the scenario node, path_plotter and the simulator for ``name``.
+
+        ``key_source`` and ``screen`` (a TeleopScreen) are the teleop's keyboard and
+        terminal screen.
 
         In that order, so that bad input (a profile, a goal, gains, a results folder) is
         refused before a simulator exists; the nodes already made are destroyed then.
@@ -187,7 +191,7 @@ class Scenario:
         self.nodes = []
         self.set_by_demo = set()
         try:
-            self.task = self._add(_task_node(name, options, context, key_source,
+            self.task = self._add(_task_node(name, options, context, key_source, screen,
                                              self._parameters))
             # show 'auto' leaves path_plotter its default: a window when Qt can open one.
             shown = {} if options.show == 'auto' else {'show': options.show == 'true'}
@@ -257,7 +261,7 @@ class Scenario:
             node.destroy_node()
 
 
-def _task_node(name, options, context, key_source, parameters):
+def _task_node(name, options, context, key_source, screen, parameters):
     """Return the node that does scenario ``name``'s task, on sim time."""
     if name == 'profile':
         return ProfileFollowerNode(context=context, parameter_overrides=parameters(
@@ -266,9 +270,8 @@ def _task_node(name, options, context, key_source, parameters):
         return GoToPoseNode(context=context, parameter_overrides=parameters(
             goal=[options.x, options.y, options.theta], use_sim_time=True))
     return TeleopKeyboardNode(
-        key_source=key_source, status_stream=sys.stdout if sys.stdout.isatty() else None,
-        context=context, parameter_overrides=parameters(speed=options.speed,
-                                                        use_sim_time=True))
+        key_source=key_source, screen=screen, context=context,
+        parameter_overrides=parameters(speed=options.speed, use_sim_time=True))
 
 
 class _ScenarioSpinner(threading.Thread):
@@ -301,7 +304,7 @@ class _ScenarioSpinner(threading.Thread):
             self.error = error
 
 
-def run_scenario(name, options, context, latch, key_source=None):
+def run_scenario(name, options, context, latch, key_source=None, screen=None):
     """
     Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
 
@@ -309,12 +312,13 @@ def run_scenario(name, options, context, latch, key_source=None):
     thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).
     The simulator waits for its lockstep clients (path_plotter and the scenario node)
     before it starts and before every step, so the run gives the same samples as under
-    ``ros2 launch`` or in separate terminals. After a signal the robot is stopped and the
+    ``ros2 launch`` or in separate terminals. ``screen`` (teleop) is the TeleopScreen whose
+    status line the scenario's log lines go above. After a signal the robot is stopped and the
     run saved (its CSV and JSON whatever signals follow); a third signal raises
     KeyboardInterrupt out of the figures.
     """
     executor = make_executor(context=context)
-    scenario = Scenario(name, options, context, key_source)
+    scenario = Scenario(name, options, context, key_source, screen)
     for node in scenario.nodes:
         executor.add_node(node)
     spinner = _ScenarioSpinner(scenario, executor, options.timeout)
@@ -407,8 +411,13 @@ def main(args=None, key_source=None):
             if 'teleop' in options.scenarios and key_source is None:
                 key_source = stack.enter_context(TerminalKeySource(sys.stdin))
             for name in options.scenarios:
-                scenario_code, saved = run_scenario(name, options, context, latch,
-                                                    key_source)
+                # The teleop's status line stays at the bottom of this terminal: every
+                # node's log lines (fd 2) go above it while the teleop scenario runs.
+                screen = TeleopScreen(sys.stdout) \
+                    if name == 'teleop' and sys.stdout.isatty() else None
+                with StderrThroughScreen(screen) if screen else contextlib.nullcontext():
+                    scenario_code, saved = run_scenario(name, options, context, latch,
+                                                        key_source, screen)
                 results.append((name, saved))
                 code = code or scenario_code
                 if latch.stop_requested:

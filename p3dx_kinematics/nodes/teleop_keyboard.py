@@ -1,11 +1,15 @@
 """
 Drive the P3-DX from the keyboard: the ``teleop_keyboard`` node (assignment point 2).
 
-Keys (see ``teleop_commands.HELP_TEXT``) become ``cmd_vel`` twists at the general speed
-``speed`` [m/s]; the turning rate is ``speed / turn_radius``. A motion lasts while its
-key repeats and ends ``key_timeout`` seconds (node clock: simulation time) after the last
-press. The terminal reader (``TerminalKeySource``) is separate from the node, so tests
-and in-process demos give the node any object with a non-blocking ``poll()``.
+Keys (see ``teleop_commands.key_map_lines``) become ``cmd_vel`` twists at the general
+speed ``speed`` [m/s]; the turning rate is ``speed / turn_radius``. A motion lasts while
+its key repeats and ends ``key_timeout`` seconds (node clock: simulation time) after a
+single press, ``repeat_timeout`` after the last one of a repeating key. The node follows
+the simulator's ``p3dx_sim/state``: while it is paused or stopped, motion keys are
+ignored (with a note) and a motion in force is stopped, so no old key acts after Start.
+The terminal reader (``TerminalKeySource``) and the screen (``teleop_screen``) are
+separate from the node, so tests and in-process demos give the node any object with a
+non-blocking ``poll()``.
 """
 
 import json
@@ -18,12 +22,14 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics import teleop_keys
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import (declare_parameter, EXIT_OK, EXIT_USAGE, run_node,
-                                          with_sim_time_default)
+from p3dx_kinematics.nodes.common import (declare_parameter, EXIT_OK, EXIT_USAGE,
+                                          LATCHED_QOS, run_node, with_sim_time_default)
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.teleop_commands import (
-    binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HELP_TEXT, HoldToDrive, Motion,
-    stepped_speed, top_speed_m_s, turning_rate, twist_for_motion)
+    binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HoldToDrive, key_map_lines, Motion,
+    release_note, SPEED_COMMANDS, status_line, stepped_speeds, top_speed_m_s, turning_rate,
+    twist_for_motion)
+from p3dx_kinematics.teleop_screen import StderrThroughScreen, TeleopScreen
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -43,6 +49,10 @@ KEY_POLL_PERIOD_S = 0.02
 """Wall-clock period of the keyboard poll: keys must work even while sim time stands still."""
 SCENARIO_INFO_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TURN_RADIUS_RANGE_M = (0.05, 10.0)
+DRIVING_STATES = ('running', None)
+"""Simulator states in which motion keys act (None: no ``p3dx_sim/state`` seen, e.g. a
+robot or simulator without that topic)."""
 
 
 class TerminalKeySource:
@@ -106,27 +116,32 @@ class TeleopKeyboardNode(Node):
     Publishes ``cmd_vel`` (geometry_msgs/Twist) at ``publish_rate`` while a motion is in
     force and one zero twist when it ends, and ``scenario_info`` (JSON, transient-local)
     with the current speed. Serves ``~/stop`` (std_srvs/Trigger): stop now, as Space does.
-    ``finished`` completes when the user quits (Ctrl-C).
+    Follows ``p3dx_sim/state`` (paused/stopped: motion keys ignored) and ``p3dx_sim/config``
+    (the braking figure of the release note). ``finished`` completes when the user quits.
     """
 
-    def __init__(self, key_source=None, status_stream=None, geometry=None, **kwargs):
+    def __init__(self, key_source=None, screen=None, geometry=None, **kwargs):
         """
         Declare and check the parameters, then start polling ``key_source``.
 
         ``key_source``: an object whose ``poll()`` returns key names (teleop_keys), or
-        None for no keyboard (speed changes still work). ``status_stream``: a text
-        stream for the one-line status display and the help, or None.
+        None for no keyboard (speed changes still work). ``screen``: a
+        ``teleop_screen.TeleopScreen`` for the key map, the notes and the status line,
+        or None.
         """
         super().__init__(NODE_NAME, **kwargs)
         self._geometry = geometry or DifferentialDriveGeometry()
         self.top_speed_m_s = top_speed_m_s(self._geometry)
         self._key_source = key_source
-        self._status_stream = status_stream
-        self._status_shown = False
+        self._screen = screen
         self._declare_parameters()
         self._speed_m_s = self.get_parameter('speed').value
         self._turn_radius_m = self.get_parameter('turn_radius').value
-        self._hold = HoldToDrive(self.get_parameter('key_timeout').value)
+        self._hold = HoldToDrive(self.get_parameter('key_timeout').value,
+                                 self.get_parameter('repeat_timeout').value)
+        self.sim_state = None
+        self._sim_config = None
+        self._ignored_note_shown = False
         self._speeds_used = [self._speed_m_s]
         self.finished = Future()
         self.exit_code = EXIT_OK
@@ -145,10 +160,14 @@ class TeleopKeyboardNode(Node):
         self._publish_timer = self.create_timer(period_s, self._on_publish_timer)
         self._key_timer = self.create_timer(KEY_POLL_PERIOD_S, self._poll_keys,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(
-            f'speed {self._speed_m_s:.2f} m/s, turning rate '
-            f'{turning_rate(self._speed_m_s, self._turn_radius_m):.2f} rad/s, key_timeout '
-            f'{self._hold.key_timeout_s:.2f} s; press h for help')
+        self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
+        self.create_subscription(String, 'p3dx_sim/config', self._on_sim_config, LATCHED_QOS)
+        if self._screen is not None:
+            self._show_key_map()
+        else:
+            self.get_logger().info(
+                f'speed {self._speed_m_s:.2f} m/s, turning rate {self.turn_rate_rad_s:.2f} '
+                f'rad/s, key_timeout {self._hold.key_timeout_s:.2f} s')
         self._show_status()
 
     # ---- parameters -------------------------------------------------------------------
@@ -160,9 +179,15 @@ class TeleopKeyboardNode(Node):
              f'({top:.2f} m/s = wheel_radius * max_wheel_speed); changeable at runtime',
              (0.0, top), False),
             ('key_timeout', 0.6, 'hold to drive: a motion ends this long [s, node clock] '
-             'after the last key press; 0 latches it until another key', (0.0, 10.0), False),
+             'after a single key press (longer than the delay before the first '
+             'key repeat of a terminal); 0 latches it until another key', (0.0, 10.0),
+             False),
+            ('repeat_timeout', 0.2, 'a motion whose key repeats ends this long [s, node '
+             'clock] after the last repeat (longer than the repeat interval, 30-50 ms); '
+             'at most key_timeout is used', (0.01, 10.0), False),
             ('turn_radius', DEFAULT_TURN_RADIUS_M, 'turning rate = speed / turn_radius '
-             '[m]; the forward arcs are circles of this radius', (0.05, 10.0), False),
+             '[m]; the forward arcs are circles of this radius; t/g and r/f change it',
+             TURN_RADIUS_RANGE_M, False),
             ('publish_rate', 10.0, 'cmd_vel rate [Hz, node clock] while a motion is in force',
              (1.0, 100.0), True),
         ]
@@ -175,7 +200,8 @@ class TeleopKeyboardNode(Node):
 
     def _parameter_problem(self, name, value):
         """Return why ``value`` is not acceptable for parameter ``name``, or None."""
-        if name not in ('speed', 'key_timeout', 'turn_radius', 'publish_rate'):
+        if name not in ('speed', 'key_timeout', 'repeat_timeout', 'turn_radius',
+                        'publish_rate'):
             return None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             return f'{name} must be a number, got {value!r}'
@@ -184,7 +210,7 @@ class TeleopKeyboardNode(Node):
                     f'speed), got {value!r}; use space to stop')
         if name == 'key_timeout' and not value >= 0.0:
             return f'key_timeout must be >= 0 s (0 latches), got {value!r}'
-        if name in ('turn_radius', 'publish_rate') and not value > 0.0:
+        if name in ('repeat_timeout', 'turn_radius', 'publish_rate') and not value > 0.0:
             return f'{name} must be > 0, got {value!r}'
         return None
 
@@ -205,6 +231,8 @@ class TeleopKeyboardNode(Node):
                 self._turn_radius_m = float(parameter.value)
             elif parameter.name == 'key_timeout':
                 self._hold.key_timeout_s = float(parameter.value)
+            elif parameter.name == 'repeat_timeout':
+                self._hold.repeat_timeout_s = float(parameter.value)
         if self._hold.moving:
             self._publish_current_twist()
         self._show_status()
@@ -215,6 +243,11 @@ class TeleopKeyboardNode(Node):
     def speed_m_s(self):
         """Return the general speed [m/s] in force."""
         return self._speed_m_s
+
+    @property
+    def turn_rate_rad_s(self):
+        """Return the turning rate omega_s = speed / turn_radius [rad/s] in force."""
+        return turning_rate(self._speed_m_s, self._turn_radius_m)
 
     @property
     def motion(self):
@@ -230,20 +263,56 @@ class TeleopKeyboardNode(Node):
         """Act on one key name, as if it had been typed."""
         binding = binding_for_key(key)
         if isinstance(binding, Motion):
+            if binding is not Motion.STOP and self.sim_state not in DRIVING_STATES:
+                self._note_ignored_key(key)
+                return
             changed = self._hold.press(binding, self._now_s())
             if changed or binding is Motion.STOP:
                 self._publish_current_twist()
                 self._show_status()
-        elif binding in (Command.SPEED_UP, Command.SPEED_DOWN):
-            new_speed = stepped_speed(self._speed_m_s, binding, self.top_speed_m_s)
-            result = self.set_parameters([Parameter('speed', Parameter.Type.DOUBLE,
-                                                    new_speed)])[0]
+        elif binding in SPEED_COMMANDS:
+            speed, radius = stepped_speeds(self._speed_m_s, self._turn_radius_m, binding,
+                                           self.top_speed_m_s, TURN_RADIUS_RANGE_M)
+            result = self.set_parameters_atomically([
+                Parameter('speed', Parameter.Type.DOUBLE, speed),
+                Parameter('turn_radius', Parameter.Type.DOUBLE, radius)])
             if not result.successful:
-                self.get_logger().warning(f'speed not changed: {result.reason}')
+                self._note(f'speed not changed: {result.reason}')
         elif binding is Command.HELP:
-            self._write_lines(HELP_TEXT)
+            self._show_key_map()
         elif binding is Command.QUIT:
             self.stop_and_finish()
+
+    def _note_ignored_key(self, key):
+        """Say once per pause or stop that motion keys do nothing until the sim runs."""
+        if not self._ignored_note_shown:
+            self._ignored_note_shown = True
+            shown = 'space' if key == ' ' else key
+            self._note(f'key {shown} ignored: the simulation is {self.sim_state}; Start it '
+                       '(speed_gui, p3dx_ctl start)')
+
+    def _on_sim_state(self, msg):
+        state = msg.data
+        if state == self.sim_state:
+            return
+        self.sim_state = state
+        self._ignored_note_shown = False
+        if state not in DRIVING_STATES:
+            # A twist sent before the pause would act after Start: cancel it now.
+            self._hold.stop()
+            self._publish_twist(0.0, 0.0)
+        self._show_status()
+
+    def _on_sim_config(self, msg):
+        try:
+            self._sim_config = json.loads(msg.data)
+        except ValueError:
+            self._sim_config = None
+            return
+        note = release_note(self._sim_config, self._speed_m_s, self._hold.key_timeout_s,
+                            self._hold.repeat_timeout_s)
+        if note is not None:
+            self._note(note)
 
     def stop_and_finish(self):
         """Stop the robot (one zero twist) and complete ``finished``."""
@@ -271,9 +340,8 @@ class TeleopKeyboardNode(Node):
             self._publish_twist(0.0, 0.0)
         except Exception:  # noqa: B902 -- the context may already be gone (SIGINT)
             pass
-        if self._status_shown:
-            self._write('\n')
-            self._status_shown = False
+        if self._screen is not None:
+            self._screen.end()
 
     # ---- timers -----------------------------------------------------------------------
 
@@ -324,27 +392,25 @@ class TeleopKeyboardNode(Node):
         self._scenario_publisher.publish(String(data=json.dumps(info)))
 
     def status_text(self):
-        """Return the status line: speed, motion, twist."""
-        linear, angular = self.current_twist()
-        return (f'speed {self._speed_m_s:.2f} m/s | {self._hold.motion.label:<17} '
-                f'v {linear:+.2f} m/s  w {angular:+.2f} rad/s | h help, Ctrl-C quit')
+        """Return the status line: simulator state, speeds, motion, twist (<= 79 chars)."""
+        return status_line(self.sim_state, self._speed_m_s, self.turn_rate_rad_s,
+                           self._hold.motion, *self.current_twist())
 
     def _show_status(self):
-        if self._status_stream is not None:
-            self._write('\r' + self.status_text() + '\x1b[K')
-            self._status_shown = True
+        if self._screen is not None:
+            self._screen.show_status(self.status_text())
 
-    def _write_lines(self, text):
-        if self._status_stream is not None:
-            self._write('\r\x1b[K' + text + '\n')
-            self._show_status()
+    def _show_key_map(self):
+        if self._screen is not None:
+            self._screen.write_lines(key_map_lines(self._hold.key_timeout_s,
+                                                   self._hold.repeat_timeout_s))
 
-    def _write(self, text):
-        try:
-            self._status_stream.write(text)
-            self._status_stream.flush()
-        except (OSError, ValueError):
-            self._status_stream = None
+    def _note(self, text):
+        """Show one line above the status line (or log it when there is no screen)."""
+        if self._screen is not None:
+            self._screen.write_lines([text])
+        else:
+            self.get_logger().info(text)
 
 
 def main(args=None):
@@ -353,11 +419,12 @@ def main(args=None):
         print(NO_TTY_MESSAGE, file=sys.stderr)
         return EXIT_USAGE
     args = with_sim_time_default(args)
+    screen = TeleopScreen(sys.stdout)
     try:
         terminal = TerminalKeySource(sys.stdin)
-        with terminal:
+        with terminal, StderrThroughScreen(screen):
             return run_node(lambda _args: TeleopKeyboardNode(key_source=terminal,
-                                                             status_stream=sys.stdout), args)
+                                                             screen=screen), args)
     except termios.error as error:
         print(f'{NO_TTY_MESSAGE} ({error})', file=sys.stderr)
         return EXIT_USAGE
