@@ -570,8 +570,14 @@ class LiveWindow:
     HEADROOM = 0.3
 
     def __init__(self, get_snapshot, should_quit, with_error=True, with_goal=False,
-                 redraw_rate_hz=10.0, title='path_plotter', run_over=None, hold=False):
-        """Create the Qt application, the window, its canvases and the timer (not shown)."""
+                 redraw_rate_hz=10.0, title='path_plotter', run_over=None, hold=False,
+                 on_hold=None):
+        """
+        Create the Qt application, the window, its canvases and the timer (not shown).
+
+        ``on_hold()`` (optional) is called once when a finished run's window starts to hold,
+        so that the terminal can say so too.
+        """
         from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
         from PyQt5 import QtCore, QtWidgets
 
@@ -581,6 +587,7 @@ class LiveWindow:
         self._run_over = run_over or (lambda: False)
         self.hold = bool(hold)
         self.holding = False
+        self._on_hold = on_hold or (lambda: None)
         self._period_ms = max(1, int(round(1000.0 / redraw_rate_hz)))
         self.plots = [TrajectoryPlot()]
         if with_error:
@@ -632,6 +639,7 @@ class LiveWindow:
             self.holding = True
             self.status.setText(self.status.text() + '   |   run over, results saved: '
                                 'close this window to go on')
+            self._on_hold()
         start = time.monotonic()
         snapshot = self._get_snapshot()
         if snapshot is not None:

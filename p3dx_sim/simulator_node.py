@@ -518,12 +518,22 @@ class SimulatorNode(Node):
         return response
 
     def _on_stop(self, request, response):
-        self.physics.set_wheel_targets(0.0, 0.0)
         response.success = True
-        response.message = 'already stopped' if self.state == STOPPED else 'stopped'
-        if self.state != STOPPED:
-            self._set_state(STOPPED)
+        response.message = self.stop_run()
         return response
+
+    def stop_run(self):
+        """
+        End the run as the ``p3dx_sim/stop`` service does; return what happened, in words.
+
+        For an owner in the same process and executor thread (p3dx_demo): the wheel set
+        points go to zero and the state to ``stopped``, which makes path_plotter save.
+        """
+        self.physics.set_wheel_targets(0.0, 0.0)
+        if self.state == STOPPED:
+            return 'already stopped'
+        self._set_state(STOPPED)
+        return 'stopped'
 
     def _on_reset(self, request, response):
         self._reset_run()

@@ -44,6 +44,8 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 SCENARIOS = ('profile', 'go_to_pose', 'teleop')
+SAVE_WAIT_AFTER_QUIT_S = 10.0
+"""How long [s, wall clock] a teleop scenario waits for its run to be saved after the quit."""
 GO_TO_POSE_START = (0.0, 0.0, -math.pi)
 NO_TTY_MESSAGE_DEMO = (
     'p3dx_demo teleop reads the keyboard and needs an interactive terminal (stdin is not '
@@ -201,6 +203,7 @@ class Scenario:
         self.name = name
         self.nodes = []
         self.set_by_demo = set()
+        self._quit_at = self._saves_at_quit = None
         try:
             self.task = self._add(_task_node(name, options, context, key_source, screen,
                                              self._parameters))
@@ -249,15 +252,25 @@ class Scenario:
 
     def is_over(self):
         """
-        Return whether the scenario has ended.
+        Return whether the scenario has ended (called in the executor's thread).
 
-        profile and go_to_pose end when their task is done and the results are saved;
-        teleop ends when the driver quits. A stop of the simulation (speed_gui's Stop) saves
-        that run into its folder, and the next Start begins a new run in a new folder.
+        profile and go_to_pose end when their task is done and the results are saved.
+        teleop ends when the driver quits: the simulation is then stopped, so that
+        path_plotter saves the run at once (a held live window shows a saved run) and it
+        ends where the driver left it. A stop of the simulation before (speed_gui's Stop)
+        saves that run into its folder, and the next Start begins a new run in a new folder.
         """
         task_done = self.task.finished.done()
         if self.name == 'teleop':
-            return task_done
+            if not task_done:
+                return False
+            if self._quit_at is None:
+                self._quit_at = time.monotonic()
+                self._saves_at_quit = len(self.plotter.saved_runs)
+                self.simulator.stop_run()
+            return (len(self.plotter.saved_runs) > self._saves_at_quit
+                    or bool(self.plotter.failed_saves) or not self.plotter.has_unsaved_data
+                    or time.monotonic() - self._quit_at > SAVE_WAIT_AFTER_QUIT_S)
         # A failed task (e.g. the sim was reset) does not stop the sim: save on destroy.
         return task_done and (self.results_written() or self.task.exit_code != EXIT_OK)
 

@@ -488,7 +488,8 @@ def run_live_window(node, should_quit, run_over=None):
                         with_goal=node.scenario == 'go_to_pose',
                         redraw_rate_hz=node.redraw_rate_hz,
                         title=f'path_plotter ({node.scenario})', run_over=run_over,
-                        hold=node.hold)
+                        hold=node.hold, on_hold=lambda: node.get_logger().info(
+                            'run over: the live window stays open until you close it'))
     window.run()
     return window
 
