@@ -568,7 +568,7 @@ def main(args=None):
     SIGINT, SIGTERM and SIGHUP end it within ``SPIN_SLICE_S`` whatever its state (run_node
     spins in slices), with the wheels' set points zeroed.
     """
-    return run_node(lambda _args: SimulatorNode(), args)
+    return run_node(lambda _args: SimulatorNode(), 'simulator', args)
 
 
 if __name__ == '__main__':

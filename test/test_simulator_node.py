@@ -440,7 +440,7 @@ def test_main_reports_an_invalid_parameter_in_one_line_and_exits_2():
         cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=30)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith('error: parameter wheel_radius')
+    assert len(lines) == 1 and lines[0].startswith('simulator: error: parameter wheel_radius')
 
 
 def test_odom_twist_of_a_robot_come_to_rest_is_exactly_zero(make_sim):

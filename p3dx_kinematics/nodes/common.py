@@ -195,16 +195,22 @@ def with_sim_time_default(args):
     return args
 
 
-def init_rclpy(args, **init_options):
+def print_error(program, message):
+    """Print a user mistake as one line on stderr: ``<program>: error: <message>``."""
+    print(f'{program}: error: {message}', file=sys.stderr)
+
+
+def init_rclpy(args, program, **init_options):
     """
     Call ``rclpy.init``; return False after one error line if rcl rejects the ROS arguments.
 
-    ``init_options`` go to ``rclpy.init`` (``context``, ``signal_handler_options``).
+    ``program`` names the executable in that line; ``init_options`` go to ``rclpy.init``
+    (``context``, ``signal_handler_options``).
     """
     try:
         rclpy.init(args=args, **init_options)
     except rclpy_implementation.RCLError as error:
-        print(f'error: invalid ROS arguments: {str(error).splitlines()[0]}', file=sys.stderr)
+        print_error(program, f'invalid ROS arguments: {str(error).splitlines()[0]}')
         return False
     return True
 
@@ -337,11 +343,12 @@ def _say(message):
         print(message, file=sys.stderr)
 
 
-def run_node(node_factory, args=None, executor_factory=make_executor):
+def run_node(node_factory, program, args=None, executor_factory=make_executor):
     """
     Run one node the ROS 2 way and return the process exit code.
 
-    ``node_factory(args)`` builds the node (after ``rclpy.init``). A node with a
+    ``node_factory(args)`` builds the node (after ``rclpy.init``); ``program`` (the
+    executable's name) starts its error lines. A node with a
     ``finished`` attribute (an rclpy Future) is spun until that future is done and the
     process exits with the node's ``exit_code``; other nodes spin until a signal. A node
     with a ``run_in_main_thread(executor, should_stop)`` method (a GUI) runs it instead of
@@ -360,7 +367,7 @@ def run_node(node_factory, args=None, executor_factory=make_executor):
     for SIGTERM, 129 for SIGHUP), as does one whose ``shutdown()`` a third signal aborts.
     Once built, the node warns about every parameter it was given but does not declare.
     """
-    if not init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO):
+    if not init_rclpy(args, program, signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
     latch = SignalLatch()
     node = None
@@ -389,7 +396,7 @@ def run_node(node_factory, args=None, executor_factory=make_executor):
                 f'interrupted by {signal.Signals(latch.received).name}: robot stopped')
             code = latch.exit_code
     except InputError as error:
-        print(f'error: {error}', file=sys.stderr)
+        print_error(program, error)
         code = EXIT_USAGE
     except (KeyboardInterrupt, ExternalShutdownException):
         code = latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED

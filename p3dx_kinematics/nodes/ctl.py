@@ -154,7 +154,7 @@ class ControlNode(Node):
 def main(args=None):
     """Run one p3dx_ctl command; return the exit code."""
     argv = sys.argv if args is None else list(args)
-    return run_node(lambda _args: ControlNode(parse_command_line(argv)), argv)
+    return run_node(lambda _args: ControlNode(parse_command_line(argv)), 'p3dx_ctl', argv)
 
 
 if __name__ == '__main__':

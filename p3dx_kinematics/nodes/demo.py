@@ -477,7 +477,7 @@ def main(args=None, key_source=None):
         return EXIT_USAGE
     results_dir = options.results_dir or str(default_results_directory())
     context = rclpy.Context()
-    if not init_rclpy(argv[:1] + ros_arguments, context=context,
+    if not init_rclpy(argv[:1] + ros_arguments, 'p3dx_demo', context=context,
                       signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
     latch = SignalLatch()

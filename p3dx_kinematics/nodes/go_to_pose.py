@@ -546,7 +546,8 @@ def main(args=None):
     ``args`` is argv-like (program name first), default ``sys.argv``.
     """
     argv = with_sim_time_default(args)
-    return run_node(lambda _args: GoToPoseNode(goal_override=positional_goal(argv)), argv)
+    return run_node(lambda _args: GoToPoseNode(goal_override=positional_goal(argv)),
+                    'go_to_pose', argv)
 
 
 if __name__ == '__main__':

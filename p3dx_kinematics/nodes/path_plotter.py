@@ -496,7 +496,8 @@ def run_live_window(node, should_quit, run_over=None):
 
 def main(args=None):
     """Run the path_plotter node on sim time (unless the arguments say); return the exit code."""
-    return run_node(lambda _args: PathPlotterNode(), with_sim_time_default(args))
+    return run_node(lambda _args: PathPlotterNode(), 'path_plotter',
+                    with_sim_time_default(args))
 
 
 if __name__ == '__main__':

@@ -397,7 +397,8 @@ def main(args=None):
     """Run the node; ``args`` is argv-like (program name first), default ``sys.argv``."""
     argv = sys.argv if args is None else list(args)
     return run_node(
-        lambda _args: ProfileFollowerNode(profile_override=positional_profile(argv)), argv)
+        lambda _args: ProfileFollowerNode(profile_override=positional_profile(argv)),
+        'profile_follower', argv)
 
 
 if __name__ == '__main__':

@@ -20,7 +20,7 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import declare_parameter, EXIT_OK, EXIT_USAGE, init_rclpy, \
-    warn_undeclared_parameters
+    print_error, warn_undeclared_parameters
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.teleop_commands import top_speed_m_s
@@ -323,7 +323,7 @@ def main(args=None):
     if window_problem is not None:
         print(f'speed_gui: {window_problem}', file=sys.stderr)
         return EXIT_USAGE
-    if not init_rclpy(args, signal_handler_options=SignalHandlerOptions.NO):
+    if not init_rclpy(args, 'speed_gui', signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
     node = None
     spinner = None
@@ -345,7 +345,7 @@ def main(args=None):
         code = application.exec_()
         controller.close()
     except InputError as error:
-        print(f'error: {error}', file=sys.stderr)
+        print_error('speed_gui', error)
         code = EXIT_USAGE
     except KeyboardInterrupt:
         pass

@@ -424,7 +424,8 @@ def main(args=None):
         terminal = TerminalKeySource(sys.stdin)
         with terminal, StderrThroughScreen(screen):
             return run_node(lambda _args: TeleopKeyboardNode(key_source=terminal,
-                                                             screen=screen), args)
+                                                             screen=screen),
+                            'teleop_keyboard', args)
     except termios.error as error:
         print(f'{NO_TTY_MESSAGE} ({error})', file=sys.stderr)
         return EXIT_USAGE
