@@ -65,7 +65,7 @@ def qt_app():
 @pytest.fixture(scope='session')
 def ros2_env(tmp_path_factory):
     """
-    Return the environment of a colcon-built workspace with the real ``ros2``, or skip.
+    Yield the environment of a colcon-built workspace with the real ``ros2``, or skip.
 
     The package is built from this checkout into a temporary workspace, as a Jazzy user
     does, and ``install/local_setup.bash`` is sourced for the environment.
@@ -90,4 +90,8 @@ def ros2_env(tmp_path_factory):
     sourced = subprocess.run(
         ['bash', '-c', f'source {workspace}/install/local_setup.bash && env -0'],
         env=env, check=True, capture_output=True, timeout=60).stdout.decode()
-    return dict(entry.split('=', 1) for entry in sourced.split('\0') if '=' in entry)
+    ros2_environment = dict(entry.split('=', 1) for entry in sourced.split('\0') if '=' in entry)
+    yield ros2_environment
+    # The ros2 commands start a daemon on first use; it must not outlive the suite.
+    subprocess.run([str(bin_dir / 'ros2'), 'daemon', 'stop'], env=ros2_environment,
+                   capture_output=True, timeout=60)
