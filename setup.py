@@ -36,6 +36,7 @@ setup(
             'pose_calculator = p3dx_kinematics.pose_calculator:main',
             'p3dx_demo = p3dx_kinematics.nodes.demo:main',
             'p3dx_ctl = p3dx_kinematics.nodes.ctl:main',
+            'p3dx_replay = p3dx_kinematics.handin.replay_cli:main',
         ],
     },
 )
