@@ -11,7 +11,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with, rviz_actions
+from p3dx_kinematics.launch_support import end_launch_with, plotter_shutdown_wait, \
+    rviz_actions, video_argument
 
 
 def _argument(name, value_type):
@@ -49,6 +50,7 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'run_name', default_value='',
             description='suffix of the run folder (letters, digits, ".", "_", "-")'),
+        video_argument(),
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
@@ -69,7 +71,9 @@ def generate_launch_description():
                 'results_dir': _argument('results_dir', str),
                 'run_name': _argument('run_name', str),
                 'show': _argument('show', bool),
-            }]),
+                'video': _argument('video', bool),
+            }],
+            sigterm_timeout=plotter_shutdown_wait()),
         *rviz_actions(),
         end_launch_with(scenario_node),
     ])

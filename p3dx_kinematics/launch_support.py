@@ -11,7 +11,7 @@ from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunc
     RegisterEventHandler
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration
+from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
 
@@ -30,6 +30,34 @@ def end_launch_with(scenario_node):
                                'ending the launch')
         return [EmitEvent(event=Shutdown(reason=f'{event.action.name} finished'))]
     return RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))
+
+
+# How long [s] ``ros2 launch`` waits, after its SIGINT at the end, before it sends path_plotter
+# SIGTERM: with video:=true it is still rendering run.mp4 (about 20 s for a 53 s run);
+# otherwise launch's default.
+VIDEO_SHUTDOWN_WAIT_S = 180.0
+DEFAULT_SHUTDOWN_WAIT_S = 5.0
+
+
+def video_argument():
+    """Return the ``video`` launch argument (path_plotter's parameter ``video``)."""
+    return DeclareLaunchArgument(
+        'video', default_value='false',
+        description='also write run.mp4 into the run folder at the end (p3dx_replay), after '
+                    'the PNG/CSV/JSON results')
+
+
+def plotter_shutdown_wait():
+    """
+    Return path_plotter's ``sigterm_timeout``: long enough for its video when video:=true.
+
+    The launch ends when the scenario node ends and sends SIGINT to path_plotter, which may
+    then still be writing the video; a SIGTERM and a SIGKILL after launch's usual 5 s would
+    cut it short.
+    """
+    return PythonExpression([
+        f"'{VIDEO_SHUTDOWN_WAIT_S}' if '", LaunchConfiguration('video'),
+        f"'.strip().lower() in ('true', '1') else '{DEFAULT_SHUTDOWN_WAIT_S}'"])
 
 
 def rviz_actions():

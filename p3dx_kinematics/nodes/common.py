@@ -325,6 +325,12 @@ def abort_deferred():
     return latch.deferring_abort() if latch is not None else contextlib.nullcontext()
 
 
+def abort_requested():
+    """Return whether a third signal asked to abort what is left (asked from any thread)."""
+    latch = SignalLatch.installed
+    return latch is not None and latch.count >= latch.ABORT_COUNT
+
+
 def abort_if_requested():
     """Raise KeyboardInterrupt if a third signal came during an ``abort_deferred`` block."""
     if SignalLatch.installed is not None:

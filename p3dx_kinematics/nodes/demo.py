@@ -5,6 +5,7 @@
 go-to-pose scenario, each with the simulator, the scenario node and path_plotter in one
 executor, and prints a table of the metrics at the end. The arguments are those of the
 launch files, written ``name:=value`` as for ``ros2 launch`` (or ``--name value``);
+``video:=true`` adds each run's video (``run.mp4``, see ``p3dx_replay``) to its folder;
 ``--ros-args ...`` is passed on to every node; a parameter that no node of the scenario
 declares, or one that p3dx_demo sets itself (``-p results_dir:=X``: write
 ``results_dir:=X``), is refused before the simulator runs. The teleop scenario runs
@@ -55,6 +56,7 @@ DEMO_ARGUMENT_HINT = {
     'real_time_factor': 'write real_time_factor:={value} before --ros-args',
     'motor_model': 'write motor_model:={value} before --ros-args',
     'run_name': 'write run_name:={value} before --ros-args',
+    'video': 'write video:={value} before --ros-args',
     'goal': 'write the goal as x:=... y:=... theta:=... before --ros-args',
 }
 
@@ -89,6 +91,9 @@ def build_argument_parser():
     parser.add_argument('--show', type=str.lower, choices=('true', 'false', 'auto'),
                         default='auto',
                         help='live plot window (auto: when a display exists)')
+    parser.add_argument('--video', type=str.lower, choices=('true', 'false'), default='false',
+                        help='also write run.mp4 into each run folder (p3dx_replay), after '
+                             'the data files and figures')
     parser.add_argument('--timeout', type=float, default=600.0,
                         help='wall-clock safety limit per scenario [s]')
     return parser
@@ -194,7 +199,7 @@ class Scenario:
             self.plotter = self._add(PathPlotterNode(
                 context=context, parameter_overrides=self._parameters(
                     scenario=name, results_dir=options.results_dir, use_sim_time=True,
-                    run_name=options.run_name, **shown)))
+                    run_name=options.run_name, video=options.video == 'true', **shown)))
             initial_pose = options.start or (
                 GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0))
             # The simulator starts once its lockstep clients are there: path_plotter, and

@@ -13,7 +13,8 @@ sample) and the run is complete, that is the exact model has reached the last od
 and the scenario node's final ``scenario_info`` is in, it writes
 ``<scenario>_trajectory.png``, ``<scenario>_error.png`` (not for teleop),
 ``<scenario>_controller.png`` (go_to_pose), ``<scenario>_trajectory.csv`` and
-``<scenario>_metrics.json`` into the run's own folder,
+``<scenario>_metrics.json`` into the run's own folder (and with ``video`` true, last,
+``run.mp4``: ``p3dx_kinematics.handin.video``),
 ``results_dir/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (``p3dx_kinematics.run_folders``;
 ``results_dir/<scenario>/latest`` points at the newest); on shutdown (Ctrl-C, SIGTERM) it
 saves what it has. A run of fewer than two samples is never saved.
@@ -36,7 +37,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import abort_deferred, abort_if_requested, \
-    declare_parameter, LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, run_node, \
+    abort_requested, declare_parameter, LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, run_node, \
     spin_in_slices, stamp_to_seconds, with_sim_time_default
 from p3dx_kinematics.nodes.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
@@ -121,6 +122,10 @@ class PathPlotterNode(Node):
         self.redraw_rate_hz = declare_parameter(
             self, 'redraw_rate', 10.0, 'Live window redraw rate [Hz] (wall clock)',
             value_range=(0.5, 60.0), read_only=True)
+        self.video = declare_parameter(
+            self, 'video', False,
+            'Also write run.mp4 into the run folder, after the CSV, JSON and PNGs (the '
+            'video of p3dx_replay: about 20 s of rendering for a 53 s run)', read_only=True)
         lockstep = declare_parameter(
             self, 'lockstep', True,
             'Answer every odom sample (lockstep client): the simulator never runs ahead of '
@@ -409,6 +414,9 @@ class PathPlotterNode(Node):
                 self.run_folders.point_latest(folder)
             abort_if_requested()
             paths.update(writer.write_figures(recording, error_plot=self.scenario != 'teleop'))
+            if self.video:
+                abort_if_requested()
+                paths.update(self._write_video(folder))
         except Exception as error:  # noqa: B902 - a failed save must not end the recording
             detail = str(error) if isinstance(error, InputError) else repr(error)
             message = f'results of run {run_index} not (all) saved: {detail}'
@@ -428,6 +436,21 @@ class PathPlotterNode(Node):
             + ('' if error_m is None else f', final position error {error_m:.4f} m')
             + f', into {folder}')
         return saved
+
+    def _write_video(self, folder):
+        """Render ``folder/run.mp4`` from the files just written; return ``{'video': path}``."""
+        from p3dx_kinematics.handin.video import render_run_folder, VideoAborted
+
+        try:
+            # A third signal ends the rendering between two frames (any thread).
+            result = render_run_folder(folder, should_abort=abort_requested)
+        except VideoAborted:
+            self.get_logger().warning(f'video of {folder} aborted by a signal; the data '
+                                      'files and figures are saved')
+            return {}
+        if result.warning:
+            self.get_logger().warning(result.warning)
+        return {'video': result.path}
 
     def run_in_main_thread(self, executor, should_stop):
         """
