@@ -30,6 +30,11 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pyqt5</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- p3dx_replay's GIF fallback (Pillow; matplotlib needs it too). -->
+  <exec_depend>python3-pil</exec_depend>
+  <!-- imageio-ffmpeg (the ffmpeg of p3dx_replay and video:=true) is a pip dependency:
+       rosdep has no key for it. Install it with `pip install imageio-ffmpeg` (see
+       requirements.txt); without it an ffmpeg on the PATH is used, else a GIF is written. -->
   <!-- pymunk (the simulator's physics engine) is a pip dependency: rosdistro's
        rosdep/python.yaml has no key for it (no python3-pymunk, no python3-pymunk-pip),
        and an unknown key would make `rosdep install` fail for the whole workspace.

@@ -3,6 +3,7 @@
 import json
 import math
 
+import imageio_ffmpeg
 from p3dx_kinematics.nodes import demo
 from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_UP
 import pytest
@@ -178,3 +179,19 @@ def test_goal_and_start_take_number_expressions_and_errors_name_the_argument(cap
     assert 'theta:=pj' in capsys.readouterr().err
     assert demo.main(['p3dx_demo', 'go_to_pose', 'start:=1,2', 'show:=false']) == 2
     assert 'start:=1,2: expected x,y,theta' in capsys.readouterr().err
+
+
+def test_video_true_writes_run_mp4_after_the_data_files_and_figures(tmp_path):
+    # A goal 1.5 m behind the start (0, 0, -pi): a run of a few seconds.
+    assert run_demo(tmp_path, 'go_to_pose', 'x:=1.5', 'y:=0', 'theta:=0', 'video:=true') == 0
+    folder = latest_run(tmp_path, 'go_to_pose')
+    video_path = folder / 'run.mp4'
+    metrics = read_metrics(tmp_path, 'go_to_pose')
+    data = [folder / f'go_to_pose_{kind}' for kind in
+            ('trajectory.csv', 'metrics.json', 'trajectory.png', 'error.png')]
+    assert all(path.stat().st_mtime_ns <= video_path.stat().st_mtime_ns for path in data)
+    meta = next(imageio_ffmpeg.read_frames(str(video_path)))
+    assert meta['codec'] == 'h264' and meta['size'] == (1280, 720)
+    # 20 fps, real speed: the sim duration plus at most two frames.
+    assert metrics['sim_duration_s'] < meta['duration'] <= metrics['sim_duration_s'] + 0.1
+    assert not list(folder.glob('.*.tmp'))

@@ -18,7 +18,7 @@ SMALL = (640, 360)
 
 def straight_run(folder, duration_s=3.0, exact_only=False):
     """
-    A run of ``duration_s`` at 50 Hz: the robot drives along x_I at 1 m/s from (0, 0).
+    Write a run of ``duration_s`` at 50 Hz: the robot drives along x_I at 1 m/s from (0, 0).
 
     The exact model keeps 5 cm ahead; the goal is at (3, 0) heading +y.
     """
@@ -119,8 +119,8 @@ def test_frame_times_end_on_the_last_sample():
     assert video.frame_times_s(0.0, 1.1, fps=2.0, speed=1.0).tolist() == [0.0, 0.5, 1.0, 1.1]
 
 
-def test_without_ffmpeg_an_animated_gif_is_written_with_one_warning(tmp_path, monkeypatch,
-                                                                   capsys):
+def test_without_ffmpeg_an_animated_gif_is_written_with_one_warning(
+        tmp_path, monkeypatch, capsys):
     folder = straight_run(tmp_path / 'run')
     monkeypatch.setattr(video, 'find_ffmpeg', lambda: None)
     code = replay_cli.main([str(folder), '--size', '320x180'])
@@ -149,16 +149,16 @@ def test_the_cli_writes_run_mp4_into_the_run_folder_and_says_so(tmp_path, capsys
     (['--out', 'nowhere/x.mp4'], 'no folder'),
     (['--out', 'x.avi'], 'expected a file name ending in .mp4'),
 ])
-def test_bad_options_are_one_error_line_exit_2_and_leave_no_file(tmp_path, monkeypatch, capsys,
-                                                                 arguments, message):
+def test_bad_options_are_one_error_line_exit_2_and_leave_no_file(
+        tmp_path, monkeypatch, capsys, arguments, message):
     folder = straight_run(tmp_path / 'run', duration_s=0.2)
     monkeypatch.chdir(tmp_path)
     assert replay_cli.main([str(folder), *arguments]) == 2
     err = capsys.readouterr().err
     assert err.startswith('p3dx_replay: error: ') and err.count('\n') == 1
     assert message in err
-    assert sorted(p.name for p in folder.iterdir()) == ['go_to_pose_metrics.json',
-                                                       'go_to_pose_trajectory.csv']
+    assert sorted(p.name for p in folder.iterdir()) == [
+        'go_to_pose_metrics.json', 'go_to_pose_trajectory.csv']
 
 
 def test_a_folder_that_is_no_run_is_refused_in_one_line(tmp_path, capsys):
@@ -188,5 +188,5 @@ def test_an_abort_between_frames_writes_nothing(tmp_path):
     with pytest.raises(video.VideoAborted):
         video.render_video(load_run(folder), folder / 'run.mp4', size_px=(320, 180),
                            should_abort=abort_at_the_fifth_frame)
-    assert sorted(p.name for p in folder.iterdir()) == ['go_to_pose_metrics.json',
-                                                       'go_to_pose_trajectory.csv']
+    assert sorted(p.name for p in folder.iterdir()) == [
+        'go_to_pose_metrics.json', 'go_to_pose_trajectory.csv']

@@ -16,8 +16,8 @@ import sys
 import time
 
 from p3dx_kinematics.errors import InputError, quote_input
-from p3dx_kinematics.handin.video import DEFAULT_FPS, render_run_folder, VideoAborted, \
-    VideoError, VIDEO_SIZE_PX
+from p3dx_kinematics.handin.video import DEFAULT_FPS, render_run_folder, VIDEO_SIZE_PX, \
+    VideoAborted, VideoError
 
 EXIT_OK = 0
 EXIT_FAILURE = 1

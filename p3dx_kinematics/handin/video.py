@@ -14,9 +14,9 @@ metres, equal aspect) with the start, the goal, the trail of the robot so far, t
 to scale with a heading arrow, and the exact model (the ideal twin of go_to_pose) as an
 outline; on the right the same scene zoomed on the robot and following it (a third of
 the overview wide, 1.2 to 3 m), the legend, and the sim time, v and omega of the sample
-shown, the distance to the goal and the scenario's current event. A run of the exact model alone (no ``sim_*``
-columns) shows the exact robot as the robot. Each frame shows the last recorded sample at
-or before its time (no interpolation): the robot is where the CSV says.
+shown, the distance to the goal and the scenario's current event. A run of the exact model
+alone (no ``sim_*`` columns) shows the exact robot as the robot. Each frame shows the last
+recorded sample at or before its time (no interpolation): the robot is where the CSV says.
 
 Fast enough for a 53 s run at 20 fps and 1280 x 720 in well under 20 s on two cores
 (``bench/bench_replay.py``): everything that does not move (axes, ticks, grid, labels,
@@ -41,7 +41,7 @@ from matplotlib.collections import LineCollection, PolyCollection
 from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Polygon, Rectangle
+from matplotlib.patches import Rectangle
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.saved_run import load_run
@@ -338,7 +338,7 @@ class ReplayFrames:
         self._build_info(simulated)
 
     def _build_info(self, simulated):
-        """The numbers under the legend: labels and units drawn once, values per frame."""
+        """Lay out the numbers under the legend: labels and units once, values per frame."""
         info = self.info = self.figure.add_axes((0.655, 0.025, 0.325, 0.22))
         info.set_axis_off()
         duration_s = float(self.times_s[-1]) - self.start_s

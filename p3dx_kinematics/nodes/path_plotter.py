@@ -37,8 +37,8 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.common import abort_deferred, abort_if_requested, \
-    abort_requested, declare_parameter, LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, run_node, \
-    spin_in_slices, stamp_to_seconds, with_sim_time_default
+    abort_requested, declare_parameter, LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
+    run_node, spin_in_slices, stamp_to_seconds, with_sim_time_default
 from p3dx_kinematics.nodes.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.package_paths import default_results_directory
