@@ -13,7 +13,7 @@ from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunc
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitution import Substitution
-from launch.substitutions import LaunchConfiguration
+from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.errors import InputError
@@ -71,6 +71,34 @@ class _StartPose(Substitution):
                              'by commas, e.g. start:=0,0,-pi)')
         pose = [parse_number(part, f'start:={text}') for part in parts]
         return '[' + ', '.join(repr(value) for value in pose) + ']'
+
+
+# How long [s] ``ros2 launch`` waits, after its SIGINT at the end, before it sends path_plotter
+# SIGTERM: with video:=true it is still rendering run.mp4 (about 20 s for a 53 s run);
+# otherwise launch's default.
+VIDEO_SHUTDOWN_WAIT_S = 180.0
+DEFAULT_SHUTDOWN_WAIT_S = 5.0
+
+
+def video_argument():
+    """Return the ``video`` launch argument (path_plotter's parameter ``video``)."""
+    return DeclareLaunchArgument(
+        'video', default_value='false',
+        description='also write run.mp4 into the run folder at the end (p3dx_replay), after '
+                    'the PNG/CSV/JSON results')
+
+
+def plotter_shutdown_wait():
+    """
+    Return path_plotter's ``sigterm_timeout``: long enough for its video when video:=true.
+
+    The launch ends when the scenario node ends and sends SIGINT to path_plotter, which may
+    then still be writing the video; a SIGTERM and a SIGKILL after launch's usual 5 s would
+    cut it short.
+    """
+    return PythonExpression([
+        f"'{VIDEO_SHUTDOWN_WAIT_S}' if '", LaunchConfiguration('video'),
+        f"'.strip().lower() in ('true', '1') else '{DEFAULT_SHUTDOWN_WAIT_S}'"])
 
 
 def rviz_actions():
