@@ -17,8 +17,8 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import plotter_shutdown_wait, rviz_actions, start_pose_argument, \
-    start_pose_parameter, video_argument
+from p3dx_kinematics.launch_support import plotter_shutdown_wait, rviz_actions, \
+    start_pose_argument, start_pose_parameter, video_argument
 
 
 def _argument(name, value_type):
