@@ -11,8 +11,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with, plotter_shutdown_wait, rviz_actions, \
-    start_pose_argument, start_pose_parameter, video_argument
+from p3dx_kinematics.launch_support import end_launch_with, PLOTTER_SIGTERM_TIMEOUT, \
+    rviz_actions, start_pose_argument, start_pose_parameter, video_argument
 
 
 def _argument(name, value_type):
@@ -75,7 +75,7 @@ def generate_launch_description():
                 'show': _argument('show', bool),
                 'video': _argument('video', bool),
             }],
-            sigterm_timeout=plotter_shutdown_wait()),
+            sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
         *rviz_actions(),
         end_launch_with(scenario_node),
     ])

@@ -17,7 +17,7 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import plotter_shutdown_wait, rviz_actions, \
+from p3dx_kinematics.launch_support import PLOTTER_SIGTERM_TIMEOUT, rviz_actions, \
     start_pose_argument, start_pose_parameter, video_argument
 
 
@@ -78,7 +78,7 @@ def generate_launch_description():
                 'show': _argument('show', bool),
                 'video': _argument('video', bool),
             }],
-            sigterm_timeout=plotter_shutdown_wait()),
+            sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
         Node(
             package='p3dx_kinematics', executable='speed_gui', output='screen',
             condition=IfCondition(LaunchConfiguration('gui')),

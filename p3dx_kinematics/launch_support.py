@@ -13,7 +13,7 @@ from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunc
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitution import Substitution
-from launch.substitutions import LaunchConfiguration, PythonExpression
+from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.errors import InputError
@@ -74,10 +74,10 @@ class _StartPose(Substitution):
 
 
 # How long [s] ``ros2 launch`` waits, after its SIGINT at the end, before it sends path_plotter
-# SIGTERM: with video:=true it is still rendering run.mp4 (about 20 s for a 53 s run);
-# otherwise launch's default.
-VIDEO_SHUTDOWN_WAIT_S = 180.0
-DEFAULT_SHUTDOWN_WAIT_S = 5.0
+# SIGTERM. path_plotter exits by itself once the run is saved, in well under a second, or with
+# video:=true once run.mp4 is rendered too (about 20 s for a 53 s run); launch's default 5 s
+# would cut the video short. A plain number: a substitution here keeps launch from ending.
+PLOTTER_SIGTERM_TIMEOUT = '180'
 
 
 def video_argument():
@@ -86,19 +86,6 @@ def video_argument():
         'video', default_value='false',
         description='also write run.mp4 into the run folder at the end (p3dx_replay), after '
                     'the PNG/CSV/JSON results')
-
-
-def plotter_shutdown_wait():
-    """
-    Return path_plotter's ``sigterm_timeout``: long enough for its video when video:=true.
-
-    The launch ends when the scenario node ends and sends SIGINT to path_plotter, which may
-    then still be writing the video; a SIGTERM and a SIGKILL after launch's usual 5 s would
-    cut it short.
-    """
-    return PythonExpression([
-        f"'{VIDEO_SHUTDOWN_WAIT_S}' if '", LaunchConfiguration('video'),
-        f"'.strip().lower() in ('true', '1') else '{DEFAULT_SHUTDOWN_WAIT_S}'"])
 
 
 def rviz_actions():

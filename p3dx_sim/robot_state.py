@@ -78,11 +78,11 @@ class RobotStatePublisher:
             from geometry_msgs.msg import TransformStamped
         except ImportError as error:
             self.enabled = False
+            # One short line: on the pip route this is normal, not a fault (tf2_msgs has no
+            # wheel; a ROS 2 install has it, ros2-cli-kit/install-interfaces.sh builds it).
             node.get_logger().info(
-                f'TF off: tf2_msgs cannot be imported ({error}); odom, joint_states and '
-                'robot_description are published as usual (tf2_msgs has no wheel on PyPI: '
-                'a ROS 2 install has it, or ros2-cli-kit/install-interfaces.sh builds it '
-                'into a venv)')
+                f'no /tf ({error.name or "tf2_msgs"} missing): only rviz2 needs it; '
+                'see docs/simulator.md')
             return
         self.enabled = True
         self._tf_pub = node.create_publisher(TFMessage, '/tf', TF_QOS)

@@ -137,7 +137,7 @@ def test_the_shell_commands_run(tmp_path):
         done = subprocess.run(command.replace('.venv/bin/', f'{BIN}/'), shell=True,
                               cwd=tmp_path, capture_output=True, text=True, timeout=60)
         assert done.returncode == 0, (command, done.stderr)
-    assert (tmp_path / 'my_profile.txt').exists()  # for the profile command below
+    assert Path('/tmp/my_profile.txt').exists()  # for the profile command below
 
 
 @pytest.mark.e2e

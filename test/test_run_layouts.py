@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 
+import imageio_ffmpeg
 import numpy as np
 from p3dx_kinematics.run_folders import latest_run_folder
 import pytest
@@ -202,3 +203,16 @@ def test_a_bad_profile_ends_the_launch_non_zero_and_writes_no_results(ros2_env, 
     assert done.returncode != 0
     assert 'no_such_profile.txt' in done.stdout + done.stderr
     assert not results.exists() or not any(results.iterdir())
+
+
+def test_video_true_under_ros2_launch_writes_the_whole_video_before_the_launch_ends(
+        ros2_env, tmp_path):
+    """launch's SIGINT at the end must not cut path_plotter's rendering short."""
+    done = run(['ros2', 'launch', 'p3dx_kinematics', 'go_to_pose.launch.py', 'x:=-1.5',
+                'y:=0', 'theta:=pi', 'video:=true', 'real_time_factor:=0', 'show:=false',
+                f'results_dir:={tmp_path}'], env=ros2_env)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    folder = latest_run(tmp_path, 'go_to_pose')
+    metrics = json.loads((folder / 'go_to_pose_metrics.json').read_text())
+    meta = next(imageio_ffmpeg.read_frames(str(folder / 'run.mp4')))
+    assert metrics['sim_duration_s'] < meta['duration'] <= metrics['sim_duration_s'] + 0.1

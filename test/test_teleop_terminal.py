@@ -190,3 +190,30 @@ def test_p3dx_demo_teleop_keeps_other_nodes_logs_above_the_status_line(tmp_path)
         assert_teleop_lines_fit(demo.screen)
     finally:
         demo.close()
+
+
+def test_p3dx_demo_teleop_saves_on_quit_and_ctrl_c_closes_the_held_window(tmp_path):
+    """With the live window (offscreen): quitting saves at once; a Ctrl-C ends with 0."""
+    demo = PtyProcess([str(BIN / 'p3dx_demo'), 'teleop', 'show:=true',
+                       f'results_dir:={tmp_path}'])
+    try:
+        assert demo.read_until(lambda screen: status(screen).startswith('running'))
+        demo.type_keys(b'd')
+        assert demo.read_until(lambda screen: 'turn right ' in status(screen))
+        assert demo.read_until(lambda screen: 'stopped ' in status(screen))
+        demo.type_keys(b'\x03')  # the raw keyboard's Ctrl-C: the driver quits
+        assert demo.read_until(lambda screen: any(
+            'live window stays' in line for line in screen.lines()), 60.0)
+        run = next((tmp_path / 'teleop').glob('2*'))
+        assert {path.name for path in run.iterdir()} >= {
+            'teleop_trajectory.csv', 'teleop_metrics.json', 'teleop_trajectory.png'}
+        assert demo.process.poll() is None  # the window holds
+        # The terminal is no longer raw, so its Ctrl-C is SIGINT to the process group (sent
+        # here as the terminal would: this pty is not the process's controlling terminal).
+        termios_attributes = termios.tcgetattr(demo.master)
+        assert termios_attributes[3] & termios.ISIG, 'the terminal was left in raw mode'
+        os.killpg(demo.process.pid, signal.SIGINT)
+        demo.read_until(lambda _screen: demo.process.poll() is not None, 30.0)
+        assert demo.process.wait(timeout=30) == 0, '\n'.join(demo.screen.lines())
+    finally:
+        demo.close()

@@ -316,6 +316,7 @@ class _ScenarioSpinner(threading.Thread):
         super().__init__(name=f'p3dx_demo {scenario.name}', daemon=True)
         self.scenario, self.executor, self.timeout_s = scenario, executor, timeout_s
         self.timed_out = False
+        self.completed = False  # the scenario ended by itself (not by stop())
         self.error = None
         self._stop_requested = threading.Event()
 
@@ -327,7 +328,10 @@ class _ScenarioSpinner(threading.Thread):
     def run(self):
         deadline = time.monotonic() + self.timeout_s
         try:
-            while not (self.scenario.is_over() or self._stop_requested.is_set()):
+            while not self._stop_requested.is_set():
+                if self.scenario.is_over():
+                    self.completed = True
+                    return
                 if self.scenario.simulator.refusal is not None:
                     self.error = self.scenario.simulator.refusal
                     return
@@ -361,13 +365,23 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
     def should_quit():
         return latch.stop_requested or not spinner.is_alive()
 
+    # Once the driver has quit, the terminal leaves raw mode: while the live window holds,
+    # Ctrl-C is a signal again and ends the demo.
+    release_keyboard = getattr(key_source, 'restore', None) if name == 'teleop' else None
+
+    def run_over():
+        over = not spinner.is_alive()
+        if over and release_keyboard is not None:
+            release_keyboard()
+        return over
+
     try:
         spinner.start()
         with _speed_window(scenario.speed_gui, should_quit) as run_speed_window:
             if scenario.plotter.show:
                 # A finished scenario's window holds (path_plotter's hold) until closed.
                 run_live_window(scenario.plotter, lambda: latch.stop_requested,
-                                run_over=lambda: not spinner.is_alive())
+                                run_over=run_over)
             run_speed_window()
         while not should_quit():
             spinner.join(SPIN_SLICE_S)
@@ -377,12 +391,14 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
         with abort_deferred():
             spinner.stop()
             executor.shutdown()
-            if latch.stop_requested:
+            # A signal after the scenario ended by itself only closes its held window.
+            interrupted = latch.stop_requested and not spinner.completed
+            if interrupted:
                 scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
                 for node in scenario.nodes:
                     interrupt_node(node, latch.received)
             scenario.destroy()
-    if latch.stop_requested:
+    if interrupted:
         code = latch.exit_code
     elif isinstance(spinner.error, InputError):
         print(f'p3dx_demo: error: {spinner.error}', file=sys.stderr)
