@@ -212,7 +212,8 @@ def test_without_tf2_msgs_tf_is_off_with_one_info_line_and_the_rest_runs(
     assert probe.count_publishers('/tf') == 0 and probe.count_publishers('/tf_static') == 0
     lines = [line for line in capfd.readouterr().err.splitlines() if 'no /tf' in line]
     assert len(lines) == 1
-    assert 'INFO' in lines[0] and 'tf2_msgs missing' in lines[0] and 'docs/simulator.md' in lines[0]
+    assert 'INFO' in lines[0] and 'tf2_msgs missing' in lines[0]
+    assert 'docs/simulator.md' in lines[0]
 
 
 @pytest.mark.parametrize('name, value', [('frame_prefix', '/robot1/'), ('odom_frame', ''),

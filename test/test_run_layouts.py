@@ -207,7 +207,7 @@ def test_a_bad_profile_ends_the_launch_non_zero_and_writes_no_results(ros2_env, 
 
 def test_video_true_under_ros2_launch_writes_the_whole_video_before_the_launch_ends(
         ros2_env, tmp_path):
-    """launch's SIGINT at the end must not cut path_plotter's rendering short."""
+    """The SIGINT of launch at its end must not cut path_plotter's rendering short."""
     done = run(['ros2', 'launch', 'p3dx_kinematics', 'go_to_pose.launch.py', 'x:=-1.5',
                 'y:=0', 'theta:=pi', 'video:=true', 'real_time_factor:=0', 'show:=false',
                 f'results_dir:={tmp_path}'], env=ros2_env)
