@@ -253,7 +253,20 @@ class GoToPoseNode(Node):
     # -- messages -----------------------------------------------------------------------
 
     def _gains_metrics(self):
-        return {'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta}
+        """Return the gains and the limits and tolerances they act within (for the report)."""
+        return {'k_rho': self._k_rho, 'k_alpha': self._k_alpha, 'k_beta': self._k_beta,
+                'limits': {
+                    'max_linear_speed_m_s': self._max_linear_speed,
+                    'max_angular_speed_rad_s': self._max_angular_speed,
+                    'max_wheel_speed_rad_s': self._max_wheel_speed,
+                    'wheel_radius_m': self._wheel_radius,
+                    'wheel_separation_m': self._wheel_separation,
+                    'position_tolerance_m': self._position_tolerance,
+                    'heading_tolerance_rad': self._heading_tolerance,
+                    'turn_gain_1_s': self._turn_gain,
+                    'allow_reverse': self._allow_reverse,
+                    'control_rate_hz': self._control_rate,
+                    'timeout_s': self._timeout}}
 
     def _goal_metrics(self):
         return {'goal': list(self.goal), 'goal_changes': list(self.goal_changes)}

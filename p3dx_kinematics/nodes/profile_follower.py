@@ -135,7 +135,12 @@ class ProfileFollowerNode(Node):
         self._now_s = 0.0
         self._metrics = {'profile_file': self.profile.name, 'profile_path': self.profile.source,
                          'segments': len(self.profile),
-                         'profile_duration_s': self.profile.total_duration_s}
+                         'profile_duration_s': self.profile.total_duration_s,
+                         # The table itself, so that a saved run says what was driven.
+                         'profile_segments': [
+                             {'line': s.line_number, 'right_rad_s': s.right_rad_s,
+                              'left_rad_s': s.left_rad_s, 'duration_s': s.duration_s}
+                             for s in self.profile]}
 
         self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
         self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
