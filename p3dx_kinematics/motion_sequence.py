@@ -110,3 +110,39 @@ def solve_motions(initial_pose, motions, method='exact'):
                                 global_velocity, displacement, chord))
         pose = end
     return steps
+
+
+def sample_exact_motions(initial_pose, motions, step_s=0.01):
+    """
+    Return ``(times [s], poses (N, 3))`` along the exact motions, every ``step_s`` [s].
+
+    Poses are [x m, y m, theta rad] in I, from ``pose_after_constant_twist`` (robot-frame
+    motions, arcs) or ``pose_after_constant_global_velocity`` (global-frame, lines) applied
+    from each motion's start pose, so the samples lie on the exact path and each motion's
+    end pose equals ``solve_motions(..., 'exact')``'s. Every motion's start and end are
+    samples; a zero-length motion adds none; theta is wrapped to (-pi, pi].
+    """
+    if not math.isfinite(step_s) or step_s <= 0.0:
+        raise InputError(f'sampling step must be a finite number > 0 s, got {step_s!r}')
+    pose = np.asarray(initial_pose, dtype=float)
+    times, poses = [0.0], [pose.copy()]
+    start_s = 0.0
+    for motion in motions:
+        if motion.duration_s == 0.0:
+            continue
+        velocity = np.asarray(motion.velocity, dtype=float)
+        count = max(1, int(math.ceil(motion.duration_s / step_s - 1e-9)))
+        for index in range(1, count + 1):
+            elapsed = min(index * step_s, motion.duration_s)
+            if motion.frame == ROBOT_FRAME:
+                sample = pose_after_constant_twist(pose, velocity, elapsed)
+            else:
+                sample = pose_after_constant_global_velocity(pose, velocity, elapsed)
+            times.append(start_s + elapsed)
+            poses.append(sample)
+        if motion.frame == ROBOT_FRAME:
+            pose = pose_after_constant_twist(pose, velocity, motion.duration_s)
+        else:
+            pose = pose_after_constant_global_velocity(pose, velocity, motion.duration_s)
+        start_s += motion.duration_s
+    return np.asarray(times), np.asarray(poses)

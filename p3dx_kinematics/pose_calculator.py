@@ -4,6 +4,10 @@
 With no arguments it solves the assignment's problem. ``--initial-pose X Y THETA`` and
 repeated ``--motion FRAME VX VY W DURATION`` (FRAME is R or I) pose another one, or
 ``--problem FILE`` reads it from YAML/JSON. Numbers may be written as ``-pi``, ``pi/4``.
+``--results-dir DIR`` also saves the motions as a run folder
+``DIR/pose_calculator/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (the exact path sampled every 10 ms
+in ``pose_calculator_trajectory.csv``, both methods' steps in ``pose_calculator_metrics.json``,
+``pose_calculator_trajectory.png``) for p3dx_report and p3dx_replay.
 A user mistake prints one line on stderr and exits with code 2.
 """
 
@@ -15,12 +19,17 @@ import sys
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.motion_sequence import (ASSIGNMENT_INITIAL_POSE, ASSIGNMENT_MOTIONS,
-                                             METHODS, Motion, ROBOT_FRAME, solve_motions)
+                                             METHODS, Motion, ROBOT_FRAME,
+                                             sample_exact_motions, solve_motions)
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import find_resource
+from p3dx_kinematics.results_writer import ResultsWriter
+from p3dx_kinematics.run_folders import RunFolders
 import yaml
 
 EXIT_USAGE = 2
+SCENARIO = 'pose_calculator'
+SAMPLING_STEP_S = 0.01
 
 SEED_NOTE = """
 Note on the seed's answer [11.4455, 0.2192, -pi/8]: its x and y are the Euler result above;
@@ -59,6 +68,13 @@ def build_argument_parser():
                              '(frame, velocity, duration); a bare name is looked up in '
                              "the package's resources/ (e.g. point1_assignment.yaml)")
     parser.add_argument('--json', action='store_true', help='print a machine-readable result')
+    parser.add_argument('--results-dir', metavar='DIR',
+                        help='also save the motions as a run folder '
+                             'DIR/pose_calculator/<time>[_<run name>]/ (trajectory CSV, '
+                             'metrics JSON with the steps, figure) and point '
+                             'DIR/pose_calculator/latest at it')
+    parser.add_argument('--run-name', default='', metavar='NAME',
+                        help='suffix of the run folder name (with --results-dir)')
     return parser
 
 
@@ -192,6 +208,89 @@ def _result_document(initial_pose, steps, method):
     }
 
 
+def run_metrics(initial_pose, motions, results):
+    """
+    Return the metrics JSON of a pose_calculator run folder (both methods' steps).
+
+    ``results`` maps each method ('exact', 'euler') to its ``solve_motions`` steps.
+    """
+    exact = results['exact'][-1].end_pose if motions else np.asarray(initial_pose, float)
+    euler = results['euler'][-1].end_pose if motions else np.asarray(initial_pose, float)
+    duration = sum(motion.duration_s for motion in motions)
+    return {
+        'scenario': SCENARIO,
+        'title': 'pose after consecutive constant-velocity motions (point 1)',
+        'initial_pose': [float(v) for v in initial_pose],
+        'motions': [{'frame': m.frame, 'velocity': [float(v) for v in m.velocity],
+                     'duration_s': m.duration_s} for m in motions],
+        'sampling_step_s': SAMPLING_STEP_S,
+        'sim_duration_s': duration,
+        'final_pose_exact': [float(v) for v in exact],
+        'final_pose_euler': [float(v) for v in euler],
+        'euler_minus_exact_position_m': math.hypot(euler[0] - exact[0], euler[1] - exact[1]),
+        'methods': {method: _result_document(initial_pose, steps, method)
+                    for method, steps in results.items()},
+        'outcome': 'completed',
+    }
+
+
+def motions_figure(initial_pose, motions, results, times_s, poses):
+    """Return a matplotlib Figure: the exact path (arcs) and the Euler steps, in frame I."""
+    from matplotlib.figure import Figure  # only when a figure is asked for
+
+    figure = Figure(figsize=(7.0, 5.6), layout='constrained')
+    axes = figure.add_subplot()
+    axes.plot(poses[:, 0], poses[:, 1], color='tab:blue', linewidth=2.0,
+              label='exact (closed-form arcs)')
+    euler = np.vstack([np.asarray(initial_pose, float)]
+                      + [step.end_pose for step in results['euler']])
+    axes.plot(euler[:, 0], euler[:, 1], color='tab:red', linestyle='--', marker='o',
+              markersize=4, label="Euler, one step per motion (the seed's method)")
+    axes.plot(*initial_pose[:2], marker='s', color='black', linestyle='none', label='start')
+    for step in results['exact']:
+        x, y, theta = step.end_pose
+        axes.plot(x, y, marker='o', color='tab:blue', markersize=5)
+        axes.annotate(f'after motion {step.index}', (x, y), textcoords='offset points',
+                      xytext=(6, 6), fontsize=8, color='tab:blue')
+    length = 0.04 * max(np.ptp(poses[:, 0]), np.ptp(poses[:, 1]), 1.0)
+    step_count = max(1, len(times_s) // 20)
+    axes.quiver(poses[::step_count, 0], poses[::step_count, 1],
+                np.cos(poses[::step_count, 2]) * length, np.sin(poses[::step_count, 2]) * length,
+                angles='xy', scale_units='xy', scale=1.0, color='tab:blue', alpha=0.5,
+                width=0.003)
+    axes.set_aspect('equal', adjustable='datalim')
+    axes.grid(True, alpha=0.3)
+    axes.set_xlabel('x [m] (global frame I)')
+    axes.set_ylabel('y [m] (global frame I)')
+    axes.set_title(f'Point 1: {len(motions)} motions, {sum(m.duration_s for m in motions):g} s '
+                   '(arrows: heading)')
+    axes.legend(loc='best', fontsize=8)
+    return figure
+
+
+def write_run_folder(results_dir, initial_pose, motions, run_name=''):
+    """
+    Save the motions as a run folder under ``results_dir``; return the folder's path.
+
+    Writes the exact path sampled every SAMPLING_STEP_S (columns t_s and exact_*), the
+    metrics with both methods' steps, then the figure, and points ``latest`` at the folder.
+    Raises InputError for a bad run name or a folder that cannot be written.
+    """
+    results = {method: solve_motions(initial_pose, motions, method) for method in METHODS}
+    times_s, poses = sample_exact_motions(initial_pose, motions, SAMPLING_STEP_S)
+    folders = RunFolders(results_dir, SCENARIO, run_name)
+    folder = folders.folder(0)
+    writer = ResultsWriter(folder)
+    writer.write_csv(f'{SCENARIO}_trajectory.csv',
+                     ('t_s', 'exact_x_m', 'exact_y_m', 'exact_theta_rad'),
+                     np.column_stack((times_s, poses)).tolist())
+    writer.write_json(f'{SCENARIO}_metrics.json', run_metrics(initial_pose, motions, results))
+    writer.write_figure(f'{SCENARIO}_trajectory.png',
+                        motions_figure(initial_pose, motions, results, times_s, poses))
+    folders.point_latest(folder)
+    return folder
+
+
 def _protect_negative_expressions(argv):
     """Let argparse take ``-pi``, ``-pi/2`` as values rather than unknown options."""
     protected = []
@@ -207,11 +306,16 @@ def _protect_negative_expressions(argv):
 def main(argv=None):
     """Run pose_calculator; return the exit code (0, or 2 for a user mistake)."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    arguments = build_argument_parser().parse_args(_protect_negative_expressions(argv))
+    parser = build_argument_parser()
+    arguments = parser.parse_args(_protect_negative_expressions(argv))
+    if arguments.run_name and not arguments.results_dir:
+        parser.error('--run-name names a run folder: give --results-dir too')
     try:
         initial_pose, motions = problem_from_arguments(arguments)
         methods = METHODS if arguments.method == 'both' else (arguments.method,)
         results = {method: solve_motions(initial_pose, motions, method) for method in methods}
+        folder = (write_run_folder(arguments.results_dir, initial_pose, motions,
+                                   arguments.run_name) if arguments.results_dir else None)
     except InputError as error:
         print(f'pose_calculator: error: {error}', file=sys.stderr)
         return EXIT_USAGE
@@ -232,6 +336,8 @@ def main(argv=None):
               f'position error = {math.hypot(difference[0], difference[1]):.4f} m')
     if not arguments.problem and not arguments.motion and not arguments.initial_pose:
         print(SEED_NOTE)
+    if folder is not None:
+        print(f'\nRun folder: {folder}')
     return 0
 
 
