@@ -15,7 +15,14 @@ export MPLBACKEND ?= Agg
 DOCS_RUN := $(VENV)/docs-run
 DEMO_SCENARIOS := profile go_to_pose real_time_factor:=0 show:=false
 
-.PHONY: demo test venv docs bench mutation clean
+# `make report`: point 1 (pose_calculator), profile and go_to_pose as run folders in
+# $(REPORT_RESULTS)/<scenario>/<time>/ (the usual results/ folder), then one report of the
+# whole workshop in $(REPORT_DIR)/: report.md (figures linked) and report.pdf (embedded).
+REPORT_RESULTS ?= results
+REPORT_DIR ?= $(REPORT_RESULTS)/report
+REPORT_RUNS := $(foreach s,pose_calculator profile go_to_pose,$(REPORT_RESULTS)/$(s)/latest)
+
+.PHONY: demo test venv docs bench mutation clean report
 
 venv: $(STAMP)
 
@@ -29,6 +36,12 @@ $(STAMP): requirements.txt setup.py package.xml
 demo: $(STAMP)
 	$(BIN)/pose_calculator --method both
 	$(BIN)/p3dx_demo $(DEMO_SCENARIOS)
+
+report: $(STAMP)
+	$(BIN)/pose_calculator --method both --results-dir $(REPORT_RESULTS)
+	$(BIN)/p3dx_demo $(DEMO_SCENARIOS) results_dir:=$(REPORT_RESULTS)
+# VIDEOS (issue 14, the p3dx_replay branch; the lead wires it): run.mp4 into each of $(REPORT_RUNS)
+	$(BIN)/p3dx_report $(REPORT_RUNS) --out $(REPORT_DIR)
 
 # The real ros2 command line and launch (no wheels on PyPI) for the tests of the ros2 route,
 # and the interfaces without wheels (tf2_msgs for /tf), when the kit is there; without it

@@ -36,6 +36,8 @@ setup(
             'pose_calculator = p3dx_kinematics.pose_calculator:main',
             'p3dx_demo = p3dx_kinematics.nodes.demo:main',
             'p3dx_ctl = p3dx_kinematics.nodes.ctl:main',
+            'p3dx_report = p3dx_kinematics.handin.report_cli:main',
+            'p3dx_compare = p3dx_kinematics.handin.compare_cli:main',
         ],
     },
 )

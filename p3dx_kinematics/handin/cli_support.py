@@ -1,0 +1,37 @@
+"""
+What the hand-in commands share: one-line errors with exit code 2, reading run folders.
+
+A user mistake (a folder that is not a run, an unwritable --out) prints
+``<prog>: error: <what>`` on stderr and exits with 2, without a traceback.
+"""
+
+import argparse
+
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.handin.saved_run import load_run
+
+EXIT_USAGE = 2
+
+
+class OneLineArgumentParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message):
+        """Print ``<prog>: error: message`` and exit with code 2."""
+        self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
+
+
+def load_runs(paths):
+    """
+    Return the SavedRun of every path, in order; the first bad one raises InputError.
+
+    A folder given twice (say ``latest`` and the folder it points to) is refused too.
+    """
+    runs = []
+    for path in paths:
+        run = load_run(path)
+        for earlier in runs:
+            if earlier.folder == run.folder:
+                raise InputError(f'{path}: the run folder {run.folder} is given twice')
+        runs.append(run)
+    return runs
