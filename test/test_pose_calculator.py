@@ -9,7 +9,7 @@ import numpy as np
 from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.motion_sequence import (ASSIGNMENT_INITIAL_POSE, ASSIGNMENT_MOTIONS,
-                                             Motion, solve_motions)
+                                             Motion, sample_exact_motions, solve_motions)
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.pose_calculator import main
 import pytest
@@ -167,3 +167,42 @@ def test_cli_problem_file_that_is_not_utf8_exits_2_with_one_line(tmp_path):
     assert result.stderr.strip().splitlines() == [
         f'pose_calculator: error: {problem}: not a UTF-8 text file (byte 16); expected a '
         'YAML or JSON problem file']
+
+
+def test_the_sampled_exact_path_lies_on_the_arcs_and_ends_at_the_answer():
+    times, poses = sample_exact_motions(ASSIGNMENT_INITIAL_POSE, ASSIGNMENT_MOTIONS, 0.01)
+    assert len(times) == 651 and times[-1] == pytest.approx(6.5)
+    assert np.diff(times) == pytest.approx(np.full(650, 0.01))
+    assert poses[-1] == pytest.approx([10.1453, -0.6986, 2.7489], abs=5e-5)
+    # motion 1, [-0.5, 1.5, pi/4] in R from heading -pi: a circle of radius
+    # |v| / omega = sqrt(2.5) / (pi/4) about (1, -2) + R(-pi)^-1 [-1.5, -0.5] / (pi/4)
+    centre = np.array([1.0 + 1.5 * 4 / math.pi, -2.0 + 0.5 * 4 / math.pi])
+    first = poses[times <= 1.5 + 1e-9]
+    assert np.hypot(*(first[:, :2] - centre).T) == pytest.approx(
+        np.full(len(first), math.sqrt(2.5) * 4 / math.pi))
+    # motion 3 is a straight line at [2, 2] m/s
+    last = poses[times >= 3.5 - 1e-9]
+    assert np.diff(last[:, 0]) == pytest.approx(np.diff(last[:, 1]))
+
+
+def test_results_dir_saves_point_1_as_a_run_folder(tmp_path, capsys):
+    assert main(['--results-dir', str(tmp_path), '--run-name', 'point1']) == 0
+    folder = tmp_path / 'pose_calculator' / 'latest'
+    assert folder.resolve().name.endswith('_point1')
+    assert f'Run folder: {folder.resolve()}' in capsys.readouterr().out
+    header = (folder / 'pose_calculator_trajectory.csv').read_text().splitlines()[0]
+    assert header == 't_s,exact_x_m,exact_y_m,exact_theta_rad'
+    metrics = json.loads((folder / 'pose_calculator_metrics.json').read_text())
+    assert metrics['scenario'] == 'pose_calculator'
+    assert metrics['final_pose_exact'] == pytest.approx([10.1453, -0.6986, 2.7489], abs=5e-5)
+    assert metrics['final_pose_euler'][:2] == pytest.approx([11.4455, 0.2193], abs=5e-5)
+    assert [m['duration_s'] for m in metrics['motions']] == [1.5, 2.0, 3.0]
+    assert set(metrics['methods']) == {'exact', 'euler'}
+    assert (folder / 'pose_calculator_trajectory.png').stat().st_size > 0
+
+
+def test_run_name_without_results_dir_exits_2(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(['--run-name', 'x'])
+    assert exit_info.value.code == 2
+    assert 'give --results-dir too' in capsys.readouterr().err
