@@ -120,9 +120,10 @@ def _table(pdf, block):
     pdf.set_font('DejaVu', '', TABLE_SIZE_PT)
     # A column is as wide as its widest body cell or its header's longest word, so that
     # headers wrap between words; the table is scaled down to the column if wider.
+    # (Headers are bold: 15 % wider than measured in the regular face.)
     widths = [max([pdf.get_string_width(str(cell)) for cell in column[1:]]
-                  + [pdf.get_string_width(word) for word in str(column[0]).split()] + [0.0])
-              + 3.0 for column in zip(block.header, *block.rows)]
+                  + [1.15 * pdf.get_string_width(word) for word in str(column[0]).split()])
+              + 4.0 for column in zip(block.header, *block.rows)]
     with pdf.table(col_widths=widths, width=min(pdf.epw, sum(widths)), text_align='LEFT',
                    align='LEFT', line_height=TABLE_SIZE_PT * 0.5,
                    headings_style=_bold_headings(), first_row_as_headings=True) as table:

@@ -143,9 +143,13 @@ def simulator_blocks(metrics):
 def figure_blocks(run):
     """Return a Figure per PNG of the run folder and a link to ``run.mp4`` when present."""
     blocks = []
+    kinds = list(FIGURE_CAPTIONS)
+    figures = []
     for path in run.figure_paths():
         kind = path.stem[len(run.scenario) + 1:] if path.stem.startswith(run.scenario) \
             else path.stem
+        figures.append((kinds.index(kind) if kind in kinds else len(kinds), kind, path))
+    for _order, kind, path in sorted(figures):  # paths first, then errors, then the rest
         caption = FIGURE_CAPTIONS.get(kind, kind.replace('_', ' '))
         blocks.append(Figure(path, f'{caption} ({run.name}/{path.name})'))
     video = run.folder / VIDEO_NAME
@@ -468,9 +472,9 @@ def go_to_pose_blocks(run):
                   'robot of heading θ + π to the goal heading θ_g + π and v is negated. '
                   'Saturation scales v and ω by one common factor s ≤ 1 so that every limit '
                   'holds and the curvature ω/v of the commanded arc is kept:'),
-        Equation(r's = \min\left(1,\ \dfrac{v_{max}}{|v|},\ \dfrac{\omega_{max}}{|\omega|},\ '
-                 r'\dfrac{\dot{\varphi}_{max}}{|\dot{\varphi}_R|},\ '
-                 r'\dfrac{\dot{\varphi}_{max}}{|\dot{\varphi}_L|}\right),\qquad'
+        Equation(r's = \min\left(1,\ \dfrac{v_{\mathrm{max}}}{|v|},\ \dfrac{\omega_{\mathrm{max}}}{|\omega|},\ '
+                 r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_R|},\ '
+                 r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_L|}\right),\qquad'
                  r'(v, \omega) \leftarrow (s\,v,\ s\,\omega)'),
     ]
     if limits:
