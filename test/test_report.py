@@ -207,6 +207,15 @@ def test_an_unwritable_out_exits_2_and_leaves_no_report(tmp_path, capsys):
     assert not list(tmp_path.rglob('report.*'))
 
 
+def test_a_broken_figure_is_named_and_no_report_is_written(tmp_path, capsys):
+    run = go_to_pose_run(tmp_path / 'go_to_pose' / 'a')
+    (run / 'go_to_pose_error.png').write_bytes(b'\x89PNG\r\n\x1a\n cut short')
+    assert main([str(run), '--out', str(tmp_path / 'report')]) == 2
+    error = capsys.readouterr().err
+    assert f'{run.resolve()}/go_to_pose_error.png: not a readable PNG figure' in error
+    assert not list(tmp_path.rglob('report.*'))
+
+
 def test_a_run_given_twice_is_refused(tmp_path, capsys):
     run = go_to_pose_run(tmp_path / 'go_to_pose' / 'a')
     (run.parent / 'latest').symlink_to('a')

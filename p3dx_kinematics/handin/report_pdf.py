@@ -14,9 +14,11 @@ from pathlib import Path
 
 from fpdf import FPDF
 from fpdf.enums import XPos, YPos
+from fpdf.fonts import FontFace
 import matplotlib
 from matplotlib import mathtext
 from matplotlib.font_manager import FontProperties
+from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
                                                   Preformatted, Table)
 from PIL import Image
@@ -31,6 +33,7 @@ BODY_SIZE_PT = 9.5
 TABLE_SIZE_PT = 7.5
 MONO_SIZE_PT = 7
 MM_PER_INCH = 25.4
+HEADINGS_STYLE = FontFace(family='DejaVu', emphasis='BOLD', fill_color=(232, 236, 242))
 
 
 def render_equation(latex):
@@ -68,9 +71,17 @@ class _ReportPdf(FPDF):
 
 
 def _figure_size_mm(pdf, path):
-    """Return the (width, height) [mm] a figure takes: the column width, at most a page."""
-    with Image.open(path) as image:
-        width_px, height_px = image.size
+    """
+    Return the (width, height) [mm] a figure takes: the column width, at most a page.
+
+    Raises InputError naming the file when it is not a whole, readable image.
+    """
+    try:
+        with Image.open(path) as image:
+            image.load()  # decode it all: a truncated file fails here, not inside fpdf2
+            width_px, height_px = image.size
+    except (OSError, Image.DecompressionBombError) as error:
+        raise InputError(f'{path}: not a readable PNG figure ({error})') from None
     width_mm = pdf.epw
     height_mm = width_mm * height_px / width_px
     body = pdf.eph - 12  # leave room for the caption
@@ -126,17 +137,12 @@ def _table(pdf, block):
               + 4.0 for column in zip(block.header, *block.rows)]
     with pdf.table(col_widths=widths, width=min(pdf.epw, sum(widths)), text_align='LEFT',
                    align='LEFT', line_height=TABLE_SIZE_PT * 0.5,
-                   headings_style=_bold_headings(), first_row_as_headings=True) as table:
+                   headings_style=HEADINGS_STYLE, first_row_as_headings=True) as table:
         for row in (block.header,) + tuple(block.rows):
             cells = table.row()
             for cell in row:
                 cells.cell(str(cell))
     pdf.ln(2.5)
-
-
-def _bold_headings():
-    from fpdf.fonts import FontFace
-    return FontFace(family='DejaVu', emphasis='BOLD', fill_color=(232, 236, 242))
 
 
 def _preformatted(pdf, block):

@@ -472,7 +472,8 @@ def go_to_pose_blocks(run):
                   'robot of heading θ + π to the goal heading θ_g + π and v is negated. '
                   'Saturation scales v and ω by one common factor s ≤ 1 so that every limit '
                   'holds and the curvature ω/v of the commanded arc is kept:'),
-        Equation(r's = \min\left(1,\ \dfrac{v_{\mathrm{max}}}{|v|},\ \dfrac{\omega_{\mathrm{max}}}{|\omega|},\ '
+        Equation(r's = \min\left(1,\ \dfrac{v_{\mathrm{max}}}{|v|},\ '
+                 r'\dfrac{\omega_{\mathrm{max}}}{|\omega|},\ '
                  r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_R|},\ '
                  r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_L|}\right),\qquad'
                  r'(v, \omega) \leftarrow (s\,v,\ s\,\omega)'),
