@@ -250,7 +250,7 @@ def test_the_handin_commands_import_no_rclpy():
 
 # -- end to end, through the real demo's output ---------------------------------------------
 
-def test_make_report_s_three_scenarios_from_the_real_demo(tmp_path, point1_run):
+def test_a_report_of_the_three_scenarios_from_the_real_demo(tmp_path, point1_run):
     from p3dx_kinematics.nodes import demo
     results = tmp_path / 'runs'
     assert demo.main(['p3dx_demo', 'profile', 'go_to_pose', 'real_time_factor:=0',
