@@ -133,9 +133,12 @@ def comparison_figure(runs):
 def comparison_blocks(runs, figure_path):
     """Return the report section of a comparison whose figure was saved at ``figure_path``."""
     scenario = check_same_scenario(runs)
-    return [Heading(3, f'Comparison of the {len(runs)} {scenario} runs'),
-            Paragraph('The runs side by side: paths in frame I (circles: starts; stars: '
-                      'goals), the position error against each run’s exact model and, with '
-                      'a goal, the distance to it over simulation time.'),
+    with_goal = any(run.metrics.get('goal') for run in runs)
+    text = ('The runs side by side: paths in frame I (circles: starts; stars: goals), the '
+            'position error against each run’s exact model and the distance to the goal '
+            'over simulation time.' if with_goal else
+            'The runs side by side: paths in frame I (circles: starts) and the position '
+            'error against each run’s exact model over simulation time.')
+    return [Heading(3, f'Comparison of the {len(runs)} {scenario} runs'), Paragraph(text),
             comparison_table(runs),
             Figure(figure_path, f'{scenario}: the runs compared ({figure_path.name})')]
