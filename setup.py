@@ -37,6 +37,8 @@ setup(
             'p3dx_demo = p3dx_kinematics.nodes.demo:main',
             'p3dx_ctl = p3dx_kinematics.nodes.ctl:main',
             'p3dx_replay = p3dx_kinematics.handin.replay_cli:main',
+            'p3dx_report = p3dx_kinematics.handin.report_cli:main',
+            'p3dx_compare = p3dx_kinematics.handin.compare_cli:main',
         ],
     },
 )
