@@ -60,15 +60,17 @@ test: $(STAMP)
 	else echo "make test: no $(ROS2_CLI_KIT): the /tf tests will be skipped"; fi
 	QT_QPA_PLATFORM=offscreen bash test/isolated.sh $(BIN)/python -m pytest -q
 
-# Refresh the pictures of the README: the demo's plots and the speed GUI.
+# Refresh the pictures of the README: the plots of `make report`'s runs, a frame of the
+# go_to_pose video, a page of the report, and the speed GUI.
 docs: $(STAMP)
 	rm -rf $(DOCS_RUN)
-	$(BIN)/p3dx_demo $(DEMO_SCENARIOS) results_dir:=$(DOCS_RUN)
+	$(MAKE) report REPORT_RESULTS=$(DOCS_RUN)
 	cp $(DOCS_RUN)/profile/latest/profile_trajectory.png \
 	   $(DOCS_RUN)/profile/latest/profile_error.png \
 	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_trajectory.png \
 	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_error.png \
 	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_controller.png docs/
+	$(BIN)/python docs/grab_handin_pictures.py $(DOCS_RUN) docs
 	QT_QPA_PLATFORM=offscreen $(BIN)/python docs/grab_speed_gui.py docs/speed_gui.png
 
 bench: $(STAMP)

@@ -1,14 +1,16 @@
 """
 The README keeps its promises: short, links that lead somewhere, and every command in it run.
 
-Every command of the README's ``bash`` blocks, and every ``.venv/bin/...`` command quoted
-in its text, belongs to one of the kinds below, and each kind is run here as a user types
-it. The runs only add what keeps a test headless, fast and inside its own folder
+Every command of the README's ``bash`` blocks, and every ``.venv/bin/...`` or ``make``
+command quoted in its text, belongs to one of the kinds below, and each kind is run here as
+a user types it. The runs only add what keeps a test headless, fast and inside its own folder
 (``show:=false``, ``real_time_factor:=0``, ``results_dir:=``); ``make demo`` and
-``make test`` are what CI runs, and the ``export`` lines are the environment every test
-already has (conftest: LOCALHOST, a private ROS_DOMAIN_ID).
+``make test`` are what CI runs, ``make docs`` renders the README's pictures (it runs
+``make report``, which a test here runs), and the ``export`` lines are the environment
+every test already has (conftest: LOCALHOST, a private ROS_DOMAIN_ID).
 """
 
+import json
 import os
 from pathlib import Path
 import pty
@@ -20,6 +22,8 @@ import subprocess
 import sys
 import time
 
+import imageio_ffmpeg
+import pypdf
 import pytest
 from ros_harness import latest_run
 
@@ -42,7 +46,7 @@ def readme_commands():
                 commands.append(command)
     prose = re.sub(r'```.*?```', '', text, flags=re.S)
     commands += [span for span in re.findall(r'`([^`\n]+)`', prose)
-                 if span.startswith('.venv/bin/')]
+                 if span.startswith(('.venv/bin/', 'make '))]
     return list(dict.fromkeys(commands))  # each once, in the order of the README
 
 
@@ -61,8 +65,12 @@ def _without_comment(line):
 
 def kind_of(command):
     """Return how the suite runs ``command``, or None when nothing here runs it."""
-    if command in CI_COMMANDS:
+    if command.split(' PYTHON=')[0] in CI_COMMANDS:
         return 'ci'
+    if command == 'make docs':
+        return 'docs'
+    if command == 'make report':
+        return 'report'
     if command.startswith('export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST'):
         return 'environment'
     if command.startswith('printf ') or command.startswith('.venv/bin/pose_calculator'):
@@ -263,3 +271,29 @@ def test_the_launch_commands_end_by_themselves_or_on_ctrl_c(ros2_env, tmp_path):
         assert done.returncode == 0, (command, done.stdout[-2000:], done.stderr[-2000:])
         scenario = 'profile' if 'profile.launch.py' in command else 'go_to_pose'
         assert (latest_run(results, scenario) / f'{scenario}_metrics.json').exists()
+
+
+@pytest.mark.e2e
+def test_make_report_writes_the_pdf_the_markdown_and_three_videos(tmp_path):
+    """The hand-in of issue 14: ``make report``, into a folder of the test's own."""
+    assert commands_of('report') == ['make report']
+    if not (Path(sys.prefix) / '.installed').exists():
+        pytest.skip("make report needs the Makefile's venv (make venv)")
+    done = subprocess.run(['make', '--no-print-directory', 'report', f'VENV={sys.prefix}',
+                           f'REPORT_RESULTS={tmp_path}'], cwd=REPOSITORY,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    report = tmp_path / 'report'
+    markdown = (report / 'report.md').read_text()
+    text = ''.join(page.extract_text() for page in pypdf.PdfReader(report / 'report.pdf').pages)
+    for heading in ('Point 1', 'Point 3', 'Point 4'):
+        assert heading in markdown and heading in text, heading
+    assert '10.1453' in text and 'k_rho=2' in text  # point 1's answer, point 4's gains
+    for scenario in ('pose_calculator', 'profile', 'go_to_pose'):
+        folder = latest_run(tmp_path, scenario)
+        metrics = json.loads((folder / f'{scenario}_metrics.json').read_text())
+        meta = next(imageio_ffmpeg.read_frames(str(folder / 'run.mp4')))
+        assert meta['size'] == (1280, 720) and meta['codec'] == 'h264', scenario
+        duration_s = metrics['sim_duration_s']
+        assert duration_s < meta['duration'] <= duration_s + 0.1, scenario
+        assert f'{folder.name}/run.mp4' in markdown, scenario
