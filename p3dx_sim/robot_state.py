@@ -76,13 +76,12 @@ class RobotStatePublisher:
         try:
             from tf2_msgs.msg import TFMessage
             from geometry_msgs.msg import TransformStamped
-        except ImportError as error:
+        except ImportError:
             self.enabled = False
             # One short line: on the pip route this is normal, not a fault (tf2_msgs has no
             # wheel; a ROS 2 install has it, ros2-cli-kit/install-interfaces.sh builds it).
             node.get_logger().info(
-                f'no /tf ({error.name or "tf2_msgs"} missing): only rviz2 needs it; '
-                'see docs/simulator.md')
+                'no /tf (tf2_msgs missing): only rviz2 needs it; see docs/simulator.md')
             return
         self.enabled = True
         self._tf_pub = node.create_publisher(TFMessage, '/tf', TF_QOS)
