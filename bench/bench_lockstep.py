@@ -20,8 +20,8 @@ import tempfile
 import time
 
 from nav_msgs.msg import Odometry
-from p3dx_kinematics.nodes.common import make_executor
-from p3dx_kinematics.nodes.lockstep import LockstepClient
+from p3dx_kinematics.ros.lockstep import LockstepClient
+from p3dx_kinematics.ros.process import make_executor
 from p3dx_sim.simulator_node import SimulatorNode
 import rclpy
 from rclpy.node import Node
@@ -33,7 +33,7 @@ CLIENT_SCRIPT = """
 import sys, rclpy
 sys.path.insert(0, {bench!r})
 from bench_lockstep import ReceiptClient
-from p3dx_kinematics.nodes.common import make_executor
+from p3dx_kinematics.ros.process import make_executor
 rclpy.init()
 node = ReceiptClient(sys.argv[1])
 executor = make_executor()

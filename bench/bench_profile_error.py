@@ -125,7 +125,7 @@ def closed_form_errors(profile, kinematics, times):
 def ros_errors(profile_name, publish_rate_hz):
     """Run simulator + profile_follower in one process; return the odom/ideal_odom errors."""
     from nav_msgs.msg import Odometry
-    from p3dx_kinematics.nodes.common import pose_from_odometry, stamp_to_seconds
+    from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
     from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
     from p3dx_sim.simulator_node import SimulatorNode
     import rclpy

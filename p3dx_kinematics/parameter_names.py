@@ -1,7 +1,7 @@
 """
 Parameter names a node was given but does not declare (misspelt ``-p`` overrides).
 
-Pure functions, no rclpy: ``common.warn_undeclared_parameters`` feeds them the names a
+Pure functions, no rclpy: ``ros.parameters.warn_undeclared_parameters`` feeds them the names a
 node was given on the command line or in a params file and the names it declares.
 """
 

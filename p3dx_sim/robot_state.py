@@ -25,7 +25,8 @@ kit's interfaces) one info line says TF is off and why, and everything else runs
 
 import math
 
-from p3dx_kinematics.nodes.common import declare_parameter, LATCHED_QOS
+from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_sim.robot_description import p3dx_urdf, RobotFrames
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String

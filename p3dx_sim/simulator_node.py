@@ -24,7 +24,7 @@ the latched ``robot_description`` (frames: parameters ``odom_frame``, ``base_fra
 ``autostart`` true starts running at once, or, with ``wait_for_clients`` N > 0, as soon as
 N lockstep clients have joined; false waits in ``paused`` for ``start``. The stepping runs
 on a steady (wall-clock) timer, never on simulation time, and in lockstep with the clients
-of ``p3dx_kinematics.nodes.lockstep`` (path_plotter, profile_follower, go_to_pose): no step
+of ``p3dx_kinematics.ros.lockstep`` (path_plotter, profile_follower, go_to_pose): no step
 past the sample of time t until each of them has answered t.
 
 One ROS domain hosts one simulator: a simulator that finds another one (``clock_guard``)
@@ -40,11 +40,12 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, LATCHED_QOS, make_odometry, \
-    run_node
-from p3dx_kinematics.nodes.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
-from p3dx_kinematics.nodes.lockstep import LockstepServer
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
+from p3dx_kinematics.ros.lockstep import LockstepServer
+from p3dx_kinematics.ros.messages import LATCHED_QOS, make_odometry
+from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.process import run_node
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_sim.clock_guard import ClockGuard
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters

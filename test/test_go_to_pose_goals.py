@@ -3,9 +3,8 @@
 import math
 
 from geometry_msgs.msg import PoseStamped
-from p3dx_kinematics.nodes.common import quaternion_to_yaw, stamp_to_seconds, \
-    yaw_to_quaternion
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
+from p3dx_kinematics.ros.messages import quaternion_to_yaw, stamp_to_seconds, yaw_to_quaternion
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter

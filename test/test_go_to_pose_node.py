@@ -11,8 +11,8 @@ import time
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import make_odometry, pose_from_odometry, quaternion_to_yaw
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode, main, positional_goal
+from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw
 from p3dx_kinematics.se2 import pose_after_constant_twist
 import pytest
 from rclpy.node import Node

@@ -1,6 +1,6 @@
 """Specification of the lockstep roster: who takes part and who still owes an answer."""
 
-from p3dx_kinematics.nodes.lockstep import LockstepRoster
+from p3dx_kinematics.ros.lockstep import LockstepRoster
 
 
 def test_an_answer_from_an_unknown_client_joins_it():

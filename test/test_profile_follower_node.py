@@ -15,10 +15,10 @@ from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import make_odometry, pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.nodes.profile_follower import main, positional_profile, \
     ProfileFollowerNode
 from p3dx_kinematics.package_paths import resources_directory
+from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter

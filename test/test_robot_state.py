@@ -12,8 +12,8 @@ import xml.etree.ElementTree as ElementTree
 
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
+from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_sim.robot_description import p3dx_urdf
 from p3dx_sim.robot_state import LATCHED_QOS, TF_QOS
 from p3dx_sim.simulator_node import SimulatorNode

@@ -13,8 +13,8 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import pose_from_odometry, stamp_to_seconds, \
-    warn_undeclared_parameters
+from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
 from p3dx_sim import simulator_node
 from p3dx_sim.simulator_node import SimulatorNode, STATE_QOS
 import pytest

@@ -11,9 +11,9 @@ import time
 
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import with_sim_time_default
 from p3dx_kinematics.nodes.teleop_keyboard import (
     NO_TTY_MESSAGE, TeleopKeyboardNode, TerminalKeySource)
+from p3dx_kinematics.ros.process import with_sim_time_default
 from p3dx_kinematics.teleop_commands import Motion
 from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_LEFT, KEY_UP, QueueKeySource
 import pytest

@@ -138,8 +138,11 @@ def test_key_map_at_start_paused_keys_ignored_and_no_old_key_after_start(
         assert teleop.read_until(lambda screen: any(
             line.startswith('key w ignored: the simulation is paused')
             for line in screen.lines()))
-        assert status(teleop.screen) == ('PAUSED  | set 0.50 m/s  1.00 rad/s | keys ignored'
-                                         '      v +0.00 w +0.00 | h keys')
+        # The note is written above the status line, which is redrawn just after it.
+        paused_status = ('PAUSED  | set 0.50 m/s  1.00 rad/s | keys ignored'
+                         '      v +0.00 w +0.00 | h keys')
+        assert teleop.read_until(lambda screen: status(screen) == paused_status), \
+            status(teleop.screen)
 
         assert ctl('start').startswith('start:')
         assert teleop.read_until(lambda screen: status(screen).startswith('running'))

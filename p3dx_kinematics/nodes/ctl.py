@@ -20,9 +20,9 @@ import sys
 
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import EXIT_FAILURE, EXIT_OK, LATCHED_QOS, \
-    pose_from_odometry, run_node, stamp_to_seconds
 from p3dx_kinematics.number_expressions import parse_number
+from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
 from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node

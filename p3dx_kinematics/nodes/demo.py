@@ -12,7 +12,7 @@ declares, or one that p3dx_demo sets itself (``-p results_dir:=X``: write
 opens speed_gui's window as well: one Qt application in the main thread holds it and the
 live plot, and its node spins with the others.
 
-Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``common.SignalLatch``): the
+Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``ros.process.SignalLatch``): the
 robot is stopped and the run saved, CSV and JSON first; a second signal is noted, a third
 aborts the figures. The exit code is then 128 + the first signal's number.
 """
@@ -25,9 +25,6 @@ import threading
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import abort_deferred, declared_parameter_names, \
-    EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, init_rclpy, interrupt_node, \
-    make_executor, ros_argument_parameters, SignalLatch, SPIN_SLICE_S
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
@@ -37,6 +34,9 @@ from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.parameter_names import undeclared_names
 from p3dx_kinematics.qt_display import qt_window_problem
+from p3dx_kinematics.ros.parameters import declared_parameter_names, ros_argument_parameters
+from p3dx_kinematics.ros.process import abort_deferred, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, \
+    EXIT_USAGE, init_rclpy, interrupt_node, make_executor, SignalLatch, SPIN_SLICE_S
 from p3dx_kinematics.teleop_screen import StderrThroughScreen, TeleopScreen
 from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.simulator_node import SimulatorNode

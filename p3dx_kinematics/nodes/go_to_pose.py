@@ -34,13 +34,7 @@ from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.ideal_twin import ClosedLoopTwin
-from p3dx_kinematics.nodes.common import (
-    declare_parameter, EXIT_FAILURE, EXIT_OK, IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry,
-    pose_from_odometry,
-    quaternion_to_yaw, refuse_parameter_changes, run_node, stamp_to_seconds,
-    with_sim_time_default, yaw_to_quaternion)
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
-from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
     DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
@@ -49,6 +43,11 @@ from p3dx_kinematics.polar_control import (
 from p3dx_kinematics.robot_geometry import (
     DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
     P3DX_WHEEL_SEPARATION_M)
+from p3dx_kinematics.ros.lockstep import LockstepClient
+from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
+    pose_from_odometry, quaternion_to_yaw, stamp_to_seconds, yaw_to_quaternion
+from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
+from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType

@@ -6,7 +6,7 @@ scenario publishes it), ``joint_states`` (measured wheel speeds), the lockstep a
 (the scenario node's wheel command for each sample), ``p3dx_sim/state``, ``p3dx_sim/config``
 (the simulator's motor model and parameters, recorded with the run), and the project topics
 ``scenario_info`` and ``goal_pose``. A sample's time is its header stamp (simulation time).
-It is a lockstep client (``p3dx_kinematics.nodes.lockstep``, parameter ``lockstep``): it
+It is a lockstep client (``p3dx_kinematics.ros.lockstep``, parameter ``lockstep``): it
 answers every odom sample once it is recorded, so the simulator never runs ahead of it.
 When the sim reports ``stopped`` (which it does only after this node answered the last
 sample) and the run is complete, that is the exact model has reached the last odom stamp
@@ -36,14 +36,16 @@ import threading
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import abort_deferred, abort_if_requested, \
-    abort_requested, declare_parameter, LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
-    run_node, spin_in_slices, stamp_to_seconds, with_sim_time_default
-from p3dx_kinematics.nodes.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
-    LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.results_writer import ResultsWriter
+from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
+    LockstepClient, WHEEL_JOINTS
+from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
+    stamp_to_seconds
+from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_requested, \
+    run_node, spin_in_slices, with_sim_time_default
 from p3dx_kinematics.run_folders import RunFolders
 from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType

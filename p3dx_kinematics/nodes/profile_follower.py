@@ -31,13 +31,14 @@ import sys
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import declare_parameter, EXIT_FAILURE, EXIT_OK, \
-    IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, pose_from_odometry, refuse_parameter_changes, \
-    run_node, stamp_to_seconds
-from p3dx_kinematics.nodes.lockstep import LockstepClient
 from p3dx_kinematics.profiles import load_profile
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
+from p3dx_kinematics.ros.lockstep import LockstepClient
+from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
+    pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
+from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node

@@ -22,9 +22,10 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics import teleop_keys
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.common import (declare_parameter, EXIT_OK, EXIT_USAGE,
-                                          LATCHED_QOS, run_node, with_sim_time_default)
 from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
 from p3dx_kinematics.teleop_commands import (
     binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HoldToDrive, key_map_lines, Motion,
     release_note, SPEED_COMMANDS, status_line, stepped_speeds, top_speed_m_s, turning_rate,

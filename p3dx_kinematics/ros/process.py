@@ -1,23 +1,22 @@
-"""Helpers shared by every node: parameter declaration, the main loop, message conversions."""
+"""
+The life of a node's process: rclpy init, the executor, signals, exit codes, the run loop.
+
+Used by every node's ``main`` and by ``p3dx_demo``: one error line for a user mistake,
+``SignalLatch`` for Ctrl-C, SIGTERM and SIGHUP (the robot stopped and the run saved), and
+the spin loop in slices.
+"""
 
 import contextlib
 import io
-import math
 import signal
 import sys
 import threading
 
-from geometry_msgs.msg import Quaternion
-from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.parameter_names import undeclared_message, undeclared_names
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
 import rclpy
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
-from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 try:
@@ -32,154 +31,6 @@ EXIT_INTERRUPTED = 130
 """Exit code of Ctrl-C (SIGINT); SIGTERM gives 143 and SIGHUP 129 (128 + the signal)."""
 SPIN_SLICE_S = 0.1
 """Longest wait [s, wall clock] of run_node's executor before it looks for a signal."""
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-"""QoS of state that late joiners need (sim state and config, scenario_info, goal_pose)."""
-IDEAL_ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
-                            reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
-"""QoS of ``ideal_odom``: a recorder matched a moment late still gets the first samples."""
-
-
-def declare_parameter(node, name, default, description, *, value_range=None, read_only=False,
-                      dynamic_typing=False):
-    """
-    Declare a parameter with a description and, for numbers, an inclusive range.
-
-    Returns the parameter's value; a value of the wrong type or out of range raises
-    InputError naming the parameter.
-
-    ``value_range`` is ``(low, high)``; it is shown by ``ros2 param describe`` and enforced
-    by rclpy on every later set. A float parameter given a whole number on the command
-    line (``-p speed:=1``, which rcl reads as an integer) takes it as that float, and so
-    does a later ``ros2 param set NODE speed 1``.
-    """
-    descriptor = ParameterDescriptor(description=description, read_only=read_only,
-                                     dynamic_typing=dynamic_typing)
-    if value_range is not None:
-        low, high = value_range
-        descriptor.floating_point_range = [
-            FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
-    if isinstance(default, float):
-        _integer_override_as_float(node, name)
-        _accept_whole_numbers_at_runtime(node)
-    try:
-        return node.declare_parameter(name, default, descriptor).value
-    except InvalidParameterTypeException as error:
-        raise InputError(f'parameter {name}: wrong type ({error}); expected a '
-                         f'{type(default).__name__} such as {default!r}') from None
-    except InvalidParameterValueException as error:
-        raise InputError(f'parameter {name}: {error}') from None
-
-
-def _integer_override_as_float(node, name):
-    # rclpy keeps the command-line overrides in Node._parameter_overrides (Humble to
-    # Rolling) and offers no public way to retype one before it is declared.
-    overrides = getattr(node, '_parameter_overrides', None)
-    override = overrides.get(name) if isinstance(overrides, dict) else None
-    if override is not None and override.type_ == Parameter.Type.INTEGER:
-        overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(override.value))
-
-
-def _accept_whole_numbers_at_runtime(node):
-    # rclpy checks a set against the declared type after the pre-set callbacks, which may
-    # replace the parameters being set: an INTEGER for a DOUBLE parameter becomes a DOUBLE.
-    if getattr(node, '_p3dx_whole_numbers_accepted', False):
-        return
-    node._p3dx_whole_numbers_accepted = True
-    node.add_pre_set_parameters_callback(lambda parameters: [
-        _integer_as_float(node, parameter) for parameter in parameters])
-
-
-def _integer_as_float(node, parameter):
-    if parameter.type_ == Parameter.Type.INTEGER and node.has_parameter(parameter.name) \
-            and node.get_parameter(parameter.name).type_ == Parameter.Type.DOUBLE:
-        return Parameter(parameter.name, Parameter.Type.DOUBLE, float(parameter.value))
-    return parameter
-
-
-def ros_argument_parameters(node):
-    """
-    Return ``{name: Parameter}`` given to ``node`` on the command line or in params files.
-
-    That is ``-p name:=value`` and ``--params-file`` entries that match the node, without
-    the overrides of the node's constructor (which rclpy merges into them).
-    """
-    with node.handle:
-        return node.handle.get_parameters(Parameter)
-
-
-def declared_parameter_names(node):
-    """Return the names of every parameter ``node`` has declared."""
-    return set(node.list_parameters([], 0).names)
-
-
-def warn_undeclared_parameters(node):
-    """
-    Warn once per parameter given to ``node`` (``-p``, params file) that it does not declare.
-
-    rclpy ignores such parameters silently, so a misspelt ``-p wheel_radiu:=0.1`` would run
-    with the default value; the warning names the closest declared parameter. Returns the
-    list of ``(name, closest)`` warned about.
-    """
-    unknown = undeclared_names(ros_argument_parameters(node), declared_parameter_names(node))
-    for name, closest in unknown:
-        node.get_logger().warning(
-            undeclared_message(name, closest, node.get_fully_qualified_name()))
-    return unknown
-
-
-def refuse_parameter_changes(node, reason):
-    """
-    Make every later ``ros2 param set`` on ``node`` fail with ``reason``.
-
-    For nodes that read their parameters once, at start: an accepted set that changes
-    nothing would make ``ros2 param get`` report values the node does not use.
-    """
-    node.add_on_set_parameters_callback(
-        lambda _parameters: SetParametersResult(successful=False, reason=reason))
-
-
-def yaw_to_quaternion(yaw_rad):
-    """Return the geometry_msgs Quaternion of a rotation by ``yaw_rad`` about z."""
-    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw_rad / 2.0), w=math.cos(yaw_rad / 2.0))
-
-
-def quaternion_to_yaw(quaternion):
-    """Return the yaw [rad] in (-pi, pi] of a geometry_msgs Quaternion (planar motion)."""
-    q = quaternion
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def pose_from_odometry(msg):
-    """Return ``(x [m], y [m], theta [rad])`` of a nav_msgs Odometry message."""
-    position = msg.pose.pose.position
-    return position.x, position.y, quaternion_to_yaw(msg.pose.pose.orientation)
-
-
-def stamp_to_seconds(stamp):
-    """Return a builtin_interfaces Time as float seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def make_odometry(stamp, pose, linear_m_s=0.0, angular_rad_s=0.0, *, frame_id='odom',
-                  child_frame_id='base_link'):
-    """
-    Build an Odometry message for ``pose`` [x, y, theta] in ``frame_id``.
-
-    The twist is in the child (robot) frame, as REP-105 says for nav_msgs/Odometry.
-    """
-    msg = Odometry()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.child_frame_id = child_frame_id
-    msg.pose.pose.position.x = float(pose[0])
-    msg.pose.pose.position.y = float(pose[1])
-    msg.pose.pose.orientation = yaw_to_quaternion(float(pose[2]))
-    msg.twist.twist.linear.x = float(linear_m_s)
-    msg.twist.twist.angular.z = float(angular_rad_s)
-    return msg
 
 
 def with_sim_time_default(args):
