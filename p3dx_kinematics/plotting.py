@@ -47,6 +47,10 @@ MAX_TIME_MARKS = 12
 MAX_GHOSTS = 6
 EVENT_COLOUR = '0.25'
 EVENT_CROWD_M = 0.05
+LABEL_CROWD_FRACTION = 0.04
+"""Time labels closer than this fraction of the path's extent share one label."""
+MIN_LABEL_EXTENT_M = 0.5
+"""The smallest path extent [m] that labels are spaced against (a robot that barely moved)."""
 SCENARIO_NAMES = {
     'teleop': 'Keyboard teleoperation',
     'profile': 'Wheel-speed profile',
@@ -60,6 +64,28 @@ def time_mark_interval_s(duration_s):
         if duration_s / interval <= MAX_TIME_MARKS:
             return interval
     return duration_s / MAX_TIME_MARKS
+
+
+def time_label_groups(marks_s, indices, poses, crowd_fraction=LABEL_CROWD_FRACTION):
+    """
+    Return ``(first [s], last [s], index)`` per time label: marks at one place share one.
+
+    ``marks_s`` are the marks' times since the start, ``indices`` their samples in
+    ``poses`` (N, 3). A mark closer than ``crowd_fraction`` of the path's extent to the
+    first mark of the label before it (the robot stood or turned on the spot) joins that
+    label, which then reads as a span ("10-20 s") instead of unreadable text on text.
+    """
+    if not len(indices):
+        return []
+    extent = max(float(np.ptp(poses[:, 0])), float(np.ptp(poses[:, 1])), MIN_LABEL_EXTENT_M)
+    groups = []
+    for mark_s, i in zip(marks_s, indices):
+        if groups and math.hypot(*(poses[i, :2] - poses[groups[-1][2], :2])) \
+                < crowd_fraction * extent:
+            groups[-1][1] = mark_s
+        else:
+            groups.append([mark_s, mark_s, i])
+    return [tuple(group) for group in groups]
 
 
 def event_key(events, start_s, limit=MAX_TIME_MARKS):
@@ -209,9 +235,10 @@ class TrajectoryPlot:
         every = max(1, int(math.ceil(len(indices) / MAX_GHOSTS)))
         ghosts = [place(self._footprint, poses[i]) for i in indices[every - 1::every]]
         self.ghosts.set_verts([ghost[name] for ghost in ghosts for name in ('chassis', 'nose')])
-        for mark, i in zip(marks, indices):
+        for first_s, last_s, i in time_label_groups(marks - times[0], indices, poses):
+            text = f'{first_s:g} s' if first_s == last_s else f'{first_s:g}-{last_s:g} s'
             self._labels.append(self.axes.annotate(
-                f'{mark - times[0]:g} s', (poses[i, 0], poses[i, 1]), xytext=(4, 4),
+                text, (poses[i, 0], poses[i, 1]), xytext=(4, 4),
                 textcoords='offset points', fontsize=7, color='0.2', zorder=9))
         placed = []
         for number, (event_s, _) in enumerate(recording.events, start=1):

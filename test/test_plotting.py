@@ -228,3 +228,18 @@ def test_live_window_holds_after_the_run_until_closed_and_shows_the_status():
     status = window.status.text()
     assert 'sim time    10.00 s' in status and 'v +0.250 m/s' in status
     assert 'omega -0.500 rad/s' in status and 'run over' in status
+
+
+def test_time_marks_where_the_robot_stood_share_one_label_with_their_span():
+    # Stands at the origin for marks 5, 10 and 15 s, then drives 2 m along x by 20 and 25 s.
+    poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.01, 0.0, 2.0],
+                      [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    groups = plotting.time_label_groups(np.array([5.0, 10.0, 15.0, 20.0, 25.0]),
+                                        np.arange(5), poses)
+    assert groups == [(5.0, 15.0, 0), (20.0, 20.0, 3), (25.0, 25.0, 4)]
+
+
+def test_time_marks_apart_keep_their_own_labels():
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    assert plotting.time_label_groups(np.array([1.0, 2.0, 3.0]), np.arange(3), poses) == [
+        (1.0, 1.0, 0), (2.0, 2.0, 1), (3.0, 3.0, 2)]
