@@ -197,6 +197,18 @@ def test_a_folder_that_is_not_a_run_exits_2_with_one_line_and_writes_nothing(tmp
     assert not (tmp_path / 'report').exists()
 
 
+def test_ctrl_c_while_writing_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
+    from p3dx_kinematics.handin import report_cli
+
+    def interrupted(_runs, _out):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(report_cli, 'write_report', interrupted)
+    run = profile_run(tmp_path / 'runs')
+    assert main([str(run), '--out', str(tmp_path / 'report')]) == 130
+    error = capsys.readouterr().err
+    assert error == 'p3dx_report: interrupted; no file is left half-written\n'
+
+
 def test_an_unwritable_out_exits_2_and_leaves_no_report(tmp_path, capsys):
     run = go_to_pose_run(tmp_path / 'runs' / 'go_to_pose' / 'a')
     blocker = tmp_path / 'file'

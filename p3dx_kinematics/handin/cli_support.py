@@ -1,16 +1,20 @@
 """
-What the hand-in commands share: one-line errors with exit code 2, reading run folders.
+What the hand-in commands share: one-line errors, signals, reading run folders.
 
 A user mistake (a folder that is not a run, an unwritable --out) prints
-``<prog>: error: <what>`` on stderr and exits with 2, without a traceback.
+``<prog>: error: <what>`` on stderr and exits with 2, without a traceback. Ctrl-C, SIGTERM
+and SIGHUP end a command with one line and exit code 130; every file is written to a
+temporary file and renamed, so none is left half-written.
 """
 
 import argparse
+import signal
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.saved_run import load_run
 
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -19,6 +23,16 @@ class OneLineArgumentParser(argparse.ArgumentParser):
     def error(self, message):
         """Print ``<prog>: error: message`` and exit with code 2."""
         self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
+
+
+def end_on_signals():
+    """Make SIGTERM and SIGHUP end the command as Ctrl-C does (a KeyboardInterrupt)."""
+    for number in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(number, _interrupt)
+
+
+def _interrupt(_signal_number, _frame):
+    raise KeyboardInterrupt
 
 
 def load_runs(paths):

@@ -11,26 +11,18 @@ and an older one at the target stays as it was. No rclpy.
 
 import argparse
 import re
-import signal
 import sys
 import time
 
 from p3dx_kinematics.errors import InputError, quote_input
+from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_INTERRUPTED, EXIT_USAGE, \
+    OneLineArgumentParser
 from p3dx_kinematics.handin.video import DEFAULT_FPS, render_run_folder, VIDEO_SIZE_PX, \
     VideoAborted, VideoError
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
-EXIT_USAGE = 2
-EXIT_INTERRUPTED = 130
 SIZE_PATTERN = re.compile(r'(\d{2,5})x(\d{2,5})')
-
-
-class _OneLineArgumentParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr and exit code 2."""
-
-    def error(self, message):
-        self.exit(EXIT_USAGE, f'p3dx_replay: error: {message} (see --help)\n')
 
 
 def _size(text):
@@ -43,7 +35,7 @@ def _size(text):
 
 def build_argument_parser():
     """Return the command-line parser of p3dx_replay."""
-    parser = _OneLineArgumentParser(
+    parser = OneLineArgumentParser(
         prog='p3dx_replay',
         description='Render a saved run folder into an MP4 video (H.264, yuv420p): the '
                     'robot driving its path, its exact model, the goal, sim time, v and omega.',
@@ -63,16 +55,10 @@ def build_argument_parser():
     return parser
 
 
-def _interrupt(_signal_number, _frame):
-    raise KeyboardInterrupt
-
-
 def main(argv=None):
     """Run p3dx_replay; return the exit code."""
     arguments = build_argument_parser().parse_args(sys.argv[1:] if argv is None else argv)
-    # SIGTERM and SIGHUP end it as Ctrl-C does: ffmpeg stopped, the temporary file removed.
-    for number in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(number, _interrupt)
+    end_on_signals()  # SIGTERM, SIGHUP as Ctrl-C: ffmpeg stopped, the temporary file removed
     started = time.monotonic()
     try:
         result = render_run_folder(arguments.run_dir, arguments.out, fps=arguments.fps,

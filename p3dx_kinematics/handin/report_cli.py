@@ -10,7 +10,8 @@ prints one line ``p3dx_report: error: ...`` on stderr and exits with code 2.
 import sys
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.handin.cli_support import EXIT_USAGE, load_runs, OneLineArgumentParser
+from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_INTERRUPTED, EXIT_USAGE, \
+    load_runs, OneLineArgumentParser
 from p3dx_kinematics.handin.report import write_report
 
 
@@ -34,12 +35,16 @@ def build_argument_parser():
 def main(argv=None):
     """Run p3dx_report; return the exit code (0, or 2 for a user mistake)."""
     arguments = build_argument_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    end_on_signals()
     try:
         runs = load_runs(arguments.runs)
         written = write_report(runs, arguments.out)
     except InputError as error:
         print(f'p3dx_report: error: {error}', file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        print('p3dx_report: interrupted; no file is left half-written', file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(f'p3dx_report: {len(runs)} run(s) -> {written["pdf"]} and {written["markdown"]}')
     return 0
 
