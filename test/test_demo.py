@@ -253,5 +253,6 @@ def test_video_true_writes_run_mp4_after_the_data_files_and_figures(tmp_path):
     meta = next(imageio_ffmpeg.read_frames(str(video_path)))
     assert meta['codec'] == 'h264' and meta['size'] == (1280, 720)
     # 20 fps, real speed: the sim duration plus at most two frames.
-    assert metrics['sim_duration_s'] < meta['duration'] <= metrics['sim_duration_s'] + 0.1
+    # the run, then its last frame held for 2 s
+    assert metrics['sim_duration_s'] + 2.0 < meta['duration'] <= metrics['sim_duration_s'] + 2.1
     assert not list(folder.glob('.*.tmp'))

@@ -295,5 +295,6 @@ def test_make_report_writes_the_pdf_the_markdown_and_three_videos(tmp_path):
         meta = next(imageio_ffmpeg.read_frames(str(folder / 'run.mp4')))
         assert meta['size'] == (1280, 720) and meta['codec'] == 'h264', scenario
         duration_s = metrics['sim_duration_s']
-        assert duration_s < meta['duration'] <= duration_s + 0.1, scenario
+        # the run, then its last frame held for 2 s
+        assert duration_s + 2.0 < meta['duration'] <= duration_s + 2.1, scenario
         assert f'{folder.name}/run.mp4' in markdown, scenario

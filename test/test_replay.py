@@ -59,13 +59,16 @@ def test_the_video_lasts_the_run_at_its_fps_in_h264_yuv420p(tmp_path):
     result = video.render_run_folder(folder, size_px=SMALL)
     assert result.path == folder / 'run.mp4'
     frames, meta = decoded_frames(result.path)
-    # 3 s at 20 fps: frames at 0, 0.05, ... 3.0 s of sim time: 61 frames, 3.05 s.
-    assert len(frames) == 61
+    # 3 s at 20 fps: frames at 0, 0.05, ... 3.0 s of sim time: 61 frames, 3.05 s; then the
+    # last one held for 2 s, 40 more.
+    assert len(frames) == 61 + 40
+    # the same picture (to H.264's losses)
+    assert np.abs(frames[60].astype(int) - frames[-1]).mean() < 2.0
     assert meta['codec'] == 'h264'
     assert meta['pix_fmt'].startswith('yuv420p')
     assert meta['size'] == (640, 360)
     assert meta['fps'] == 20.0
-    assert meta['duration'] == pytest.approx(3.05, abs=0.01)
+    assert meta['duration'] == pytest.approx(3.05 + 2.0, abs=0.01)
 
 
 def test_speed_and_fps_set_the_number_of_frames(tmp_path):
@@ -73,9 +76,10 @@ def test_speed_and_fps_set_the_number_of_frames(tmp_path):
     result = video.render_run_folder(folder, tmp_path / 'fast.mp4', fps=10, speed=2.0,
                                      size_px=(320, 180))
     frames, meta = decoded_frames(result.path)
-    # 3 s of sim at 2 s per second of video, 10 fps: 16 frames (0, 0.2, ... 3.0 s of sim).
-    assert len(frames) == 16
-    assert meta['duration'] == pytest.approx(1.6, abs=0.01)
+    # 3 s of sim at 2 s per second of video, 10 fps: 16 frames (0, 0.2, ... 3.0 s of sim),
+    # and 20 of the held end.
+    assert len(frames) == 16 + 20
+    assert meta['duration'] == pytest.approx(1.6 + 2.0, abs=0.01)
     assert meta['size'] == (320, 180)
 
 
@@ -139,7 +143,8 @@ def test_the_cli_writes_run_mp4_into_the_run_folder_and_says_so(tmp_path, capsys
     folder = straight_run(tmp_path / 'run', duration_s=1.0)
     assert replay_cli.main([str(folder), '--size', '320x180', '--speed', '2']) == 0
     out = capsys.readouterr().out
-    assert out.startswith(f'{folder / "run.mp4"}: 11 frames, 0.55 s at 20 fps, 320x180, MP4')
+    # 1 s of sim at 2x: 11 frames, then 40 of the held end
+    assert out.startswith(f'{folder / "run.mp4"}: 51 frames, 2.55 s at 20 fps, 320x180, MP4')
 
 
 @pytest.mark.parametrize('arguments, message', [

@@ -215,4 +215,5 @@ def test_video_true_under_ros2_launch_writes_the_whole_video_before_the_launch_e
     folder = latest_run(tmp_path, 'go_to_pose')
     metrics = json.loads((folder / 'go_to_pose_metrics.json').read_text())
     meta = next(imageio_ffmpeg.read_frames(str(folder / 'run.mp4')))
-    assert metrics['sim_duration_s'] < meta['duration'] <= metrics['sim_duration_s'] + 0.1
+    # the run, then its last frame held for 2 s
+    assert metrics['sim_duration_s'] + 2.0 < meta['duration'] <= metrics['sim_duration_s'] + 2.1

@@ -51,6 +51,10 @@ from p3dx_kinematics.robot_footprint import footprint_in_robot_frame, place
 
 VIDEO_SIZE_PX = (1280, 720)
 DEFAULT_FPS = 20.0
+VALUES_RATE_HZ = 5.0
+"""How often [1/s of sim time] the numbers under the legend change: readable, and cheaper."""
+END_HOLD_S = 2.0
+"""How long [s of video] the last frame stays, so that the end of the run can be read."""
 FPS_RANGE = (1.0, 60.0)
 SPEED_RANGE = (0.05, 100.0)
 WIDTH_RANGE_PX = (320, 3840)
@@ -342,20 +346,27 @@ class ReplayFrames:
         info = self.info = self.figure.add_axes((0.655, 0.025, 0.325, 0.22))
         info.set_axis_off()
         duration_s = float(self.times_s[-1]) - self.start_s
-        labels = [('t', f's of {duration_s:.2f} s sim time')]
+        labels = [('t', f's of {duration_s:.2f} s sim time'), ('x, y', 'm (frame I)'),
+                  ('theta', 'deg')]
         if self._twist is not None:
             labels += [('v', f'm/s ({self._twist_label})'), ('omega', 'rad/s')]
         if self.goal is not None:
             labels.append(('to goal', 'm'))
-        style = {'va': 'top', 'family': 'monospace', 'fontsize': 11,
-                 'transform': info.transAxes, 'linespacing': 1.35}
+        self._error = self.run.column('position_error_m') if simulated else None
+        if self._error is not None and not np.isfinite(self._error).any():
+            self._error = None
+        if self._error is not None:
+            labels.append(('error', 'm (robot to exact model)'))
+        style = {'va': 'top', 'family': 'monospace', 'fontsize': 10,
+                 'transform': info.transAxes, 'linespacing': 1.3}
         info.text(0.0, 1.0, '\n'.join(name for name, _ in labels), ha='left', **style)
         info.text(0.50, 1.0, '\n'.join(unit for _, unit in labels), ha='left', **style)
         self.values_text = info.text(0.47, 1.0, '', ha='right', multialignment='right',
                                      animated=True, **style)
+        self._values_pixels = None
         # The current event changes a few times a run: drawn into the background, which is
         # redrawn when it changes.
-        self.event_text = info.text(0.0, 0.13, '', ha='left', va='bottom', fontsize=10,
+        self.event_text = info.text(0.0, 0.095, '', ha='left', va='bottom', fontsize=10,
                                     style='italic', color='0.25', transform=info.transAxes)
         info.add_patch(Rectangle((0.0, 0.0), 1.0, 0.08, transform=info.transAxes,
                                  facecolor='0.92', edgecolor='0.6', linewidth=0.6))
@@ -443,6 +454,7 @@ class ReplayFrames:
             self.event_text.set_text(event)
             self.canvas.draw()
             self._background = self.canvas.copy_from_bbox(self.figure.bbox)
+            self._values_pixels = None  # drawn over the old event: draw them again
         index = self.sample_index(time_s)
         self.canvas.restore_region(self._background)
         centre = self.run.robot_poses[index, :2]
@@ -465,8 +477,19 @@ class ReplayFrames:
                 if artist.get_visible():
                     draw(artist)
         draw(self.zoom_frame)
-        self.values_text.set_text(self._values(time_s, index))
-        draw(self.values_text)
+        # The numbers change VALUES_RATE_HZ times a second (readable, and text is the
+        # costly part of a frame): between changes their pixels are copied, not drawn.
+        shown_s = self.start_s + math.floor((time_s - self.start_s) * VALUES_RATE_HZ
+                                            + 1e-9) / VALUES_RATE_HZ
+        if index == len(self.times_s) - 1:
+            shown_s = time_s  # the end of the run: its final numbers
+        values = self._values(shown_s, self.sample_index(shown_s))
+        if values != self.values_text.get_text() or self._values_pixels is None:
+            self.values_text.set_text(values)
+            draw(self.values_text)
+            self._values_pixels = self.canvas.copy_from_bbox(self.info.bbox)
+        else:
+            self.canvas.restore_region(self._values_pixels)
         duration_s = float(self.times_s[-1]) - self.start_s
         self.progress.set_width((time_s - self.start_s) / duration_s if duration_s > 0 else 1)
         draw(self.progress)
@@ -474,13 +497,19 @@ class ReplayFrames:
 
     def _values(self, time_s, index):
         """Return the numbers of the info panel, one a line (as its labels)."""
-        lines = [f'{time_s - self.start_s:.2f}']
+        pose = self.run.robot_poses[index]
+        known = bool(np.all(np.isfinite(pose)))
+        lines = [f'{time_s - self.start_s:.2f}',
+                 f'{pose[0]:+.2f}, {pose[1]:+.2f}' if known else '-',
+                 f'{math.degrees(pose[2]):+.1f}' if known else '-']
         if self._twist is not None:
             lines += [f'{value:+.3f}' for value in self._twist[index]]
         if self.goal is not None:
-            pose = self.run.robot_poses[index]
-            lines.append(f'{math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1]):.2f}'
-                         if np.all(np.isfinite(pose)) else '-')
+            lines.append(f'{math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1]):.3f}'
+                         if known else '-')
+        if self._error is not None:
+            error = self._error[index]
+            lines.append(f'{error:.3f}' if math.isfinite(error) else '-')
         return '\n'.join(lines)
 
 
@@ -589,10 +618,10 @@ def render_video(run, out_path, fps=DEFAULT_FPS, speed=1.0, size_px=VIDEO_SIZE_P
     Render ``run`` (a SavedRun) into ``out_path`` (.mp4, or .gif); return a VideoResult.
 
     ``fps`` frames per second of video, ``speed`` seconds of simulation per second of
-    video, ``size_px`` (width, height). ``should_abort()``, if given, is asked before each
-    frame; True raises VideoAborted. Without an ffmpeg (``ffmpeg_finder()`` returns None;
-    default ``find_ffmpeg``) an .mp4 target becomes a GIF beside it (``run.gif``), with a
-    warning in the result.
+    video, ``size_px`` (width, height); the last frame is held for END_HOLD_S more.
+    ``should_abort()``, if given, is asked before each frame; True raises VideoAborted.
+    Without an ffmpeg (``ffmpeg_finder()`` returns None; default ``find_ffmpeg``) an .mp4
+    target becomes a GIF beside it (``run.gif``), with a warning in the result.
     Raises InputError for bad options or an unwritable target, VideoError when ffmpeg
     fails; in every failure the target is left as it was and no temporary file remains.
     """
@@ -633,6 +662,9 @@ def render_video(run, out_path, fps=DEFAULT_FPS, speed=1.0, size_px=VIDEO_SIZE_P
             with RENDER_LOCK:
                 frame = frames.frame_rgba(time_s)
             encoder.write(frame)
+        hold_frames = int(round(END_HOLD_S * fps))
+        for _ in range(hold_frames):
+            encoder.write(frame)
         finished, encoder = encoder, None
         finished.close()
         with open(temp_path, 'rb') as stream:
@@ -648,8 +680,8 @@ def render_video(run, out_path, fps=DEFAULT_FPS, speed=1.0, size_px=VIDEO_SIZE_P
                 os.unlink(temp_path)
             except OSError:
                 pass
-    return VideoResult(path=out_path, video_format=suffix[1:], frames=len(times), fps=fps,
-                       size_px=size_px, warning=warning)
+    return VideoResult(path=out_path, video_format=suffix[1:], frames=len(times) + hold_frames,
+                       fps=fps, size_px=size_px, warning=warning)
 
 
 def _temporary_file(out_path):
