@@ -21,7 +21,10 @@ DEMO_SCENARIOS := profile go_to_pose real_time_factor:=0 show:=false
 # videos linked) and report.pdf (figures embedded).
 REPORT_RESULTS ?= results
 REPORT_DIR ?= $(REPORT_RESULTS)/report
-REPORT_RUNS := $(foreach s,pose_calculator profile go_to_pose,$(REPORT_RESULTS)/$(s)/latest)
+# Point 2 is driven by hand (p3dx_demo teleop gui:=true): its latest run joins the report
+# when there is one.
+REPORT_RUNS = $(foreach s,pose_calculator profile go_to_pose,$(REPORT_RESULTS)/$(s)/latest) \
+	$(wildcard $(REPORT_RESULTS)/teleop/latest)
 
 .PHONY: demo test venv docs bench mutation clean report
 
@@ -42,6 +45,7 @@ report: $(STAMP)
 	$(BIN)/pose_calculator --method both --results-dir $(REPORT_RESULTS)
 	$(BIN)/p3dx_replay $(REPORT_RESULTS)/pose_calculator/latest
 	$(BIN)/p3dx_demo $(DEMO_SCENARIOS) results_dir:=$(REPORT_RESULTS) video:=true
+	$(if $(wildcard $(REPORT_RESULTS)/teleop/latest),$(BIN)/p3dx_replay $(REPORT_RESULTS)/teleop/latest)
 	$(BIN)/p3dx_report $(REPORT_RUNS) --out $(REPORT_DIR)
 
 # The real ros2 command line and launch (no wheels on PyPI) for the tests of the ros2 route,

@@ -147,10 +147,18 @@ def test_point_1_shows_the_working_and_both_results(tmp_path, point1_run):
     markdown = (tmp_path / 'report' / 'report.md').read_text()
     # the assignment's answers (test_pose_calculator): exact and the seed's Euler
     assert '| exact (arcs) | 10.1453 | -0.6986 | 2.7489 | 157.50 |' in markdown
-    assert '| Euler (seed) | 11.4455 | 0.2193 | 2.7489 | 157.50 |' in markdown
+    assert ('| one Euler step per motion (the seed) | 11.4455 | 0.2193 | 2.7489 | 157.50 |'
+            in markdown)
     assert 'Motion 2: robot frame R' in markdown
     text = '\n'.join(pdf_text(tmp_path / 'report' / 'report.pdf'))
     assert 'Final pose after 6.500 s: x = 10.1453 m, y = -0.6986 m' in text
+
+
+def test_point_1_states_its_answer_with_theta_as_a_part_of_pi(tmp_path, point1_run):
+    assert main([str(point1_run), '--out', str(tmp_path / 'report')]) == 0
+    markdown = (tmp_path / 'report' / 'report.md').read_text()
+    assert ('Answer: after 6.5 s the robot is at x = 10.1453 m, y = -0.6986 m, '
+            'θ = 7π/8 = 2.7489 rad (157.50°)') in markdown
 
 
 def test_several_runs_of_a_scenario_get_a_comparison_and_one_gain_section(tmp_path):

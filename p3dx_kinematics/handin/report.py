@@ -40,6 +40,22 @@ def comparison_figure_name(scenario):
     return f'compare_{scenario}.png'
 
 
+HOW_THE_RUNS_WERE_MADE = (
+    'How the runs were made: ROS 2 Jazzy nodes of the package p3dx_kinematics (simulator, '
+    'profile_follower, go_to_pose, teleop_keyboard with speed_gui, path_plotter) drove a '
+    'simulated Pioneer P3-DX, here run together by p3dx_demo (ros2 launch runs the same '
+    'nodes and gives the same numbers). The simulator p3dx_sim is a physics model (pymunk: '
+    'mass, motor limits, tyre friction) that stands in for the course’s V-REP scene; its '
+    'motor model "vrep" means motors that follow their commands at once, as V-REP’s do. '
+    'Inputs come from resources/, results go to results/<scenario>/<time>/. "The seed" is '
+    'the course’s original solution (ROS 1 + V-REP, 2019), whose mistakes are pointed out '
+    'where they matter.')
+NO_TELEOP_RUN = (
+    'Point 2 (driving with the keyboard) is driven by hand, so this report has no run of it: '
+    'drive with `p3dx_demo teleop gui:=true`, then give results/teleop/latest to p3dx_report '
+    '(make report adds it when it exists).')
+
+
 def build_blocks(runs, out_dir, sweep_path=None, generated=None):
     """
     Return ``(blocks, figures)``: the report's blocks and the comparison figures to write.
@@ -59,7 +75,10 @@ def build_blocks(runs, out_dir, sweep_path=None, generated=None):
         Table(('point', 'scenario', 'run folder'),
               tuple((str(TASKS[s].point) if s in TASKS else '–', s, str(run.folder))
                     for s, group in groups.items() for run in group)),
+        Paragraph(HOW_THE_RUNS_WERE_MADE),
     ]
+    if 'teleop' not in groups:
+        blocks.append(Paragraph(NO_TELEOP_RUN))
     figures = {}
     for scenario, group in groups.items():
         task = TASKS.get(scenario)

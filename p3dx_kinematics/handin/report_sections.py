@@ -97,9 +97,24 @@ def number(value):
 
 
 def pose_text(pose):
-    """Return ``[x, y, θ]`` [m, m, rad] as text with θ also in degrees."""
+    """Return ``[x, y, θ]`` [m, m, rad] as text with θ also in degrees (and as a part of π)."""
     x, y, theta = (float(v) for v in pose)
-    return f'[{x:.4f} m, {y:.4f} m, {theta:.4f} rad] (θ = {math.degrees(theta):.2f}°)'
+    if abs(abs(theta) - math.pi) < 1e-9:  # wrapped into (-π, π], -π reads as π
+        return f'[{x:.4f} m, {y:.4f} m, ±π rad] (θ = ±180°, facing −x)'
+    return (f'[{x:.4f} m, {y:.4f} m, {theta:.4f} rad] (θ = {angle_as_pi(theta)}'
+            f'{math.degrees(theta):.2f}°)')
+
+
+def angle_as_pi(theta_rad, denominator=8):
+    """Return ``'7π/8 = '`` when ``theta_rad`` is a multiple of π/``denominator``, else ''."""
+    multiple = theta_rad * denominator / math.pi
+    if abs(multiple - round(multiple)) > 1e-6 or round(multiple) == 0:
+        return ''
+    numerator = int(round(multiple))
+    common = math.gcd(abs(numerator), denominator)
+    numerator, below = numerator // common, denominator // common
+    text = {1: 'π', -1: '−π'}.get(numerator, f'{numerator}π'.replace('-', '−'))
+    return (text if below == 1 else f'{text}/{below}') + ' = '
 
 
 def scenario_sort_key(scenario):
@@ -181,13 +196,13 @@ def arc_blocks():
                   'SE(2) exponential, the straight line as its limit Δθ → 0), not by Euler '
                   'steps. With Δθ = θ̇ t, the chord in the start robot frame is:'),
         Equation(r'\Delta x_R = t\left(\dfrac{\sin\Delta\theta}{\Delta\theta}\,\dot{x}_R'
-                 r' - \dfrac{1-\cos\Delta\theta}{\Delta\theta}\,\dot{y}_R\right),\qquad'
+                 r' - \dfrac{1-\cos\Delta\theta}{\Delta\theta}\,\dot{y}_R\right),\qquad '
                  r'\Delta y_R = t\left(\dfrac{1-\cos\Delta\theta}{\Delta\theta}\,\dot{x}_R'
                  r' + \dfrac{\sin\Delta\theta}{\Delta\theta}\,\dot{y}_R\right)'),
         Paragraph('and the new pose in the global frame I, R(θ)⁻¹ turning robot-frame vectors '
                   'into frame I:'),
-        Equation(r'x_1 = x_0 + \cos\theta_0\,\Delta x_R - \sin\theta_0\,\Delta y_R,\quad'
-                 r'y_1 = y_0 + \sin\theta_0\,\Delta x_R + \cos\theta_0\,\Delta y_R,\quad'
+        Equation(r'x_1 = x_0 + \cos\theta_0\,\Delta x_R - \sin\theta_0\,\Delta y_R,\quad '
+                 r'y_1 = y_0 + \sin\theta_0\,\Delta x_R + \cos\theta_0\,\Delta y_R,\quad '
                  r'\theta_1 = \theta_0 + \Delta\theta'),
         Paragraph('For the differential drive (ẏ_R = 0, ẋ_R = v, θ̇ = ω ≠ 0) this is the '
                   'familiar arc of radius v/ω:'),
@@ -258,12 +273,13 @@ def pose_calculator_blocks(run):
         Heading(3, 'Equations'),
         Paragraph('R(θ) maps vectors of the global frame I into the robot frame R (Siegwart); '
                   'a robot-frame velocity seen in I is ξ̇_I = R(θ)⁻¹ ξ̇_R:'),
-        Equation(r'\dot{x}_I = \cos\theta\,\dot{x}_R - \sin\theta\,\dot{y}_R,\qquad'
-                 r'\dot{y}_I = \sin\theta\,\dot{x}_R + \cos\theta\,\dot{y}_R,\qquad'
+        Equation(r'\dot{x}_I = \cos\theta\,\dot{x}_R - \sin\theta\,\dot{y}_R,\qquad '
+                 r'\dot{y}_I = \sin\theta\,\dot{x}_R + \cos\theta\,\dot{y}_R,\qquad '
                  r'\dot{\theta}_I = \dot{\theta}_R'),
         *arc_blocks(),
         Paragraph('A velocity constant in frame I moves the robot on a straight line: '
-                  'ξ_1 = ξ_0 + ξ̇_I t. The seed took one Euler step per motion with R(θ_0)⁻¹ '
+                  'ξ_1 = ξ_0 + ξ̇_I t. The course’s original solution (the seed) took one '
+                  'Euler step per motion with R(θ_0)⁻¹ '
                   'frozen at the motion’s start, which is wrong as soon as θ̇ ≠ 0:'),
         Equation(r'\xi_1 = \xi_0 + R(\theta_0)^{-1}\,\dot{\xi}_R\,t'
                  r'\qquad\mathrm{(Euler,\ kept\ for\ comparison)}'),
@@ -278,7 +294,12 @@ def pose_calculator_blocks(run):
         Table(('method', 'x [m]', 'y [m]', 'θ [rad]', 'θ [°]'),
               tuple((method, f'{p[0]:.4f}', f'{p[1]:.4f}', f'{p[2]:.4f}',
                      f'{math.degrees(p[2]):.2f}')
-                    for method, p in (('exact (arcs)', exact), ('Euler (seed)', euler)))),
+                    for method, p in (('exact (arcs)', exact),
+                                      ('one Euler step per motion (the seed)', euler)))),
+        Paragraph(f'Answer: after {sum(m.duration_s for m in motions):g} s the robot is at '
+                  f'x = {exact[0]:.4f} m, y = {exact[1]:.4f} m, θ = {angle_as_pi(exact[2])}'
+                  f'{exact[2]:.4f} rad ({math.degrees(exact[2]):.2f}°), in the global frame I '
+                  '(the exact motion along the arcs).'),
         Paragraph(f'The Euler result is {math.hypot(*(euler - exact)[:2]):.4f} m from the exact '
                   'one. ' + ' '.join(SEED_NOTE.split())),
     ]
@@ -447,8 +468,8 @@ def go_to_pose_blocks(run):
                   'Introduction to Autonomous Mobile Robots, 2nd ed., 3.6.2.4): ρ the distance '
                   'to the goal [m], α the bearing of the goal in the robot frame [rad], β the '
                   'goal heading minus the bearing line [rad]:'),
-        Equation(r'\rho = \sqrt{\Delta x^2 + \Delta y^2},\quad'
-                 r'\alpha = \mathrm{wrap}(\mathrm{atan2}(\Delta y, \Delta x) - \theta),\quad'
+        Equation(r'\rho = \sqrt{\Delta x^2 + \Delta y^2},\quad '
+                 r'\alpha = \mathrm{wrap}(\mathrm{atan2}(\Delta y, \Delta x) - \theta),\quad '
                  r'\beta = \mathrm{wrap}(\theta_g - \theta - \alpha)'),
         Paragraph('with Δx = x_g − x, Δy = y_g − y and wrap to (−π, π]. The control law, with '
                   'this run’s gains:'),
@@ -457,8 +478,8 @@ def go_to_pose_blocks(run):
                  % (number(k_rho), number(k_alpha), '-' if k_beta < 0 else '+',
                     number(abs(k_beta)))),
         Paragraph('The closed loop, in the goal frame:'),
-        Equation(r'\dot{\rho} = -k_\rho\,\rho\cos\alpha,\quad'
-                 r'\dot{\alpha} = k_\rho\sin\alpha - k_\alpha\,\alpha - k_\beta\,\beta,\quad'
+        Equation(r'\dot{\rho} = -k_\rho\,\rho\cos\alpha,\quad '
+                 r'\dot{\alpha} = k_\rho\sin\alpha - k_\alpha\,\alpha - k_\beta\,\beta,\quad '
                  r'\dot{\beta} = -k_\rho\sin\alpha'),
         Paragraph('Linearised about the goal its characteristic polynomial is '
                   '(s + k_ρ)(s² + (k_α − k_ρ) s − k_ρ k_β), hence local exponential stability '
@@ -475,7 +496,7 @@ def go_to_pose_blocks(run):
         Equation(r's = \min\left(1,\ \dfrac{v_{\mathrm{max}}}{|v|},\ '
                  r'\dfrac{\omega_{\mathrm{max}}}{|\omega|},\ '
                  r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_R|},\ '
-                 r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_L|}\right),\qquad'
+                 r'\dfrac{\dot{\varphi}_{\mathrm{max}}}{|\dot{\varphi}_L|}\right),\qquad '
                  r'(v, \omega) \leftarrow (s\,v,\ s\,\omega)'),
     ]
     if limits:
