@@ -34,7 +34,9 @@
   <exec_depend>python3-pil</exec_depend>
   <!-- imageio-ffmpeg (the ffmpeg of p3dx_replay and video:=true) is a pip dependency:
        rosdep has no key for it. Install it with `pip install imageio-ffmpeg` (see
-       requirements.txt); without it an ffmpeg on the PATH is used, else a GIF is written. -->
+       requirements.txt); without it an ffmpeg on the PATH is used, else a GIF is written.
+       fpdf2 and uharfbuzz (the PDF of p3dx_report) are pip dependencies for the same reason;
+       without them p3dx_report says so in one line (docs/running.md). -->
   <!-- pymunk (the simulator's physics engine) is a pip dependency: rosdistro's
        rosdep/python.yaml has no key for it (no python3-pymunk, no python3-pymunk-pip),
        and an unknown key would make `rosdep install` fail for the whole workspace.

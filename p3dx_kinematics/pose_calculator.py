@@ -274,8 +274,11 @@ def write_run_folder(results_dir, initial_pose, motions, run_name=''):
 
     Writes the exact path sampled every SAMPLING_STEP_S (columns t_s and exact_*), the
     metrics with both methods' steps, then the figure, and points ``latest`` at the folder.
-    Raises InputError for a bad run name or a folder that cannot be written.
+    Raises InputError for a bad run name, no motions, or a folder that cannot be written.
     """
+    if not motions:
+        raise InputError('--results-dir: no motions to save (give --motion or --problem, or '
+                         'neither for the assignment)')
     results = {method: solve_motions(initial_pose, motions, method) for method in METHODS}
     times_s, poses = sample_exact_motions(initial_pose, motions, SAMPLING_STEP_S)
     folders = RunFolders(results_dir, SCENARIO, run_name)

@@ -108,9 +108,6 @@ KEY_BINDINGS = {
     keys.KEY_CTRL_C: Command.QUIT, keys.KEY_CTRL_D: Command.QUIT, keys.KEY_EOF: Command.QUIT,
 }
 
-SCREEN_COLUMNS = 80
-"""Every line of the teleop screen fits a terminal this wide (the status line one less)."""
-
 
 def key_map_lines(key_timeout_s, repeat_timeout_s):
     """

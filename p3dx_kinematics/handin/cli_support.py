@@ -3,8 +3,9 @@ What the hand-in commands share: one-line errors, signals, reading run folders.
 
 A user mistake (a folder that is not a run, an unwritable --out) prints
 ``<prog>: error: <what>`` on stderr and exits with 2, without a traceback. Ctrl-C, SIGTERM
-and SIGHUP end a command with one line and exit code 130; every file is written to a
-temporary file and renamed, so none is left half-written.
+and SIGHUP end a command with one line and exit code 128 + the signal's number (130, 143,
+129), as the nodes do; every file is written to a temporary file and renamed, so none is
+left half-written.
 """
 
 import argparse
@@ -14,7 +15,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.saved_run import load_run
 
 EXIT_USAGE = 2
-EXIT_INTERRUPTED = 130
+_signals_received = []
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -31,8 +32,14 @@ def end_on_signals():
         signal.signal(number, _interrupt)
 
 
-def _interrupt(_signal_number, _frame):
+def _interrupt(signal_number, _frame):
+    _signals_received.append(signal_number)
     raise KeyboardInterrupt
+
+
+def interrupted_exit_code():
+    """Return 128 + the number of the signal that ended the command (Ctrl-C: 130)."""
+    return 128 + (_signals_received[0] if _signals_received else signal.SIGINT)
 
 
 def load_runs(paths):

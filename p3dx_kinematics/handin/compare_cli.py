@@ -12,7 +12,7 @@ import sys
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin import compare
-from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_INTERRUPTED, EXIT_USAGE, \
+from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_USAGE, interrupted_exit_code, \
     load_runs, OneLineArgumentParser
 from p3dx_kinematics.handin.report_blocks import to_markdown
 from p3dx_kinematics.results_writer import ResultsWriter
@@ -59,7 +59,7 @@ def main(argv=None):
         return EXIT_USAGE
     except KeyboardInterrupt:
         print('p3dx_compare: interrupted; no file is left half-written', file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     print(f'p3dx_compare: {len(runs)} runs -> {png} and {markdown}')
     return 0
 

@@ -15,7 +15,7 @@ import sys
 import time
 
 from p3dx_kinematics.errors import InputError, quote_input
-from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_INTERRUPTED, EXIT_USAGE, \
+from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_USAGE, interrupted_exit_code, \
     OneLineArgumentParser
 from p3dx_kinematics.handin.video import DEFAULT_FPS, render_run_folder, VIDEO_SIZE_PX, \
     VideoAborted, VideoError
@@ -71,7 +71,7 @@ def main(argv=None):
         return EXIT_FAILURE
     except (KeyboardInterrupt, VideoAborted):
         print('p3dx_replay: interrupted; no video written', file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     if result.warning:
         print(f'p3dx_replay: warning: {result.warning}', file=sys.stderr)
     width, height = result.size_px

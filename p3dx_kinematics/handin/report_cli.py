@@ -10,7 +10,7 @@ prints one line ``p3dx_report: error: ...`` on stderr and exits with code 2.
 import sys
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_INTERRUPTED, EXIT_USAGE, \
+from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_USAGE, interrupted_exit_code, \
     load_runs, OneLineArgumentParser
 from p3dx_kinematics.handin.report import write_report
 
@@ -42,9 +42,13 @@ def main(argv=None):
     except InputError as error:
         print(f'p3dx_report: error: {error}', file=sys.stderr)
         return EXIT_USAGE
+    except ImportError as error:
+        print(f'p3dx_report: error: the PDF needs fpdf2 and uharfbuzz ({error}); install them '
+              'with pip install fpdf2==2.8.9 uharfbuzz==0.57.0', file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print('p3dx_report: interrupted; no file is left half-written', file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     print(f'p3dx_report: {len(runs)} run(s) -> {written["pdf"]} and {written["markdown"]}')
     return 0
 

@@ -22,6 +22,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
                                                   Preformatted, Table)
 from PIL import Image
+import uharfbuzz  # noqa: F401 - fpdf2's text shaping needs it; missing, say so at import
 
 FONT_DIR = Path(matplotlib.get_data_path()) / 'fonts' / 'ttf'
 FONTS = {('DejaVu', ''): 'DejaVuSans.ttf', ('DejaVu', 'B'): 'DejaVuSans-Bold.ttf',

@@ -561,9 +561,11 @@ class _Mp4Encoder:
             self._process.stdin.close()
         except OSError:
             pass
-        if self._process.wait() != 0:
-            raise VideoError(self._failure())
-        self._stderr.close()
+        try:
+            if self._process.wait() != 0:
+                raise VideoError(self._failure())
+        finally:
+            self._stderr.close()
 
     def kill(self):
         """End ffmpeg at once (an error or an interruption while frames were written)."""
@@ -670,7 +672,11 @@ def render_video(run, out_path, fps=DEFAULT_FPS, speed=1.0, size_px=VIDEO_SIZE_P
         with open(temp_path, 'rb') as stream:
             os.fsync(stream.fileno())
         os.chmod(temp_path, 0o644)
-        os.replace(temp_path, out_path)
+        try:
+            os.replace(temp_path, out_path)
+        except OSError as error:
+            raise InputError(f'cannot write {str(out_path)!r} ({error.strerror or error})') \
+                from None
         temp_path = None
     finally:
         if encoder is not None:

@@ -209,6 +209,9 @@ class Scenario:
         self.nodes = []
         self.set_by_demo = set()
         self._quit_at = self._saves_at_quit = None
+        self._release_keyboard = getattr(key_source, 'restore', None) \
+            if name == 'teleop' else None
+        self.qt_objects = []  # speed_gui's controller: kept until the nodes are destroyed
         try:
             self.task = self._add(_task_node(name, options, context, key_source, screen,
                                              self._parameters))
@@ -272,6 +275,10 @@ class Scenario:
             if self._quit_at is None:
                 self._quit_at = time.monotonic()
                 self._saves_at_quit = len(self.plotter.saved_runs)
+                if self._release_keyboard is not None:
+                    # Out of raw mode at once: while the run is saved (and a video
+                    # rendered, and a live window held), Ctrl-C is a signal again.
+                    self._release_keyboard()
                 self.simulator.stop_run()
             return (len(self.plotter.saved_runs) > self._saves_at_quit
                     or bool(self.plotter.failed_saves) or not self.plotter.has_unsaved_data
@@ -294,6 +301,7 @@ class Scenario:
             if callable(shutdown):
                 shutdown()
             node.destroy_node()
+        self.qt_objects.clear()
 
 
 def _task_node(name, options, context, key_source, screen, parameters):
@@ -347,7 +355,7 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
     """
     Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
 
-    One executor (``make_executor``) spins all three nodes in a worker thread; the main
+    One executor (``make_executor``) spins the scenario's nodes in a worker thread; the main
     thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).
     The simulator waits for its lockstep clients (path_plotter and the scenario node)
     before it starts and before every step, so the run gives the same samples as under
@@ -365,19 +373,13 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
     def should_quit():
         return latch.stop_requested or not spinner.is_alive()
 
-    # Once the driver has quit, the terminal leaves raw mode: while the live window holds,
-    # Ctrl-C is a signal again and ends the demo.
-    release_keyboard = getattr(key_source, 'restore', None) if name == 'teleop' else None
-
     def run_over():
-        over = not spinner.is_alive()
-        if over and release_keyboard is not None:
-            release_keyboard()
-        return over
+        return not spinner.is_alive()
 
     try:
         spinner.start()
-        with _speed_window(scenario.speed_gui, should_quit) as run_speed_window:
+        with _speed_window(scenario.speed_gui, should_quit,
+                           scenario.qt_objects) as run_speed_window:
             if scenario.plotter.show:
                 # A finished scenario's window holds (path_plotter's hold) until closed.
                 run_live_window(scenario.plotter, lambda: latch.stop_requested,
@@ -417,14 +419,16 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
 
 
 @contextlib.contextmanager
-def _speed_window(node, should_quit):
+def _speed_window(node, should_quit, keep):
     """
     Show the speed window of ``node`` (a SpeedGuiNode, or None: no window) in this thread.
 
     Yields a function that runs the Qt event loop while the window is open: the live
     plot's loop serves the window while the plot is open, this one when there is no plot
     or after it has closed. The window closes once ``should_quit()`` (the scenario is over
-    or a signal came; a held plot window stays) and when the block ends.
+    or a signal came; a held plot window stays) and when the block ends. The controller is
+    appended to ``keep``, which must outlive the node's spinning: a callback in flight in the
+    executor's thread may still reach it.
     """
     if node is None:
         yield lambda: None
@@ -434,6 +438,7 @@ def _speed_window(node, should_quit):
 
     application = QApplication.instance() or QApplication(['p3dx_demo'])
     controller = open_speed_window(node)
+    keep.append(controller)
     # At the screen's right edge, clear of the live plot (which opens at the left).
     screen = application.primaryScreen().availableGeometry()
     controller.window.move(screen.right() - controller.window.frameGeometry().width(),

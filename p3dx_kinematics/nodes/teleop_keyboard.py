@@ -12,6 +12,7 @@ separate from the node, so tests and in-process demos give the node any object w
 non-blocking ``poll()``.
 """
 
+import contextlib
 import json
 import os
 import select
@@ -420,10 +421,11 @@ def main(args=None):
         print(NO_TTY_MESSAGE, file=sys.stderr)
         return EXIT_USAGE
     args = with_sim_time_default(args)
-    screen = TeleopScreen(sys.stdout)
+    # The screen (status line, logs above it) only on a terminal: not into a redirected file.
+    screen = TeleopScreen(sys.stdout) if sys.stdout.isatty() else None
     try:
         terminal = TerminalKeySource(sys.stdin)
-        with terminal, StderrThroughScreen(screen):
+        with terminal, StderrThroughScreen(screen) if screen else contextlib.nullcontext():
             return run_node(lambda _args: TeleopKeyboardNode(key_source=terminal,
                                                              screen=screen),
                             'teleop_keyboard', args)
