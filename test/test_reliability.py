@@ -289,3 +289,39 @@ def test_a_second_simulator_exits_2_naming_both_and_the_domain_and_the_first_run
     first.signal(signal.SIGINT)
     assert first.end() == 0
     assert 'another simulator' not in first.stderr
+
+
+@pytest.mark.e2e
+def test_a_third_signal_to_path_plotter_stops_its_video_between_frames(tmp_path):
+    """Standalone path_plotter renders in its main thread: no traceback, no partial video."""
+    def start(*argv):
+        return subprocess.Popen([str(BIN / argv[0]), *argv[1:]], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    simulator = start('simulator', '--ros-args', '-p', 'wait_for_clients:=2', '-p',
+                      'real_time_factor:=0', '-p', 'initial_pose:=[0.0, 0.0, -3.14159]')
+    plotter = start('path_plotter', '--ros-args', '-p', 'scenario:=go_to_pose', '-p',
+                    'show:=false', '-p', 'video:=true', '-p', f'results_dir:={tmp_path}')
+    try:
+        # The default task: 53 s of sim time, a video of some seconds to render.
+        assert subprocess.run([str(BIN / 'go_to_pose')], capture_output=True,
+                              timeout=END_LIMIT_S).returncode == 0
+        deadline = time.monotonic() + END_LIMIT_S  # a safety net, not a measured time
+        while not list(tmp_path.glob('go_to_pose/*/.run.mp4.*.tmp')):
+            assert time.monotonic() < deadline and plotter.poll() is None, 'no video started'
+            time.sleep(0.05)
+        for _ in range(3):
+            plotter.send_signal(signal.SIGINT)
+            time.sleep(0.2)
+        output, _ = plotter.communicate(timeout=END_LIMIT_S)
+    finally:
+        for process in (plotter, simulator):
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+            process.communicate(timeout=END_LIMIT_S)
+    assert plotter.returncode == 130, output
+    assert 'Traceback' not in output and 'Exception in' not in output, output
+    assert 'aborted by a signal' in output
+    run = latest_run(tmp_path, 'go_to_pose')
+    assert {path.name for path in run.iterdir()} == {
+        'go_to_pose_trajectory.csv', 'go_to_pose_metrics.json', 'go_to_pose_trajectory.png',
+        'go_to_pose_error.png', 'go_to_pose_controller.png'}

@@ -44,8 +44,8 @@ from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
     stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter
-from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_requested, \
-    run_node, spin_in_slices, with_sim_time_default
+from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
+    abort_requested, run_node, spin_in_slices, with_sim_time_default
 from p3dx_kinematics.run_folders import RunFolders
 from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType
@@ -414,6 +414,11 @@ class PathPlotterNode(Node):
                 writer = ResultsWriter(folder)
                 paths = writer.write_data(recording, metrics)
                 self.run_folders.point_latest(folder)
+                # The data are on disk: a shutdown after a third signal, which ends the
+                # figures or the video below, must not save the run all over again.
+                with self._lock:
+                    if run_index == self._run_index:
+                        self._saved_version = max(self._saved_version, version)
             abort_if_requested()
             paths.update(writer.write_figures(recording, error_plot=self.scenario != 'teleop'))
             if self.video:
@@ -425,9 +430,6 @@ class PathPlotterNode(Node):
             self.get_logger().error(message)
             self.failed_saves.append(message)
             return None
-        with self._lock:
-            if run_index == self._run_index:
-                self._saved_version = max(self._saved_version, version)
         saved = SavedRun(run_index=run_index, reason=reason, folder=folder, paths=paths,
                          metrics=metrics)
         self.saved_runs.append(saved)
@@ -444,8 +446,10 @@ class PathPlotterNode(Node):
         from p3dx_kinematics.handin.video import render_run_folder, VideoAborted
 
         try:
-            # A third signal ends the rendering between two frames (any thread).
-            result = render_run_folder(folder, should_abort=abort_requested)
+            # A third signal ends the rendering between two frames (any thread), and raises
+            # nothing in the middle of a frame.
+            with abort_polled():
+                result = render_run_folder(folder, should_abort=abort_requested)
         except VideoAborted:
             self.get_logger().warning(f'video of {folder} aborted by a signal; the data '
                                       'files and figures are saved')

@@ -159,6 +159,22 @@ class SignalLatch:
             if not self._deferring:
                 self.abort_if_pending()
 
+    @contextlib.contextmanager
+    def abort_polled(self):
+        """
+        Run a block that polls ``abort_requested()`` and stops by itself.
+
+        A video stops between two frames: a third signal neither raises inside the block
+        nor when it ends.
+        """
+        self._deferring += 1
+        try:
+            yield
+        finally:
+            self._deferring -= 1
+            if not self._deferring:
+                self.abort_pending = False  # obeyed by the block itself
+
     def abort_if_pending(self):
         """Raise the KeyboardInterrupt that a third signal deferred (main thread only)."""
         if self.abort_pending and threading.current_thread() is threading.main_thread():
@@ -186,6 +202,17 @@ def abort_requested():
     """Return whether a third signal asked to abort what is left (asked from any thread)."""
     latch = SignalLatch.installed
     return latch is not None and latch.count >= latch.ABORT_COUNT
+
+
+def abort_polled():
+    """
+    Return a context for a block that stops itself once ``abort_requested()``.
+
+    A third signal then raises no KeyboardInterrupt in the middle of its work (no latch:
+    no effect).
+    """
+    latch = SignalLatch.installed
+    return latch.abort_polled() if latch is not None else contextlib.nullcontext()
 
 
 def abort_if_requested():
@@ -259,6 +286,8 @@ def run_node(node_factory, program, args=None, executor_factory=make_executor):
         code = latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
     finally:
         code = _shut_down_node(node, latch, code)
+    if latch.count >= latch.ABORT_COUNT:
+        code = latch.exit_code  # a third signal, obeyed without an exception (a video)
     return code
 
 
