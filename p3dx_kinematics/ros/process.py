@@ -144,12 +144,14 @@ class SignalLatch:
             raise KeyboardInterrupt
 
     @contextlib.contextmanager
-    def deferring_abort(self):
+    def deferring_abort(self, polled=False):
         """
         Run a block that a third signal may not cut short; it aborts when the block ends.
 
         Inside, the third signal only sets ``abort_pending``, which ``abort_if_pending()``
-        obeys at an earlier point of the block's own choosing (after the data files).
+        obeys at an earlier point of the block's own choosing (after the data files). A
+        ``polled`` block asks ``abort_requested()`` itself and stops (a video, between two
+        frames): its abort is then done, and nothing is raised when it ends.
         """
         self._deferring += 1
         try:
@@ -157,23 +159,10 @@ class SignalLatch:
         finally:
             self._deferring -= 1
             if not self._deferring:
-                self.abort_if_pending()
-
-    @contextlib.contextmanager
-    def abort_polled(self):
-        """
-        Run a block that polls ``abort_requested()`` and stops by itself.
-
-        A video stops between two frames: a third signal neither raises inside the block
-        nor when it ends.
-        """
-        self._deferring += 1
-        try:
-            yield
-        finally:
-            self._deferring -= 1
-            if not self._deferring:
-                self.abort_pending = False  # obeyed by the block itself
+                if polled:
+                    self.abort_pending = False
+                else:
+                    self.abort_if_pending()
 
     def abort_if_pending(self):
         """Raise the KeyboardInterrupt that a third signal deferred (main thread only)."""
@@ -212,7 +201,7 @@ def abort_polled():
     no effect).
     """
     latch = SignalLatch.installed
-    return latch.abort_polled() if latch is not None else contextlib.nullcontext()
+    return latch.deferring_abort(polled=True) if latch is not None else contextlib.nullcontext()
 
 
 def abort_if_requested():
