@@ -25,15 +25,12 @@ kit's interfaces) one info line says TF is off and why, and everything else runs
 
 import math
 
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_sim.robot_description import p3dx_urdf, RobotFrames
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-TF_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
-                    reliability=ReliabilityPolicy.RELIABLE,
-                    durability=DurabilityPolicy.VOLATILE)
+TF_QOS = reliable_qos(100)
 """QoS of ``/tf`` (as tf2_ros's TransformBroadcaster)."""
 
 

@@ -10,6 +10,7 @@ left half-written.
 
 import argparse
 import signal
+import sys
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.saved_run import load_run
@@ -40,6 +41,25 @@ def _interrupt(signal_number, _frame):
 def interrupted_exit_code():
     """Return 128 + the number of the signal that ended the command (Ctrl-C: 130)."""
     return 128 + (_signals_received[0] if _signals_received else signal.SIGINT)
+
+
+def run_on_runs(prog, paths, work):
+    """
+    Return ``(exit code, work(runs))``: the runs of ``paths`` loaded, ``work`` done on them.
+
+    A user mistake (InputError) prints one line ``<prog>: error: ...`` and gives code 2, an
+    interruption one line and 128 + the signal; the result is then None.
+    """
+    end_on_signals()
+    try:
+        runs = load_runs(paths)
+        return 0, (runs, work(runs))
+    except InputError as error:
+        print(f'{prog}: error: {error}', file=sys.stderr)
+        return EXIT_USAGE, None
+    except KeyboardInterrupt:
+        print(f'{prog}: interrupted; no file is left half-written', file=sys.stderr)
+        return interrupted_exit_code(), None
 
 
 def load_runs(paths):

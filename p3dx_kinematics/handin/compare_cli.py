@@ -12,8 +12,7 @@ import sys
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin import compare
-from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_USAGE, interrupted_exit_code, \
-    load_runs, OneLineArgumentParser
+from p3dx_kinematics.handin.cli_support import OneLineArgumentParser, run_on_runs
 from p3dx_kinematics.handin.report_blocks import to_markdown
 from p3dx_kinematics.results_writer import ResultsWriter
 
@@ -50,16 +49,11 @@ def write_comparison(runs, out_dir):
 def main(argv=None):
     """Run p3dx_compare; return the exit code (0, or 2 for a user mistake)."""
     arguments = build_argument_parser().parse_args(sys.argv[1:] if argv is None else argv)
-    end_on_signals()
-    try:
-        runs = load_runs(arguments.runs)
-        png, markdown = write_comparison(runs, arguments.out)
-    except InputError as error:
-        print(f'p3dx_compare: error: {error}', file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print('p3dx_compare: interrupted; no file is left half-written', file=sys.stderr)
-        return interrupted_exit_code()
+    code, done = run_on_runs('p3dx_compare', arguments.runs,
+                             lambda runs: write_comparison(runs, arguments.out))
+    if code:
+        return code
+    runs, (png, markdown) = done
     print(f'p3dx_compare: {len(runs)} runs -> {png} and {markdown}')
     return 0
 

@@ -9,9 +9,7 @@ prints one line ``p3dx_report: error: ...`` on stderr and exits with code 2.
 
 import sys
 
-from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.handin.cli_support import end_on_signals, EXIT_USAGE, interrupted_exit_code, \
-    load_runs, OneLineArgumentParser
+from p3dx_kinematics.handin.cli_support import EXIT_USAGE, OneLineArgumentParser, run_on_runs
 from p3dx_kinematics.handin.report import write_report
 
 
@@ -35,20 +33,16 @@ def build_argument_parser():
 def main(argv=None):
     """Run p3dx_report; return the exit code (0, or 2 for a user mistake)."""
     arguments = build_argument_parser().parse_args(sys.argv[1:] if argv is None else argv)
-    end_on_signals()
     try:
-        runs = load_runs(arguments.runs)
-        written = write_report(runs, arguments.out)
-    except InputError as error:
-        print(f'p3dx_report: error: {error}', file=sys.stderr)
-        return EXIT_USAGE
+        code, done = run_on_runs('p3dx_report', arguments.runs,
+                                 lambda runs: write_report(runs, arguments.out))
     except ImportError as error:
         print(f'p3dx_report: error: the PDF needs fpdf2 and uharfbuzz ({error}); install them '
               'with pip install fpdf2==2.8.9 uharfbuzz==0.57.0', file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print('p3dx_report: interrupted; no file is left half-written', file=sys.stderr)
-        return interrupted_exit_code()
+    if code:
+        return code
+    runs, written = done
     print(f'p3dx_report: {len(runs)} run(s) -> {written["pdf"]} and {written["markdown"]}')
     return 0
 

@@ -45,7 +45,7 @@ from p3dx_kinematics.robot_geometry import (
     P3DX_WHEEL_SEPARATION_M)
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
-    pose_from_odometry, quaternion_to_yaw, stamp_to_seconds, yaw_to_quaternion
+    pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
 from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
@@ -53,8 +53,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
-                       ReliabilityPolicy)
+from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import String
@@ -70,9 +69,7 @@ IDEAL_MODEL_LABELS = {
 # Wall-clock seconds to wait for the p3dx_sim/stop answer before finishing anyway.
 STOP_SERVICE_WAIT_S = 5.0
 
-GOAL_QOS = QoSProfile(depth=5, history=HistoryPolicy.KEEP_LAST,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+GOAL_QOS = reliable_qos(5)
 
 
 def positional_goal(argv):

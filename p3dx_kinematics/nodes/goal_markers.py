@@ -13,13 +13,9 @@ would cost a lockstep run time for nobody.
 """
 
 from p3dx_kinematics.robot_geometry import P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M
-from p3dx_kinematics.ros.messages import yaw_to_quaternion
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from p3dx_kinematics.ros.messages import LATCHED_QOS, yaw_to_quaternion
 from visualization_msgs.msg import Marker, MarkerArray
 
-MARKERS_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 FOOTPRINT_M = (P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M)
 """Length and width [m] of the drawn footprint: the simulator's chassis."""
 FOOTPRINT_HEIGHT_M = 0.05
@@ -48,7 +44,7 @@ class GoalMarkers:
 
     def __init__(self, node, topic='goal_markers'):
         """Create the publisher and the markers (built once: construction is slow)."""
-        self._publisher = node.create_publisher(MarkerArray, topic, MARKERS_QOS)
+        self._publisher = node.create_publisher(MarkerArray, topic, LATCHED_QOS)
         goal = _marker('goal', 0, Marker.ARROW, (0.1, 0.8, 0.1, 1.0))
         twin = _marker('ideal_twin', 0, Marker.ARROW, (0.1, 0.3, 0.9, 1.0))
         for arrow in (goal, twin):

@@ -42,7 +42,7 @@ from p3dx_kinematics.results_writer import ResultsWriter
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
-    stamp_to_seconds
+    reliable_qos, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, run_node, spin_in_slices, with_sim_time_default
@@ -50,7 +50,6 @@ from p3dx_kinematics.run_folders import RunFolders
 from p3dx_kinematics.run_recording import RunRecording
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -66,12 +65,8 @@ MAX_PENDING_EXACT = 10000
 
 # Reliable, with a deep queue that keeps every sample when the executor is briefly busy
 # (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
-ODOM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
-IDEAL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ODOM_QOS = reliable_qos(5000)
+IDEAL_QOS = reliable_qos(5000, latched=True)
 
 
 @dataclass

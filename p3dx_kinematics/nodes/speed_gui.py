@@ -20,6 +20,7 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.qt_display import display_available, qt_window_problem
+from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter, warn_undeclared_parameters
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, init_rclpy, print_error
 from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
@@ -33,8 +34,7 @@ from rclpy.exceptions import InvalidServiceNameException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import (DurabilityPolicy, qos_profile_parameter_events, QoSProfile,
-                       ReliabilityPolicy)
+from rclpy.qos import qos_profile_parameter_events
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -47,8 +47,6 @@ REQUEST_TIMEOUT_S = 2.0
 NO_DISPLAY_MESSAGE = (
     'speed_gui needs a display (DISPLAY/WAYLAND_DISPLAY are not set): run it on a desktop '
     'session, or set QT_QPA_PLATFORM=offscreen for a window nobody sees')
-SIM_STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def _ignore(*_args):
@@ -98,7 +96,7 @@ class SpeedGuiNode(Node):
         self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
                                  qos_profile_parameter_events)
         self.last_sim_state = None
-        self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, SIM_STATE_QOS)
+        self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
 
     def _on_sim_state(self, message):
         self.last_sim_state = message.data

@@ -36,7 +36,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -49,8 +48,6 @@ NO_TTY_MESSAGE = (
     "or launch it with prefix:='xterm -e'")
 KEY_POLL_PERIOD_S = 0.02
 """Wall-clock period of the keyboard poll: keys must work even while sim time stands still."""
-SCENARIO_INFO_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
 TURN_RADIUS_RANGE_M = (0.05, 10.0)
 DRIVING_STATES = ('running', None)
 """Simulator states in which motion keys act (None: no ``p3dx_sim/state`` seen, e.g. a
@@ -153,7 +150,7 @@ class TeleopKeyboardNode(Node):
 
         self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
         self._scenario_publisher = self.create_publisher(String, 'scenario_info',
-                                                         SCENARIO_INFO_QOS)
+                                                         LATCHED_QOS)
         self._publish_scenario_info()
         # The speed GUI's emergency stop calls this, so a held or latched key cannot
         # override its zero twist a moment later.

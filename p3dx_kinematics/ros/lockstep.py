@@ -31,8 +31,8 @@ working beside it; one robot should have at most one lockstep controller.
 
 import time
 
+from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
 from rclpy.clock import Clock, ClockType
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -49,22 +49,14 @@ CHECK_PERIOD_S = 0.05
 
 # Each client keeps its last word for a simulator that comes later; the simulator's reader
 # keeps many, because its history is shared by all the clients' writers.
-MEMBERSHIP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                            reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
-MEMBERSHIP_READER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                                   reliability=ReliabilityPolicy.RELIABLE,
-                                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
-ANSWER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
+MEMBERSHIP_QOS = LATCHED_QOS
+MEMBERSHIP_READER_QOS = reliable_qos(100, latched=True)
+ANSWER_QOS = reliable_qos(100)
 # The clients' writers keep their recent answers for a recorder that discovers them late
 # (path_plotter reads the scenario node's commands from them): at 50 Hz, 100 s of sim
 # time, more than any discovery delay at any real-time factor. The simulator's reader is
 # volatile (ANSWER_QOS): it never sees old answers.
-ANSWER_HISTORY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
-                                reliability=ReliabilityPolicy.RELIABLE,
-                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ANSWER_HISTORY_QOS = reliable_qos(5000, latched=True)
 
 
 def stamp_to_nanoseconds(stamp):
