@@ -32,7 +32,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from p3dx_kinematics.polar_control import (  # noqa: E402
+from p3dx_kinematics.control.polar_control import (  # noqa: E402
     DEFAULT_GAINS, DEFAULT_MAX_LINEAR_SPEED_M_S, PolarGains)
 from sweep_gains import evaluate, P3dxPhysics  # noqa: E402
 
@@ -58,7 +58,7 @@ def main():
           f'{DEFAULT_MAX_LINEAR_SPEED_M_S} m/s; control {options.rate:g} Hz')
     models = ['kinematic', 'physics', 'physics vrep']
     if P3dxPhysics is None:
-        print('(p3dx_sim.physics not importable: "physics" is a 0.1 s lag stand-in)')
+        print('(p3dx_sim.physics.pymunk_model not importable: "physics" is a 0.1 s lag stand-in)')
     print('| gains | model | stable (local / strong) | reached | time to goal [s] | ratio '
           '| final distance [m] | final heading error [deg] | path ratio | overshoot [m] |')
     print('|---|---|---|---|---|---|---|---|---|---|')

@@ -22,7 +22,7 @@ import time
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.process import make_executor
-from p3dx_sim.simulator_node import SimulatorNode
+from p3dx_sim.ros.simulator_node import SimulatorNode
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter

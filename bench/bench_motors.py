@@ -3,7 +3,7 @@ Measure the step responses of every motor model on the physics core (no ROS).
 
 Run from the repository root: ``.venv/bin/python bench/bench_motors.py [--ros]``.
 
-For each preset of ``p3dx_sim.motor_models`` (20 ms physics step):
+For each preset of ``p3dx_sim.physics.motor_models`` (20 ms physics step):
 
 1. Four steps from rest: straight at 0.5 m/s, right 7 / left 0 rad/s (line 1 of Table 1),
    a spin at +-5 rad/s and top speed. For each: the time until the forward speed v and the
@@ -32,14 +32,14 @@ import time
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
-from p3dx_kinematics.angles import wrap_angle  # noqa: E402
-from p3dx_kinematics.command_history import CommandHistory  # noqa: E402
+from p3dx_kinematics.control.profiles import load_profile  # noqa: E402
+from p3dx_kinematics.kinematics.angles import wrap_angle  # noqa: E402
+from p3dx_kinematics.kinematics.command_history import CommandHistory  # noqa: E402
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry  # noqa: E402
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
 from p3dx_kinematics.package_paths import resources_directory  # noqa: E402
-from p3dx_kinematics.profiles import load_profile  # noqa: E402
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry  # noqa: E402
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
-from p3dx_sim.motor_models import MOTOR_MODELS, physical_parameters  # noqa: E402
-from p3dx_sim.physics import P3dxPhysics  # noqa: E402
+from p3dx_sim.physics.motor_models import MOTOR_MODELS, physical_parameters  # noqa: E402
+from p3dx_sim.physics.pymunk_model import P3dxPhysics  # noqa: E402
 
 GEOMETRY = DifferentialDriveGeometry()
 R, L = GEOMETRY.wheel_radius_m, GEOMETRY.half_separation_m

@@ -30,14 +30,21 @@ ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 # Each core module and the fast unit tests that specify it.
 MODULES = {
-    'se2': ['test_kinematics_core.py', 'test_command_history.py'],
-    'wheel_model': ['test_kinematics_core.py', 'test_command_history.py',
-                    'test_polar_control.py'],
-    'profiles': ['test_profiles.py'],
-    'polar_control': ['test_polar_control.py'],
-    'command_history': ['test_command_history.py', 'test_profiles.py'],
+    'kinematics.se2': ['test_kinematics_core.py', 'test_command_history.py'],
+    'kinematics.wheel_model': ['test_kinematics_core.py', 'test_command_history.py',
+                               'test_polar_control.py'],
+    'control.profiles': ['test_profiles.py'],
+    'control.polar_control': ['test_polar_control.py'],
+    'kinematics.command_history': ['test_command_history.py', 'test_profiles.py'],
     'number_expressions': ['test_pose_calculator.py'],
 }
+
+
+def module_path(module):
+    """Return the file of ``module`` (a name below p3dx_kinematics), relative to the root."""
+    return 'p3dx_kinematics/' + module.replace('.', '/') + '.py'
+
+
 COPIED = ['p3dx_kinematics', 'test', 'resources', 'package.xml', 'pytest.ini', 'setup.cfg']
 # The launch and ROS plugins cost seconds per pytest start and are not needed here.
 PYTEST_OPTIONS = ('-x -q -p no:cacheprovider -p no:launch_testing -p no:launch_pytest '
@@ -49,7 +56,7 @@ EXCLUDED_OPERATORS = [
     'core/ReplaceUnaryOperator_.*_(Invert|Not)$',
 ]
 CONFIG = """[cosmic-ray]
-module-path = "p3dx_kinematics/{module}.py"
+module-path = "{module_path}"
 timeout = {timeout}
 excluded-modules = []
 test-command = "{test_command}"
@@ -75,7 +82,7 @@ def cosmic_ray(tool, *arguments, cwd, env):
 def mutate(module):
     """Mutate one module in a tree of its own; return its results (counts and survivors)."""
     tests = ' '.join(f'test/{name}' for name in MODULES[module])
-    work = Path(tempfile.mkdtemp(prefix=f'mutation_{module}_'))
+    work = Path(tempfile.mkdtemp(prefix=f'mutation_{module.replace(".", "_")}_'))
     try:
         for name in COPIED:
             source = ROOT / name
@@ -89,7 +96,7 @@ def mutate(module):
                    QT_QPA_PLATFORM='offscreen')
         test_command = f'{shlex.quote(sys.executable)} -m pytest {PYTEST_OPTIONS} {tests}'
         (work / 'cosmic-ray.toml').write_text(CONFIG.format(
-            module=module, timeout=TIMEOUT_S, test_command=test_command,
+            module_path=module_path(module), timeout=TIMEOUT_S, test_command=test_command,
             excluded=json.dumps(EXCLUDED_OPERATORS)))
         start = time.monotonic()
         cosmic_ray('cosmic-ray', 'init', 'cosmic-ray.toml', 'session.sqlite', cwd=work, env=env)
@@ -134,15 +141,15 @@ def main(argv):
     # The biggest first, so that the two workers end at about the same time.
     with ThreadPoolExecutor(max_workers=2) as pool:
         results = list(pool.map(mutate, sorted(
-            modules, key=lambda m: -(ROOT / 'p3dx_kinematics' / f'{m}.py').stat().st_size)))
+            modules, key=lambda m: -(ROOT / module_path(m)).stat().st_size)))
     for result in results:
         for survivor in result['survivors']:
-            print(f'survived: p3dx_kinematics/{result["module"]}.py:{survivor["line"]} '
+            print(f'survived: {module_path(result["module"])}:{survivor["line"]} '
                   f'{survivor["operator"]}')
             print('    ' + '\n    '.join(
                 line for line in survivor['diff'].splitlines()
                 if line.startswith(('+', '-')) and not line.startswith(('+++', '---'))))
-    print(f'\n{"module":<20} {"mutants":>7} {"killed":>7} {"survived":>8} '
+    print(f'\n{"module":<27} {"mutants":>7} {"killed":>7} {"survived":>8} '
           f'{"incompetent":>11} {"kill rate":>9} {"time":>7}')
     total_killed = total_survived = total = 0
     for result in sorted(results, key=lambda r: list(MODULES).index(r['module'])):
@@ -151,10 +158,10 @@ def main(argv):
         total_killed += result['killed']
         total_survived += result['survived']
         total += mutants
-        print(f'{result["module"]:<20} {mutants:>7} {result["killed"]:>7} '
+        print(f'{result["module"]:<27} {mutants:>7} {result["killed"]:>7} '
               f'{result["survived"]:>8} {result["incompetent"]:>11} {rate:>9.1%} '
               f'{result["elapsed_s"]:>6.0f}s')
-    print(f'{"all":<20} {total:>7} {total_killed:>7} {total_survived:>8} '
+    print(f'{"all":<27} {total:>7} {total_killed:>7} {total_survived:>8} '
           f'{total - total_killed - total_survived:>11} {total_killed / total:>9.1%}')
     return 0
 

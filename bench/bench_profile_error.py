@@ -3,7 +3,7 @@ Print how far the simulated P3-DX and the seed's Euler model stray from the exac
 
 Run from the repository root: ``.venv/bin/python bench/bench_profile_error.py [--ros]``.
 
-1. The physics core (``p3dx_sim.physics.P3dxPhysics``, no ROS, the simulator's default
+1. The physics core (``p3dx_sim.physics.pymunk_model.P3dxPhysics``, no ROS, the simulator's default
    motor model; ``bench_motors.py`` compares the models) driven by each shipped
    profile, against the closed-form pose of the kinematic model
    (``CommandHistory``): final and max position error, final heading error. The wheel
@@ -28,11 +28,11 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
-from p3dx_kinematics.angles import wrap_angle  # noqa: E402
-from p3dx_kinematics.command_history import CommandHistory  # noqa: E402
-from p3dx_kinematics.profiles import load_profile  # noqa: E402
-from p3dx_kinematics.se2 import inverse_rotation_matrix  # noqa: E402
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
+from p3dx_kinematics.control.profiles import load_profile  # noqa: E402
+from p3dx_kinematics.kinematics.angles import wrap_angle  # noqa: E402
+from p3dx_kinematics.kinematics.command_history import CommandHistory  # noqa: E402
+from p3dx_kinematics.kinematics.se2 import inverse_rotation_matrix  # noqa: E402
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
 
 PROFILES = ('taller2_profile.txt', 'square_profile.txt', 'figure_eight_profile.txt',
             'reverse_manoeuvre_profile.txt')
@@ -47,8 +47,8 @@ def exact_history(profile, kinematics, start_pose=(0.0, 0.0, 0.0), start_time_s=
 
 def physics_errors(profile, delay_s=0.0):
     """Drive the physics core through ``profile``; return (final, max, heading) errors."""
-    from p3dx_sim.motor_models import DEFAULT_MOTOR_MODEL, physical_parameters
-    from p3dx_sim.physics import P3dxPhysics
+    from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, physical_parameters
+    from p3dx_sim.physics.pymunk_model import P3dxPhysics
     physics = P3dxPhysics(parameters=physical_parameters(DEFAULT_MOTOR_MODEL))
     history = exact_history(profile, DifferentialDriveKinematics(physics.geometry))
     switches = profile.switch_times(0.0)
@@ -127,7 +127,7 @@ def ros_errors(profile_name, publish_rate_hz):
     from nav_msgs.msg import Odometry
     from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
     from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
-    from p3dx_sim.simulator_node import SimulatorNode
+    from p3dx_sim.ros.simulator_node import SimulatorNode
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
@@ -173,7 +173,7 @@ def main(argv):
     """Print the tables."""
     kinematics = DifferentialDriveKinematics()
     try:
-        from p3dx_sim.physics import DEFAULT_STEP_SIZE_S
+        from p3dx_sim.physics.pymunk_model import DEFAULT_STEP_SIZE_S
         step = f'step {DEFAULT_STEP_SIZE_S * 1e3:g} ms'
     except ImportError:
         step = 'missing'
@@ -188,7 +188,7 @@ def main(argv):
                 print(f'{name:32s} {delay_s * 1e3:4.0f}ms {final:10.4f} {worst:10.4f} '
                       f'{heading:14.4f}')
     except ImportError:
-        print('p3dx_sim.physics is not available: section 1 skipped')
+        print('p3dx_sim.physics.pymunk_model is not available: section 1 skipped')
 
     profile = load_profile(PROFILES[0])
     end_s = profile.total_duration_s

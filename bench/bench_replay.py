@@ -28,8 +28,8 @@ TARGET_S = 20.0
 
 def record_default_run(results_dir):
     """Run p3dx_demo go_to_pose with its defaults; return the run folder."""
-    from p3dx_kinematics.nodes import demo
-    from p3dx_kinematics.run_folders import latest_run_folder
+    from p3dx_kinematics.apps import p3dx_demo as demo
+    from p3dx_kinematics.runs.folders import latest_run_folder
 
     code = demo.main(['p3dx_demo', 'go_to_pose', 'real_time_factor:=0', 'show:=false',
                       f'results_dir:={results_dir}'])

@@ -20,8 +20,8 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from nav_msgs.msg import Odometry  # noqa: E402
-from p3dx_sim.physics import DEFAULT_STEP_SIZE_S, P3dxPhysics  # noqa: E402
-from p3dx_sim.simulator_node import SimulatorNode  # noqa: E402
+from p3dx_sim.physics.pymunk_model import DEFAULT_STEP_SIZE_S, P3dxPhysics  # noqa: E402
+from p3dx_sim.ros.simulator_node import SimulatorNode  # noqa: E402
 import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.experimental import EventsExecutor  # noqa: E402

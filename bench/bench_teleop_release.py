@@ -9,7 +9,8 @@ teleop's HoldToDrive ends the motion at its timeout after that press and sends a
 twist; the simulator (20 ms step) brakes with each motor model. Printed per model, for the
 old release (``key_timeout`` 0.6 s after every press) and the new one (``repeat_timeout``
 0.2 s after a repeating key): the distance from the last press to rest, the time until
-rest, and the teleop's own estimate (``teleop_commands.release_note``) for comparison.
+rest, and the teleop's own estimate (``p3dx_kinematics.teleop.commands.release_note``)
+for comparison.
 """
 
 import math
@@ -18,12 +19,12 @@ import sys
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry  # noqa: E402
-from p3dx_kinematics.teleop_commands import (  # noqa: E402
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry  # noqa: E402
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
+from p3dx_kinematics.teleop.commands import (  # noqa: E402
     braking_deceleration_m_s2, HoldToDrive, Motion, twist_for_motion)
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
-from p3dx_sim.motor_models import MOTOR_MODELS, physical_parameters  # noqa: E402
-from p3dx_sim.physics import P3dxPhysics  # noqa: E402
+from p3dx_sim.physics.motor_models import MOTOR_MODELS, physical_parameters  # noqa: E402
+from p3dx_sim.physics.pymunk_model import P3dxPhysics  # noqa: E402
 
 SPEED_M_S = 0.9
 FIRST_REPEAT_S = 0.5

@@ -11,9 +11,9 @@ P3-DX wheel limit) with control at ``--rate`` Hz, on two models:
 
 * ``kinematic``: the exact kinematic model (``simulate_kinematic``: the commanded twist
   held along exact arcs), the model of the seed's "exact position";
-* ``physics``: the simulator's pymunk core ``p3dx_sim.physics.P3dxPhysics`` under the motor
-  model ``custom`` (motors with a torque limit for 1 m/s^2, 9 kg, tyre friction; harsher
-  than the default ``vrep``), which coasts past the goal if it is approached
+* ``physics``: the simulator's pymunk core ``p3dx_sim.physics.pymunk_model.P3dxPhysics``
+  under the motor model ``custom`` (motors with a torque limit for 1 m/s^2, 9 kg, tyre
+  friction; harsher than the default ``vrep``), which coasts past the goal if it is approached
   too fast. If it cannot be imported, a first-order lag of 0.1 s on the kinematic model
   stands in for it.
 
@@ -37,14 +37,14 @@ import sys
 # Run as a script from a source checkout: the repository root holds both packages.
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from p3dx_kinematics.angles import wrap_angle  # noqa: E402
-from p3dx_kinematics.polar_control import (  # noqa: E402
+from p3dx_kinematics.control.polar_control import (  # noqa: E402
     DEFAULT_MAX_LINEAR_SPEED_M_S, KinematicRun, PolarController, PolarGains,
     simulate_kinematic)
+from p3dx_kinematics.kinematics.angles import wrap_angle  # noqa: E402
 
 try:
-    from p3dx_sim.motor_models import physical_parameters
-    from p3dx_sim.physics import P3dxPhysics
+    from p3dx_sim.physics.motor_models import physical_parameters
+    from p3dx_sim.physics.pymunk_model import P3dxPhysics
 except ImportError:  # the physics core is optional for this script
     P3dxPhysics = None
 

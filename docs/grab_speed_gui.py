@@ -8,8 +8,8 @@ running), without ROS.
 
 import sys
 
-from p3dx_kinematics.speed_window import SpeedWindow
-from p3dx_kinematics.teleop_commands import top_speed_m_s
+from p3dx_kinematics.gui.speed_window import SpeedWindow
+from p3dx_kinematics.teleop.commands import top_speed_m_s
 from PyQt5.QtWidgets import QApplication
 
 SHOWN_SPEED_M_S = 0.5

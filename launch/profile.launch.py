@@ -11,7 +11,7 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import end_launch_with, PLOTTER_SIGTERM_TIMEOUT, \
+from p3dx_kinematics.ros.launch_support import end_launch_with, PLOTTER_SIGTERM_TIMEOUT, \
     rviz_actions, start_pose_argument, start_pose_parameter, video_argument
 
 

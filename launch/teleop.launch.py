@@ -17,7 +17,7 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.launch_support import PLOTTER_SIGTERM_TIMEOUT, rviz_actions, \
+from p3dx_kinematics.ros.launch_support import PLOTTER_SIGTERM_TIMEOUT, rviz_actions, \
     start_pose_argument, start_pose_parameter, video_argument
 
 

@@ -2,7 +2,7 @@
 
 import time
 
-from p3dx_kinematics.run_folders import latest_run_folder
+from p3dx_kinematics.runs.folders import latest_run_folder
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 

@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from p3dx_kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.command_history import CommandHistory
 import pytest
 from reference_kinematics import arc_end_pose, HALF_AXLE_M, integrate_rk4, WHEEL_RADIUS_M
 

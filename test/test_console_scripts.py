@@ -17,7 +17,7 @@ import sys
 
 from nav_msgs.msg import Odometry
 import numpy as np
-from p3dx_kinematics.run_folders import latest_run_folder
+from p3dx_kinematics.runs.folders import latest_run_folder
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import latest_run, make_executor, spin_until

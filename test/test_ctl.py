@@ -6,8 +6,8 @@ import signal
 import subprocess
 import sys
 
+from p3dx_kinematics.apps.p3dx_ctl import parse_command_line
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.ctl import parse_command_line
 import pytest
 from rclpy.node import Node
 from ros_harness import make_executor, spin_until

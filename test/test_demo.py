@@ -5,8 +5,8 @@ import math
 
 import imageio_ffmpeg
 import numpy as np
-from p3dx_kinematics.nodes import demo
-from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_UP
+from p3dx_kinematics.apps import p3dx_demo as demo
+from p3dx_kinematics.teleop.keys import KEY_CTRL_C, KEY_UP
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -164,7 +164,7 @@ class SpeedWindowUser:
         self.polls = self.driven = 0
 
     def operate(self):
-        from p3dx_kinematics.speed_window import SpeedWindow
+        from p3dx_kinematics.gui.speed_window import SpeedWindow
         from PyQt5.QtWidgets import QApplication
         if self.window is None:
             windows = [widget for widget in QApplication.topLevelWidgets()

@@ -11,9 +11,9 @@ import time
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode, main, positional_goal
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw
-from p3dx_kinematics.se2 import pose_after_constant_twist
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -326,7 +326,7 @@ def test_console_script_with_a_bad_goal_exits_2():
 def _run_with_simulator(ros_context, tmp_path, goal_override=None, goal_parameter=None,
                         wall_timeout_s=120.0):
     """Run SimulatorNode + GoToPoseNode + PathPlotterNode in one executor until saved."""
-    simulator_node = pytest.importorskip('p3dx_sim.simulator_node')
+    simulator_node = pytest.importorskip('p3dx_sim.ros.simulator_node')
     path_plotter = pytest.importorskip('p3dx_kinematics.nodes.path_plotter')
     sim = simulator_node.SimulatorNode(context=ros_context, parameter_overrides=[
         Parameter('initial_pose', value=[0.0, 0.0, -math.pi]),

@@ -2,8 +2,8 @@
 
 import math
 
-from p3dx_kinematics.ideal_twin import ClosedLoopTwin
-from p3dx_kinematics.polar_control import PolarController, simulate_kinematic
+from p3dx_kinematics.control.ideal_twin import ClosedLoopTwin
+from p3dx_kinematics.control.polar_control import PolarController, simulate_kinematic
 import pytest
 
 START = (0.0, 0.0, -math.pi)

@@ -5,13 +5,13 @@ from fractions import Fraction
 import math
 
 import numpy as np
-from p3dx_kinematics.angles import wrap_angle
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.se2 import (arc_coefficients, inverse_rotation_matrix,
-                                 pose_after_constant_global_velocity,
-                                 pose_after_constant_twist, rotation_matrix)
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics, FixedStandardWheel
+from p3dx_kinematics.kinematics.angles import wrap_angle
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.kinematics.se2 import (
+    arc_coefficients, inverse_rotation_matrix, pose_after_constant_global_velocity,
+    pose_after_constant_twist, rotation_matrix)
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, FixedStandardWheel
 import pytest
 from reference_kinematics import integrate_rk4
 

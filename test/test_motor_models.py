@@ -3,11 +3,11 @@
 from dataclasses import fields
 import math
 
-from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
-from p3dx_sim.motor_models import MOTOR_MODELS, physical_parameters
-from p3dx_sim.physics import P3dxPhysicalParameters, P3dxPhysics
-from p3dx_sim.velocity_ramp import ramp_toward, RampRates, WheelSetPointRamp
+from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_sim.physics.motor_models import MOTOR_MODELS, physical_parameters
+from p3dx_sim.physics.pymunk_model import P3dxPhysicalParameters, P3dxPhysics
+from p3dx_sim.physics.velocity_ramp import ramp_toward, RampRates, WheelSetPointRamp
 import pytest
 
 R, L = 0.0975, 0.165

@@ -1,6 +1,6 @@
 """Specification of the undeclared-parameter check (issue 15, item 8): names only."""
 
-from p3dx_kinematics.parameter_names import closest_name, undeclared_message, undeclared_names
+from p3dx_kinematics.ros.parameter_names import closest_name, undeclared_message, undeclared_names
 
 SIMULATOR = {'wheel_radius', 'wheel_separation', 'max_wheel_speed', 'cmd_timeout',
              'use_sim_time'}

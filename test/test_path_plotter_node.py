@@ -14,7 +14,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes import path_plotter
 from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, main, PathPlotterNode
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, yaw_to_quaternion
-from p3dx_kinematics.run_recording import CSV_COLUMNS
+from p3dx_kinematics.runs.recording import CSV_COLUMNS
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter

@@ -5,9 +5,9 @@ import math
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 import matplotlib.image
 import numpy as np
-from p3dx_kinematics import plotting
-from p3dx_kinematics.results_writer import ResultsWriter
-from p3dx_kinematics.run_recording import RunRecording
+from p3dx_kinematics.plots import figures as plotting
+from p3dx_kinematics.runs.recording import RunRecording
+from p3dx_kinematics.runs.writer import ResultsWriter
 
 EXPECTED_PNG_SHAPE = (780, 1040)  # 8 x 6 in at 130 dpi
 

@@ -1,14 +1,14 @@
-"""Specification of the polar-coordinate go-to-pose law (p3dx_kinematics.polar_control)."""
+"""Specification of the polar-coordinate go-to-pose law (p3dx_kinematics.control.polar_control)."""
 
 import dataclasses
 import math
 
-from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.polar_control import (
+from p3dx_kinematics.control.polar_control import (
     DEFAULT_GAINS, goal_is_behind, MODE_APPROACH, MODE_DONE, MODE_TURN, parse_goal,
     polar_coordinates, PolarController, PolarGains, simulate_kinematic, TwistLimits)
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
 
 GOAL_TOLERANCE_M = 0.05
@@ -213,7 +213,7 @@ def test_no_oscillation_once_the_goal_is_reached():
     ((0.0, 0.0, 0.0), (-2.0, -1.0, 1.0)),
 ])
 def test_default_gains_converge_on_the_physics_core_without_overshoot(start, goal):
-    physics = pytest.importorskip('p3dx_sim.physics')
+    physics = pytest.importorskip('p3dx_sim.physics.pymunk_model')
     controller = PolarController(goal)
     kinematics = controller.limits.kinematics
     robot = physics.P3dxPhysics(kinematics.geometry, initial_pose=start)

@@ -6,12 +6,12 @@ import subprocess
 import sys
 
 import numpy as np
-from p3dx_kinematics.angles import wrap_angle
+from p3dx_kinematics.apps.pose_calculator import main
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.motion_sequence import (ASSIGNMENT_INITIAL_POSE, ASSIGNMENT_MOTIONS,
-                                             Motion, sample_exact_motions, solve_motions)
+from p3dx_kinematics.kinematics.angles import wrap_angle
+from p3dx_kinematics.kinematics.motion_sequence import (
+    ASSIGNMENT_INITIAL_POSE, ASSIGNMENT_MOTIONS, Motion, sample_exact_motions, solve_motions)
 from p3dx_kinematics.number_expressions import parse_number
-from p3dx_kinematics.pose_calculator import main
 import pytest
 
 
@@ -142,7 +142,7 @@ def test_cli_shipped_problem_file_is_the_assignment(capsys):
     (['--method', 'rk4'], 'invalid choice'),
 ])
 def test_cli_bad_input_exits_2_with_one_line(argv, message):
-    result = subprocess.run([sys.executable, '-m', 'p3dx_kinematics.pose_calculator', *argv],
+    result = subprocess.run([sys.executable, '-m', 'p3dx_kinematics.apps.pose_calculator', *argv],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert message in result.stderr
@@ -160,7 +160,7 @@ def test_cli_bad_problem_file_names_the_motion(tmp_path, capsys):
 def test_cli_problem_file_that_is_not_utf8_exits_2_with_one_line(tmp_path):
     problem = tmp_path / 'latin1.yaml'
     problem.write_bytes('motions: []  # r\xe9sum\xe9\n'.encode('latin-1'))
-    result = subprocess.run([sys.executable, '-m', 'p3dx_kinematics.pose_calculator',
+    result = subprocess.run([sys.executable, '-m', 'p3dx_kinematics.apps.pose_calculator',
                              '--problem', str(problem)], capture_output=True, text=True,
                             timeout=60)
     assert result.returncode == 2

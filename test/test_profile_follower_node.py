@@ -395,7 +395,7 @@ MAX_POSITION_BOUND_M = 0.15
 def run_scenario(context, tmp_path, publish_rate_hz, namespace, profile='short.txt',
                  text=SHORT_PROFILE, with_plotter=True, timeout_s=60.0):
     """Run simulator + follower (+ plotter) in one executor until the follower finishes."""
-    simulator_node = pytest.importorskip('p3dx_sim.simulator_node')
+    simulator_node = pytest.importorskip('p3dx_sim.ros.simulator_node')
     plotter_module = pytest.importorskip('p3dx_kinematics.nodes.path_plotter')
     path = tmp_path / profile
     if text is not None:

@@ -6,11 +6,11 @@ import math
 from pathlib import Path
 
 import numpy as np
-from p3dx_kinematics.command_history import CommandHistory
+from p3dx_kinematics.control.profiles import load_profile, parse_profile
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.package_paths import resources_directory
-from p3dx_kinematics.profiles import load_profile, parse_profile
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 import pytest
 from reference_kinematics import pose_after_segments
 

@@ -1,6 +1,6 @@
 """The Qt window probe: a broken display becomes one line, never an abort."""
 
-from p3dx_kinematics import qt_display
+from p3dx_kinematics.gui import qt_display
 
 
 def probe(monkeypatch, **environment):

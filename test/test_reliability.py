@@ -15,7 +15,7 @@ import subprocess
 import sys
 import time
 
-from p3dx_sim.clock_guard import WINDOW_S
+from p3dx_sim.ros.clock_guard import WINDOW_S
 import pytest
 from ros_harness import latest_run
 

@@ -5,8 +5,9 @@ import math
 
 import imageio_ffmpeg
 import numpy as np
-from p3dx_kinematics.handin import replay_cli, video
-from p3dx_kinematics.handin.saved_run import load_run
+from p3dx_kinematics.apps import p3dx_replay
+from p3dx_kinematics.handin import video
+from p3dx_kinematics.runs.saved_run import load_run
 from PIL import Image
 import pytest
 
@@ -127,7 +128,7 @@ def test_without_ffmpeg_an_animated_gif_is_written_with_one_warning(
         tmp_path, monkeypatch, capsys):
     folder = straight_run(tmp_path / 'run')
     monkeypatch.setattr(video, 'find_ffmpeg', lambda: None)
-    code = replay_cli.main([str(folder), '--size', '320x180'])
+    code = p3dx_replay.main([str(folder), '--size', '320x180'])
     err = capsys.readouterr().err
     assert code == 0
     assert err.count('\n') == 1 and err.startswith('p3dx_replay: warning: no ffmpeg found')
@@ -141,7 +142,7 @@ def test_without_ffmpeg_an_animated_gif_is_written_with_one_warning(
 
 def test_the_cli_writes_run_mp4_into_the_run_folder_and_says_so(tmp_path, capsys):
     folder = straight_run(tmp_path / 'run', duration_s=1.0)
-    assert replay_cli.main([str(folder), '--size', '320x180', '--speed', '2']) == 0
+    assert p3dx_replay.main([str(folder), '--size', '320x180', '--speed', '2']) == 0
     out = capsys.readouterr().out
     # 1 s of sim at 2x: 11 frames, then 40 of the held end
     assert out.startswith(f'{folder / "run.mp4"}: 51 frames, 2.55 s at 20 fps, 320x180, MP4')
@@ -158,7 +159,7 @@ def test_bad_options_are_one_error_line_exit_2_and_leave_no_file(
         tmp_path, monkeypatch, capsys, arguments, message):
     folder = straight_run(tmp_path / 'run', duration_s=0.2)
     monkeypatch.chdir(tmp_path)
-    assert replay_cli.main([str(folder), *arguments]) == 2
+    assert p3dx_replay.main([str(folder), *arguments]) == 2
     err = capsys.readouterr().err
     assert err.startswith('p3dx_replay: error: ') and err.count('\n') == 1
     assert message in err
@@ -167,7 +168,7 @@ def test_bad_options_are_one_error_line_exit_2_and_leave_no_file(
 
 
 def test_a_folder_that_is_no_run_is_refused_in_one_line(tmp_path, capsys):
-    assert replay_cli.main([str(tmp_path / 'missing')]) == 2
+    assert p3dx_replay.main([str(tmp_path / 'missing')]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'no such run folder' in err
 

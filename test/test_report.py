@@ -7,11 +7,11 @@ import subprocess
 import sys
 
 from handin_runs import go_to_pose_run, profile_run
-from p3dx_kinematics import pose_calculator
+from p3dx_kinematics.apps import pose_calculator
+from p3dx_kinematics.apps.p3dx_report import main
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
                                                   Preformatted, Table, to_markdown)
-from p3dx_kinematics.handin.report_cli import main
 from p3dx_kinematics.handin.report_pdf import render_equation
 from p3dx_kinematics.handin.report_sections import read_sweep, stability_rows
 from pypdf import PdfReader
@@ -206,7 +206,7 @@ def test_a_folder_that_is_not_a_run_exits_2_with_one_line_and_writes_nothing(tmp
 
 
 def test_ctrl_c_while_writing_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
-    from p3dx_kinematics.handin import report_cli
+    from p3dx_kinematics.apps import p3dx_report as report_cli
 
     def interrupted(_runs, _out):
         raise KeyboardInterrupt
@@ -262,8 +262,8 @@ def test_the_console_script_exits_2_without_a_traceback(tmp_path):
 
 
 def test_the_handin_commands_import_no_rclpy():
-    code = ('import sys; import p3dx_kinematics.handin.report_cli, '
-            'p3dx_kinematics.handin.compare_cli; '
+    code = ('import sys; import p3dx_kinematics.apps.p3dx_report, '
+            'p3dx_kinematics.apps.p3dx_compare; '
             "sys.exit(1 if 'rclpy' in sys.modules else 0)")
     assert subprocess.run([sys.executable, '-c', code], timeout=60).returncode == 0
 
@@ -271,7 +271,7 @@ def test_the_handin_commands_import_no_rclpy():
 # -- end to end, through the real demo's output ---------------------------------------------
 
 def test_a_report_of_the_three_scenarios_from_the_real_demo(tmp_path, point1_run):
-    from p3dx_kinematics.nodes import demo
+    from p3dx_kinematics.apps import p3dx_demo as demo
     results = tmp_path / 'runs'
     assert demo.main(['p3dx_demo', 'profile', 'go_to_pose', 'real_time_factor:=0',
                       'show:=false', f'results_dir:={results}']) == 0

@@ -6,7 +6,7 @@ import math
 import os
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.results_writer import ResultsWriter
+from p3dx_kinematics.runs.writer import ResultsWriter
 import pytest
 
 

@@ -4,9 +4,9 @@ from pathlib import Path
 import xml.etree.ElementTree as ElementTree
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_sim.physics import P3dxPhysicalParameters
-from p3dx_sim.robot_description import p3dx_urdf, RobotFrames
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_sim.physics.pymunk_model import P3dxPhysicalParameters
+from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parent.parent

@@ -3,7 +3,7 @@
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.run_folders import check_run_name, latest_run_folder, RunFolders
+from p3dx_kinematics.runs.folders import check_run_name, latest_run_folder, RunFolders
 import pytest
 
 NOON = time.struct_time((2026, 12, 15, 12, 0, 5, 1, 349, 0))

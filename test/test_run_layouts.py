@@ -17,7 +17,7 @@ import time
 
 import imageio_ffmpeg
 import numpy as np
-from p3dx_kinematics.run_folders import latest_run_folder
+from p3dx_kinematics.runs.folders import latest_run_folder
 import pytest
 from ros_harness import latest_run
 

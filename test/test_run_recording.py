@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from p3dx_kinematics.run_recording import CSV_COLUMNS, interpolate_poses, path_length_m, \
+from p3dx_kinematics.runs.recording import CSV_COLUMNS, interpolate_poses, path_length_m, \
     PoseSeries, RunRecording
 import pytest
 

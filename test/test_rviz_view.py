@@ -60,7 +60,7 @@ def start_rviz(monkeypatch, value, installed):
     pytest.importorskip('launch_ros', reason=LAUNCH_HINT)
     from ament_index_python.packages import PackageNotFoundError
     from launch import LaunchContext
-    from p3dx_kinematics import launch_support
+    from p3dx_kinematics.ros import launch_support
 
     def share(package):
         if package == 'rviz2' and not installed:

@@ -1,12 +1,12 @@
-"""Specification of the pymunk P3-DX model (p3dx_sim.physics), without ROS."""
+"""Specification of the pymunk P3-DX model (p3dx_sim.physics.pymunk_model), without ROS."""
 
 import math
 
 import numpy as np
-from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_sim.physics import P3dxPhysicalParameters, P3dxPhysics
+from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_sim.physics.pymunk_model import P3dxPhysicalParameters, P3dxPhysics
 import pytest
 
 R = 0.0975

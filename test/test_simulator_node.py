@@ -11,12 +11,12 @@ import time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
-from p3dx_kinematics.command_history import CommandHistory
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
-from p3dx_sim import simulator_node
-from p3dx_sim.simulator_node import SimulatorNode, STATE_QOS
+from p3dx_sim.ros import simulator_node
+from p3dx_sim.ros.simulator_node import SimulatorNode, STATE_QOS
 import pytest
 import rclpy
 from rclpy.node import Node
@@ -435,7 +435,7 @@ def test_main_reports_an_invalid_parameter_in_one_line_and_exits_2():
     env = dict(os.environ, PYTHONPATH=str(REPO_ROOT))
     result = subprocess.run(
         [sys.executable, '-c',
-         'import sys; from p3dx_sim.simulator_node import main; sys.exit(main(sys.argv))',
+         'import sys; from p3dx_sim.ros.simulator_node import main; sys.exit(main(sys.argv))',
          '--ros-args', '-p', 'wheel_radius:=-1.0'],
         cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=30)
     assert result.returncode == 2

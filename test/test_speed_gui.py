@@ -8,12 +8,12 @@ import time
 
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.nodes.speed_gui import (
     NO_DISPLAY_MESSAGE, RosSpinThread, SpeedGuiController, SpeedGuiNode)
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode
-from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
-from p3dx_kinematics.teleop_commands import Motion, top_speed_m_s
-from p3dx_kinematics.teleop_keys import QueueKeySource
+from p3dx_kinematics.teleop.commands import Motion, top_speed_m_s
+from p3dx_kinematics.teleop.keys import QueueKeySource
 from PyQt5.QtCore import Qt
 from PyQt5.QtTest import QTest
 import pytest

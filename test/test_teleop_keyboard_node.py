@@ -14,8 +14,8 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.teleop_keyboard import (
     NO_TTY_MESSAGE, TeleopKeyboardNode, TerminalKeySource)
 from p3dx_kinematics.ros.process import with_sim_time_default
-from p3dx_kinematics.teleop_commands import Motion
-from p3dx_kinematics.teleop_keys import KEY_CTRL_C, KEY_LEFT, KEY_UP, QueueKeySource
+from p3dx_kinematics.teleop.commands import Motion
+from p3dx_kinematics.teleop.keys import KEY_CTRL_C, KEY_LEFT, KEY_UP, QueueKeySource
 import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node

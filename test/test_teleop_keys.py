@@ -1,12 +1,12 @@
 """Specification of the teleop key decoding and the key -> twist -> hold-to-drive rules."""
 
 
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.teleop_commands import (
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.teleop.commands import (
     binding_for_key, braking_deceleration_m_s2, Command, HoldToDrive, key_map_lines, Motion,
     release_note, status_line, stepped_speed, stepped_speeds, top_speed_m_s,
     twist_for_motion)
-from p3dx_kinematics.teleop_keys import (
+from p3dx_kinematics.teleop.keys import (
     decode_keys, KEY_CTRL_C, KEY_DOWN, KEY_ESC, KEY_LEFT, KEY_RIGHT, KEY_UNKNOWN, KEY_UP,
     KeyDecoder, QueueKeySource)
 import pytest

@@ -6,7 +6,7 @@ import pty
 import subprocess
 import sys
 
-from p3dx_kinematics.teleop_screen import TeleopScreen
+from p3dx_kinematics.teleop.screen import TeleopScreen
 from terminal_model import TerminalModel
 
 STATUS = 'running | set 0.50 m/s  1.00 rad/s | forward           v +0.50 w +0.00 | h keys'
@@ -48,7 +48,7 @@ def test_end_leaves_the_status_and_moves_to_a_new_line():
 
 CHILD = r"""
 import ctypes, os, sys
-from p3dx_kinematics.teleop_screen import StderrThroughScreen, TeleopScreen
+from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
 screen = TeleopScreen(sys.stdout, columns=80)
 with StderrThroughScreen(screen) as route:
     screen.show_status('STATUS LINE')

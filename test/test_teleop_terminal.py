@@ -18,7 +18,7 @@ import termios
 import time
 
 from nav_msgs.msg import Odometry
-from p3dx_kinematics.teleop_commands import key_map_lines
+from p3dx_kinematics.teleop.commands import key_map_lines
 import pytest
 from rclpy.node import Node
 from ros_harness import make_executor, spin_until

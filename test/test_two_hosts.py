@@ -27,7 +27,7 @@ import sys
 import time
 
 import numpy as np
-from p3dx_kinematics.run_folders import latest_run_folder
+from p3dx_kinematics.runs.folders import latest_run_folder
 import pytest
 from ros_harness import latest_run
 

@@ -20,7 +20,7 @@ from p3dx_kinematics.handin.report_sections import (run_blocks, scenario_blocks,
                                                     scenario_sort_key, sweep_source_path,
                                                     task_blocks)
 from p3dx_kinematics.handin.report_tasks import TASKS
-from p3dx_kinematics.results_writer import ResultsWriter
+from p3dx_kinematics.runs.writer import ResultsWriter
 
 REPORT_TITLE = 'P3-DX mobile-robot kinematics: workshop report'
 MARKDOWN_NAME = 'report.md'

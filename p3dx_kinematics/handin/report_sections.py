@@ -15,13 +15,13 @@ import math
 from pathlib import Path
 import re
 
+from p3dx_kinematics.control.polar_control import PolarGains
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
                                                   Preformatted, Table)
 from p3dx_kinematics.handin.report_tasks import TASKS
-from p3dx_kinematics.motion_sequence import METHODS, Motion, solve_motions
+from p3dx_kinematics.kinematics.motion_sequence import METHODS, Motion, solve_motions
 from p3dx_kinematics.package_paths import source_checkout_root
-from p3dx_kinematics.polar_control import PolarGains
 
 # The order of the workshop's points; other scenarios follow in name order.
 SCENARIO_ORDER = ('pose_calculator', 'teleop', 'profile', 'go_to_pose')
@@ -177,9 +177,10 @@ def wheel_kinematics_blocks(r_m, separation_m):
     """Return the wheel kinematics of the differential drive with r and l filled in."""
     half = separation_m / 2.0
     return [
-        Paragraph('Wheel kinematics of the differential drive (p3dx_kinematics/wheel_model.py; '
-                  'φ̇ wheel speeds [rad/s], positive forwards; v, ω the twist of the point P '
-                  'midway between the wheels, in the robot frame R):'),
+        Paragraph('Wheel kinematics of the differential drive '
+                  '(p3dx_kinematics/kinematics/wheel_model.py; φ̇ wheel speeds [rad/s], '
+                  'positive forwards; v, ω the twist of the point P midway between the wheels, '
+                  'in the robot frame R):'),
         Equation(r'r\,\dot{\varphi}_R = v + l\,\omega,\qquad r\,\dot{\varphi}_L = v - l\,\omega'),
         Equation(r'v = \dfrac{r\,(\dot{\varphi}_R + \dot{\varphi}_L)}{2},\qquad '
                  r'\omega = \dfrac{r\,(\dot{\varphi}_R - \dot{\varphi}_L)}{2\,l}'),
@@ -189,12 +190,12 @@ def wheel_kinematics_blocks(r_m, separation_m):
 
 
 def arc_blocks():
-    """Return the closed-form SE(2) arc (p3dx_kinematics/se2.py) as equations."""
+    """Return the closed-form SE(2) arc (p3dx_kinematics/kinematics/se2.py) as equations."""
     return [
         Paragraph('A twist [ẋ_R, ẏ_R, θ̇] held constant for t seconds moves the robot along '
-                  'a circular arc; p3dx_kinematics/se2.py integrates it in closed form (the '
-                  'SE(2) exponential, the straight line as its limit Δθ → 0), not by Euler '
-                  'steps. With Δθ = θ̇ t, the chord in the start robot frame is:'),
+                  'a circular arc; p3dx_kinematics/kinematics/se2.py integrates it in closed '
+                  'form (the SE(2) exponential, the straight line as its limit Δθ → 0), not by '
+                  'Euler steps. With Δθ = θ̇ t, the chord in the start robot frame is:'),
         Equation(r'\Delta x_R = t\left(\dfrac{\sin\Delta\theta}{\Delta\theta}\,\dot{x}_R'
                  r' - \dfrac{1-\cos\Delta\theta}{\Delta\theta}\,\dot{y}_R\right),\qquad '
                  r'\Delta y_R = t\left(\dfrac{1-\cos\Delta\theta}{\Delta\theta}\,\dot{x}_R'
@@ -256,7 +257,7 @@ def saved_motions(metrics, where):
 
 def pose_calculator_blocks(run):
     """Return the body of point 1: parameters, equations, the working step by step."""
-    from p3dx_kinematics.pose_calculator import format_steps, SEED_NOTE
+    from p3dx_kinematics.apps.pose_calculator import format_steps, SEED_NOTE
 
     initial, motions = saved_motions(run.metrics, run.folder / 'pose_calculator_metrics.json')
     results = {method: solve_motions(initial, motions, method) for method in METHODS}
@@ -284,7 +285,7 @@ def pose_calculator_blocks(run):
         Equation(r'\xi_1 = \xi_0 + R(\theta_0)^{-1}\,\dot{\xi}_R\,t'
                  r'\qquad\mathrm{(Euler,\ kept\ for\ comparison)}'),
         Heading(3, 'Working, step by step'),
-        Paragraph('Printed by pose_calculator (p3dx_kinematics/pose_calculator.py, the same '
+        Paragraph('Printed by pose_calculator (p3dx_kinematics/apps/pose_calculator.py, the same '
                   'library call as `pose_calculator --method both`):'),
     ]
     for method in METHODS:
@@ -315,7 +316,7 @@ def profile_segments(metrics):
         return segments
     path = metrics.get('profile_path')
     if path and Path(path).is_file():
-        from p3dx_kinematics.profiles import load_profile
+        from p3dx_kinematics.control.profiles import load_profile
         return [{'line': s.line_number, 'right_rad_s': s.right_rad_s,
                  'left_rad_s': s.left_rad_s, 'duration_s': s.duration_s}
                 for s in load_profile(path)]
@@ -464,7 +465,7 @@ def go_to_pose_blocks(run):
     blocks += [
         Heading(3, 'Equations'),
         Paragraph('The polar coordinates of the goal seen from the robot '
-                  '(p3dx_kinematics/polar_control.py; Siegwart, Nourbakhsh, Scaramuzza, '
+                  '(p3dx_kinematics/control/polar_control.py; Siegwart, Nourbakhsh, Scaramuzza, '
                   'Introduction to Autonomous Mobile Robots, 2nd ed., 3.6.2.4): ρ the distance '
                   'to the goal [m], α the bearing of the goal in the robot frame [rad], β the '
                   'goal heading minus the bearing line [rad]:'),

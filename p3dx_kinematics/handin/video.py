@@ -44,10 +44,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 import numpy as np
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.handin.saved_run import load_run
-from p3dx_kinematics.plotting import EXACT_COLOUR, GOAL_COLOUR, RENDER_LOCK, SCENARIO_NAMES, \
+from p3dx_kinematics.kinematics.robot_footprint import footprint_in_robot_frame, place
+from p3dx_kinematics.plots.figures import EXACT_COLOUR, GOAL_COLOUR, RENDER_LOCK, SCENARIO_NAMES, \
     SIM_COLOUR, START_COLOUR
-from p3dx_kinematics.robot_footprint import footprint_in_robot_frame, place
+from p3dx_kinematics.runs.saved_run import load_run
 
 VIDEO_SIZE_PX = (1280, 720)
 DEFAULT_FPS = 20.0

@@ -3,13 +3,14 @@ The ``go_to_pose`` node: drives the robot to a goal pose with Siegwart's polar c
 
 Assignment point 4. The start is the first ``odom`` pose; on every ``odom`` message (sim
 time, at most ``control_rate`` times per second) the control law of
-``p3dx_kinematics.polar_control`` gives the twist. As a lockstep client (parameter
+``p3dx_kinematics.control.polar_control`` gives the twist. As a lockstep client (parameter
 ``lockstep``, default true) the node answers each odom sample with that twist as wheel
 speeds, so the command acts from the sample's own sim time on; unsynchronised, it publishes
 the twist on ``cmd_vel``. ``ideal_odom`` (with the odom stamp) is the exact kinematic robot:
-by default (``ideal_model`` ``twin``) the closed-loop twin of ``p3dx_kinematics.ideal_twin``,
-the same controller driving the exact model on the same control instants; with ``replay``
-the robot's own commands replayed open loop on the exact model. When the goal is reached (or
+by default (``ideal_model`` ``twin``) the closed-loop twin of
+``p3dx_kinematics.control.ideal_twin``, the same controller driving the exact model on the
+same control instants; with ``replay`` the robot's own commands replayed open loop on the
+exact model. When the goal is reached (or
 ``timeout`` runs out) the robot is stopped, the final figures go out on ``scenario_info``
 and ``p3dx_sim/stop`` is called instead of an answer, so that the run ends on that very
 sample and path_plotter saves the ``go_to_pose_*`` results.
@@ -30,25 +31,25 @@ import sys
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
-from p3dx_kinematics.angles import wrap_angle
-from p3dx_kinematics.command_history import CommandHistory
-from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.ideal_twin import ClosedLoopTwin
-from p3dx_kinematics.nodes.goal_markers import GoalMarkers
-from p3dx_kinematics.polar_control import (
+from p3dx_kinematics.control.ideal_twin import ClosedLoopTwin
+from p3dx_kinematics.control.polar_control import (
     DEFAULT_HEADING_TOLERANCE_RAD, DEFAULT_K_ALPHA, DEFAULT_K_BETA, DEFAULT_K_RHO,
     DEFAULT_MAX_ANGULAR_SPEED_RAD_S, DEFAULT_MAX_LINEAR_SPEED_M_S,
     DEFAULT_POSITION_TOLERANCE_M, DEFAULT_TURN_GAIN, MODE_APPROACH, parse_goal, PolarController,
     PolarGains, TwistLimits)
-from p3dx_kinematics.robot_geometry import (
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.angles import wrap_angle
+from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.robot_geometry import (
     DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
     P3DX_WHEEL_SEPARATION_M)
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.nodes.goal_markers import GoalMarkers
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException

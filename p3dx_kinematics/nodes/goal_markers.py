@@ -12,7 +12,7 @@ Published only while someone subscribes (rviz2): building a MarkerArray for ever
 would cost a lockstep run time for nobody.
 """
 
-from p3dx_kinematics.robot_geometry import P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M
+from p3dx_kinematics.kinematics.robot_geometry import P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M
 from p3dx_kinematics.ros.messages import LATCHED_QOS, yaw_to_quaternion
 from visualization_msgs.msg import Marker, MarkerArray
 

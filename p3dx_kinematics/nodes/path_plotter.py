@@ -15,7 +15,7 @@ and the scenario node's final ``scenario_info`` is in, it writes
 ``<scenario>_controller.png`` (go_to_pose), ``<scenario>_trajectory.csv`` and
 ``<scenario>_metrics.json`` into the run's own folder (and with ``video`` true, last,
 ``run.mp4``: ``p3dx_kinematics.handin.video``),
-``results_dir/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (``p3dx_kinematics.run_folders``;
+``results_dir/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (``p3dx_kinematics.runs.folders``;
 ``results_dir/<scenario>/latest`` points at the newest); on shutdown (Ctrl-C, SIGTERM) it
 saves what it has. A run of fewer than two samples is never saved.
 
@@ -36,9 +36,8 @@ import threading
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.package_paths import default_results_directory
-from p3dx_kinematics.qt_display import display_available, qt_window_problem
-from p3dx_kinematics.results_writer import ResultsWriter
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
@@ -46,8 +45,9 @@ from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quater
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, run_node, spin_in_slices, with_sim_time_default
-from p3dx_kinematics.run_folders import RunFolders
-from p3dx_kinematics.run_recording import RunRecording
+from p3dx_kinematics.runs.folders import RunFolders
+from p3dx_kinematics.runs.recording import RunRecording
+from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -505,7 +505,7 @@ def run_live_window(node, should_quit, run_over=None):
     what ``main`` does with ``show`` true; an in-process demo can do the same). Returns the
     LiveWindow, with its redraw counters.
     """
-    from p3dx_kinematics.plotting import LiveWindow
+    from p3dx_kinematics.plots.figures import LiveWindow
 
     window = LiveWindow(node.snapshot_if_changed, should_quit,
                         with_error=node.scenario != 'teleop',

@@ -13,7 +13,7 @@ checked on every odom message and timer tick, never against the wall clock.
 
 Alongside, it publishes ``ideal_odom``: the exact pose of the kinematic model driven by the
 same profile, in closed form at the stamp of every simulator odom message
-(:class:`~p3dx_kinematics.command_history.CommandHistory`; the whole profile is known in
+(:class:`~p3dx_kinematics.kinematics.command_history.CommandHistory`; the whole profile is known in
 advance, so each segment is fed in at its nominal switch time). It cannot drift, whatever
 the callback rate: this is the seed's "posicion exacta".
 
@@ -29,17 +29,17 @@ import json
 import sys
 
 from nav_msgs.msg import Odometry
-from p3dx_kinematics.command_history import CommandHistory
+from p3dx_kinematics.control.profiles import load_profile
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.profiles import load_profile
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry, \
+from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
-from p3dx_kinematics.wheel_model import DifferentialDriveKinematics
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter

@@ -19,12 +19,12 @@ import time
 
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.qt_display import display_available, qt_window_problem
+from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
+from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter, warn_undeclared_parameters
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, init_rclpy, print_error
-from p3dx_kinematics.speed_window import SIM_SERVICES, SpeedWindow
-from p3dx_kinematics.teleop_commands import top_speed_m_s
+from p3dx_kinematics.teleop.commands import top_speed_m_s
 from PyQt5.QtCore import pyqtSignal, QObject, QTimer
 from PyQt5.QtWidgets import QApplication
 from rcl_interfaces.msg import ParameterEvent, ParameterType

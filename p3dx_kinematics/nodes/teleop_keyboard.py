@@ -1,13 +1,13 @@
 """
 Drive the P3-DX from the keyboard: the ``teleop_keyboard`` node (assignment point 2).
 
-Keys (see ``teleop_commands.key_map_lines``) become ``cmd_vel`` twists at the general
-speed ``speed`` [m/s]; the turning rate is ``speed / turn_radius``. A motion lasts while
-its key repeats and ends ``key_timeout`` seconds (node clock: simulation time) after a
+Keys (see ``p3dx_kinematics.teleop.commands.key_map_lines``) become ``cmd_vel`` twists at
+the general speed ``speed`` [m/s]; the turning rate is ``speed / turn_radius``. A motion
+lasts while its key repeats and ends ``key_timeout`` seconds (node clock: simulation time) after a
 single press, ``repeat_timeout`` after the last one of a repeating key. The node follows
 the simulator's ``p3dx_sim/state``: while it is paused or stopped, motion keys are
 ignored (with a note) and a motion in force is stopped, so no old key acts after Start.
-The terminal reader (``TerminalKeySource``) and the screen (``teleop_screen``) are
+The terminal reader (``TerminalKeySource``) and the screen (``p3dx_kinematics.teleop.screen``) are
 separate from the node, so tests and in-process demos give the node any object with a
 non-blocking ``poll()``.
 """
@@ -21,17 +21,17 @@ import termios
 import time
 
 from geometry_msgs.msg import Twist
-from p3dx_kinematics import teleop_keys
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
-from p3dx_kinematics.teleop_commands import (
+from p3dx_kinematics.teleop import keys as teleop_keys
+from p3dx_kinematics.teleop.commands import (
     binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HoldToDrive, key_map_lines, Motion,
     release_note, SPEED_COMMANDS, status_line, stepped_speeds, top_speed_m_s, turning_rate,
     twist_for_motion)
-from p3dx_kinematics.teleop_screen import StderrThroughScreen, TeleopScreen
+from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -123,10 +123,10 @@ class TeleopKeyboardNode(Node):
         """
         Declare and check the parameters, then start polling ``key_source``.
 
-        ``key_source``: an object whose ``poll()`` returns key names (teleop_keys), or
-        None for no keyboard (speed changes still work). ``screen``: a
-        ``teleop_screen.TeleopScreen`` for the key map, the notes and the status line,
-        or None.
+        ``key_source``: an object whose ``poll()`` returns key names
+        (p3dx_kinematics.teleop.keys), or None for no keyboard (speed changes still work).
+        ``screen``: a ``p3dx_kinematics.teleop.screen.TeleopScreen`` for the key map, the
+        notes and the status line, or None.
         """
         super().__init__(NODE_NAME, **kwargs)
         self._geometry = geometry or DifferentialDriveGeometry()

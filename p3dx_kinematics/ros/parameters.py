@@ -1,7 +1,7 @@
 """Declared parameters: descriptions, ranges, whole numbers for decimals, misspellings warned."""
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.parameter_names import undeclared_message, undeclared_names
+from p3dx_kinematics.ros.parameter_names import undeclared_message, undeclared_names
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter

@@ -1,0 +1,550 @@
+"""
+``p3dx_demo``: run whole scenarios in one process, for machines without ``ros2 launch``.
+
+``p3dx_demo profile go_to_pose real_time_factor:=0`` runs the profile scenario, then the
+go-to-pose scenario, each with the simulator, the scenario node and path_plotter in one
+executor, and prints a table of the metrics at the end. The arguments are those of the
+launch files, written ``name:=value`` as for ``ros2 launch`` (or ``--name value``);
+``video:=true`` adds each run's video (``run.mp4``, see ``p3dx_replay``) to its folder;
+``--ros-args ...`` is passed on to every node; a parameter that no node of the scenario
+declares, or one that p3dx_demo sets itself (``-p results_dir:=X``: write
+``results_dir:=X``), is refused before the simulator runs. ``p3dx_demo teleop gui:=true``
+opens speed_gui's window as well: one Qt application in the main thread holds it and the
+live plot, and its node spins with the others.
+
+Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``ros.process.SignalLatch``): the
+robot is stopped and the run saved, CSV and JSON first; a second signal is noted, a third
+aborts the figures. The exit code is then 128 + the first signal's number.
+"""
+
+import argparse
+import contextlib
+import math
+import sys
+import threading
+import time
+
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.gui.qt_display import qt_window_problem
+from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
+from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
+from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
+from p3dx_kinematics.nodes.speed_gui import open_speed_window, SpeedGuiNode
+from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
+from p3dx_kinematics.number_expressions import parse_number
+from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_kinematics.ros.parameter_names import undeclared_names
+from p3dx_kinematics.ros.parameters import declared_parameter_names, ros_argument_parameters
+from p3dx_kinematics.ros.process import abort_deferred, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, \
+    EXIT_USAGE, init_rclpy, interrupt_node, make_executor, SignalLatch, SPIN_SLICE_S
+from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
+from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
+from p3dx_sim.ros.simulator_node import SimulatorNode
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+
+SCENARIOS = ('profile', 'go_to_pose', 'teleop')
+SAVE_WAIT_AFTER_QUIT_S = 10.0
+"""How long [s, wall clock] a teleop scenario waits for its run to be saved after the quit."""
+GO_TO_POSE_START = (0.0, 0.0, -math.pi)
+NO_TTY_MESSAGE_DEMO = (
+    'p3dx_demo teleop reads the keyboard and needs an interactive terminal (stdin is not '
+    'a TTY): start it from a terminal')
+# How to give p3dx_demo the parameters it sets on its nodes itself; the others it sets
+# for each scenario (use_sim_time, scenario, initial_pose, wait_for_clients) cannot change.
+DEMO_ARGUMENT_HINT = {
+    'results_dir': 'write results_dir:={value} before --ros-args',
+    'show': 'write show:={value} before --ros-args',
+    'profile': 'write profile:={value} before --ros-args',
+    'speed': 'write speed:={value} before --ros-args',
+    'real_time_factor': 'write real_time_factor:={value} before --ros-args',
+    'motor_model': 'write motor_model:={value} before --ros-args',
+    'run_name': 'write run_name:={value} before --ros-args',
+    'video': 'write video:={value} before --ros-args',
+    'goal': 'write the goal as x:=... y:=... theta:=... before --ros-args',
+}
+
+
+def build_argument_parser():
+    """Return the parser of p3dx_demo's own arguments (launch-file names)."""
+    parser = argparse.ArgumentParser(
+        prog='p3dx_demo',
+        description='Run p3dx_kinematics scenarios in one process (no ros2 launch needed).',
+        epilog='Arguments as in the launch files, e.g. p3dx_demo go_to_pose x:=10 y:=5 '
+               'theta:=1.57 real_time_factor:=0')
+    parser.add_argument('scenarios', nargs='+', choices=SCENARIOS, metavar='SCENARIO',
+                        help='one or more of: ' + ', '.join(SCENARIOS))
+    parser.add_argument('--profile', default='taller2_profile.txt',
+                        help='profile scenario: file in resources/ or a path')
+    parser.add_argument('--x', default='40', help='go_to_pose goal x [m]')
+    parser.add_argument('--y', default='40', help='go_to_pose goal y [m]')
+    parser.add_argument('--theta', default='pi/2',
+                        help='go_to_pose goal heading [rad]; pi/2, -3*pi/4 work too')
+    parser.add_argument('--start', default='',
+                        help='start pose x,y,theta [m, m, rad] (default: 0,0,-pi for '
+                             'go_to_pose, 0,0,0 otherwise)')
+    parser.add_argument('--speed', type=float, default=0.5, help='teleop speed [m/s]')
+    parser.add_argument('--gui', type=str.lower, choices=('true', 'false'), default='false',
+                        help='teleop: also open the speed GUI window')
+    parser.add_argument('--real_time_factor', type=float, default=1.0,
+                        help='1.0 real time, 0 as fast as possible')
+    parser.add_argument('--motor_model', choices=tuple(MOTOR_MODELS), default=DEFAULT_MOTOR_MODEL,
+                        help='simulator motor preset (see docs/simulator.md)')
+    parser.add_argument('--results_dir', default='',
+                        help='results folder (empty: the default results/)')
+    parser.add_argument('--run_name', default='',
+                        help='suffix of the run folders: results/<scenario>/<time>_<run_name>')
+    parser.add_argument('--show', type=str.lower, choices=('true', 'false', 'auto'),
+                        default='auto',
+                        help='live plot window (auto: when a display exists)')
+    parser.add_argument('--video', type=str.lower, choices=('true', 'false'), default='false',
+                        help='also write run.mp4 into each run folder (p3dx_replay), after '
+                             'the data files and figures')
+    parser.add_argument('--timeout', type=float, default=600.0,
+                        help='wall-clock safety limit per scenario [s]')
+    return parser
+
+
+def split_ros_arguments(argv):
+    """
+    Split argv (program name first) into ``(own arguments, ROS arguments)``.
+
+    The ROS arguments run from ``--ros-args`` to a closing ``--`` (or the end). This split
+    must come before rclpy sees argv: rcl would take the launch-style ``name:=value``
+    tokens outside ``--ros-args`` for (deprecated) remapping rules.
+    """
+    tokens = list(argv[1:])
+    if '--ros-args' not in tokens:
+        return tokens, []
+    start = tokens.index('--ros-args')
+    end = tokens.index('--', start) + 1 if '--' in tokens[start:] else len(tokens)
+    return tokens[:start] + tokens[end:], tokens[start:end]
+
+
+def launch_style_to_options(argv):
+    """
+    Turn ``name:=value`` tokens into ``--name=value`` for argparse.
+
+    One token, so that a value that starts with a minus (``theta:=-3*pi/4``) is not taken
+    for an option.
+    """
+    options = []
+    for token in argv:
+        if ':=' in token and not token.startswith('-'):
+            name, value = token.split(':=', 1)
+            options.append(f'--{name}={value}')
+        else:
+            options.append(token)
+    return options
+
+
+def check_options(options):
+    """
+    Turn the goal and start into numbers; raise InputError for values no scenario can use.
+
+    The goal and start take the number expressions of pose_calculator (``pi/2``); an error
+    names the argument as it was typed (``theta:=pj``).
+    """
+    for name in ('x', 'y', 'theta'):
+        text = getattr(options, name)
+        setattr(options, name, parse_number(text, f'{name}:={text}'))
+    if options.start:
+        parts = options.start.split(',')
+        if len(parts) != 3:
+            raise InputError(f'start:={options.start}: expected x,y,theta '
+                             '(three numbers separated by commas, e.g. start:=0,0,-pi)')
+        options.start = tuple(parse_number(part, f'start:={options.start}') for part in parts)
+    else:
+        options.start = None
+    if options.gui == 'true':
+        if 'teleop' not in options.scenarios:
+            raise InputError('gui:=true: the speed GUI changes the teleop speed; run the '
+                             'teleop scenario (p3dx_demo teleop gui:=true)')
+        window_problem = qt_window_problem()
+        if window_problem is not None:
+            raise InputError(f'gui:=true: {window_problem}')
+    if not (math.isfinite(options.timeout) and options.timeout > 0.0):
+        raise InputError(f'timeout:={options.timeout:g}: expected a wall-clock limit > 0 s '
+                         'per scenario, e.g. timeout:=600')
+
+
+def ros_argument_problems(nodes, set_by_demo):
+    """
+    Return the error lines about the ``--ros-args`` parameters given to a scenario's nodes.
+
+    A parameter that p3dx_demo sets itself (``set_by_demo``, names) would be overridden
+    silently, one that no node of the scenario declares ignored silently: both are refused.
+    """
+    given = {}
+    for node in nodes:
+        given.update(ros_argument_parameters(node))
+    declared = set().union(*(declared_parameter_names(node) for node in nodes))
+    problems = []
+    for name in sorted(set(given) & set(set_by_demo)):
+        value = given[name].value
+        hint = DEMO_ARGUMENT_HINT.get(name, 'it cannot be changed here').format(value=value)
+        problems.append(f'--ros-args -p {name}:={value}: p3dx_demo sets {name} itself; {hint}')
+    for name, closest in undeclared_names(given, declared):
+        hint = f'; did you mean {closest}?' if closest else ''
+        problems.append(f'--ros-args -p {name}:={given[name].value}: no node of the '
+                        f'scenario has a parameter {name}{hint}')
+    return problems
+
+
+class Scenario:
+    """The nodes of one scenario and the rule that says when it is over."""
+
+    def __init__(self, name, options, context, key_source=None, screen=None):
+        """
+        Create the scenario node, path_plotter and the simulator for ``name``.
+
+        ``key_source`` and ``screen`` (a TeleopScreen) are the teleop's keyboard and
+        terminal screen.
+
+        In that order, so that bad input (a profile, a goal, gains, a results folder) is
+        refused before a simulator exists; the nodes already made are destroyed then.
+        """
+        self.name = name
+        self.nodes = []
+        self.set_by_demo = set()
+        self._quit_at = self._saves_at_quit = None
+        self._release_keyboard = getattr(key_source, 'restore', None) \
+            if name == 'teleop' else None
+        self.qt_objects = []  # speed_gui's controller: kept until the nodes are destroyed
+        try:
+            self.task = self._add(_task_node(name, options, context, key_source, screen,
+                                             self._parameters))
+            # show 'auto' leaves path_plotter its default: a window when Qt can open one.
+            shown = {} if options.show == 'auto' else {'show': options.show == 'true'}
+            self.plotter = self._add(PathPlotterNode(
+                context=context, parameter_overrides=self._parameters(
+                    scenario=name, results_dir=options.results_dir, use_sim_time=True,
+                    run_name=options.run_name, video=options.video == 'true', **shown)))
+            initial_pose = options.start or (
+                GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0))
+            # The simulator starts once its lockstep clients are there: path_plotter, and
+            # the scenario node unless it is teleop (which drives unsynchronised).
+            clients = [node for node in self.nodes if getattr(node, 'lockstep', None)]
+            self.simulator = self._add(SimulatorNode(
+                context=context, parameter_overrides=self._parameters(
+                    real_time_factor=float(options.real_time_factor),
+                    motor_model=options.motor_model,
+                    initial_pose=[float(v) for v in initial_pose],
+                    wait_for_clients=sum(node.lockstep.enabled for node in clients))))
+            self.speed_gui = None
+            if name == 'teleop' and options.gui == 'true':
+                self.speed_gui = self._add(SpeedGuiNode(
+                    context=context, parameter_overrides=self._parameters(use_sim_time=True)))
+            problems = ros_argument_problems(self.nodes, self.set_by_demo)
+            if problems:
+                raise InputError('\n'.join(problems))
+        except BaseException:
+            for node in self.nodes:
+                node.destroy_node()
+            raise
+
+    def _parameters(self, **values):
+        self.set_by_demo.update(values)
+        return [Parameter(name, value=value) for name, value in values.items()]
+
+    def _add(self, node):
+        self.nodes.append(node)
+        return node
+
+    def results_written(self):
+        """Return whether path_plotter saved a run at a sim stop (or gave up trying)."""
+        # A save at a sim reset is not the end: the scenario goes on with a new run.
+        return bool(self.plotter.failed_saves
+                    or any(run.reason == 'stopped' for run in self.plotter.saved_runs))
+
+    def is_over(self):
+        """
+        Return whether the scenario has ended (called in the executor's thread).
+
+        profile and go_to_pose end when their task is done and the results are saved.
+        teleop ends when the driver quits: the simulation is then stopped, so that
+        path_plotter saves the run at once (a held live window shows a saved run) and it
+        ends where the driver left it. A stop of the simulation before (speed_gui's Stop)
+        saves that run into its folder, and the next Start begins a new run in a new folder.
+        """
+        task_done = self.task.finished.done()
+        if self.name == 'teleop':
+            if not task_done:
+                return False
+            if self._quit_at is None:
+                self._quit_at = time.monotonic()
+                self._saves_at_quit = len(self.plotter.saved_runs)
+                if self._release_keyboard is not None:
+                    # Out of raw mode at once: while the run is saved (and a video
+                    # rendered, and a live window held), Ctrl-C is a signal again.
+                    self._release_keyboard()
+                self.simulator.stop_run()
+            return (len(self.plotter.saved_runs) > self._saves_at_quit
+                    or bool(self.plotter.failed_saves) or not self.plotter.has_unsaved_data
+                    or time.monotonic() - self._quit_at > SAVE_WAIT_AFTER_QUIT_S)
+        # A failed task (e.g. the sim was reset) does not stop the sim: save on destroy.
+        return task_done and (self.results_written() or self.task.exit_code != EXIT_OK)
+
+    def exit_code(self):
+        """Return 0 when the task succeeded and the results were written."""
+        if self.plotter.failed_saves or not self.plotter.saved_runs:
+            return EXIT_FAILURE
+        return self.task.exit_code if self.task.finished.done() else EXIT_OK
+
+    def destroy(self):
+        """Stop the robot and destroy the nodes (path_plotter saves unsaved data first)."""
+        for node in (self.task, self.plotter, self.simulator, self.speed_gui):
+            if node is None:
+                continue
+            shutdown = getattr(node, 'shutdown', None)
+            if callable(shutdown):
+                shutdown()
+            node.destroy_node()
+        self.qt_objects.clear()
+
+
+def _task_node(name, options, context, key_source, screen, parameters):
+    """Return the node that does scenario ``name``'s task, on sim time."""
+    if name == 'profile':
+        return ProfileFollowerNode(context=context, parameter_overrides=parameters(
+            profile=options.profile, use_sim_time=True))
+    if name == 'go_to_pose':
+        return GoToPoseNode(context=context, parameter_overrides=parameters(
+            goal=[options.x, options.y, options.theta], use_sim_time=True))
+    return TeleopKeyboardNode(
+        key_source=key_source, screen=screen, context=context,
+        parameter_overrides=parameters(speed=options.speed, use_sim_time=True))
+
+
+class _ScenarioSpinner(threading.Thread):
+    """Spin the scenario's executor until it is over (or the wall-clock limit passes)."""
+
+    def __init__(self, scenario, executor, timeout_s):
+        super().__init__(name=f'p3dx_demo {scenario.name}', daemon=True)
+        self.scenario, self.executor, self.timeout_s = scenario, executor, timeout_s
+        self.timed_out = False
+        self.completed = False  # the scenario ended by itself (not by stop())
+        self.error = None
+        self._stop_requested = threading.Event()
+
+    def stop(self):
+        """Ask the thread to return after its current spin, and wait for it."""
+        self._stop_requested.set()
+        self.join()
+
+    def run(self):
+        deadline = time.monotonic() + self.timeout_s
+        try:
+            while not self._stop_requested.is_set():
+                if self.scenario.is_over():
+                    self.completed = True
+                    return
+                if self.scenario.simulator.refusal is not None:
+                    self.error = self.scenario.simulator.refusal
+                    return
+                if time.monotonic() > deadline:
+                    self.timed_out = True
+                    return
+                self.executor.spin_once(timeout_sec=0.05)
+        except Exception as error:  # noqa: B902 - reported by the main thread
+            self.error = error
+
+
+def run_scenario(name, options, context, latch, key_source=None, screen=None):
+    """
+    Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
+
+    One executor (``make_executor``) spins the scenario's nodes in a worker thread; the main
+    thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).
+    The simulator waits for its lockstep clients (path_plotter and the scenario node)
+    before it starts and before every step, so the run gives the same samples as under
+    ``ros2 launch`` or in separate terminals. ``screen`` (teleop) is the TeleopScreen whose
+    status line the scenario's log lines go above. After a signal the robot is stopped and the
+    run saved (its CSV and JSON whatever signals follow); a third signal raises
+    KeyboardInterrupt out of the figures.
+    """
+    executor = make_executor(context=context)
+    scenario = Scenario(name, options, context, key_source, screen)
+    for node in scenario.nodes:
+        executor.add_node(node)
+    spinner = _ScenarioSpinner(scenario, executor, options.timeout)
+
+    def should_quit():
+        return latch.stop_requested or not spinner.is_alive()
+
+    def run_over():
+        return not spinner.is_alive()
+
+    try:
+        spinner.start()
+        with _speed_window(scenario.speed_gui, should_quit,
+                           scenario.qt_objects) as run_speed_window:
+            if scenario.plotter.show:
+                # A finished scenario's window holds (path_plotter's hold) until closed.
+                run_live_window(scenario.plotter, lambda: latch.stop_requested,
+                                run_over=run_over)
+            run_speed_window()
+        while not should_quit():
+            spinner.join(SPIN_SLICE_S)
+    finally:
+        # Stopping the robot and writing the data end whatever signals come; a third one
+        # skips the figures, or aborts once they are done (SignalLatch).
+        with abort_deferred():
+            spinner.stop()
+            executor.shutdown()
+            # A signal after the scenario ended by itself only closes its held window.
+            interrupted = latch.stop_requested and not spinner.completed
+            if interrupted:
+                scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
+                for node in scenario.nodes:
+                    interrupt_node(node, latch.received)
+            scenario.destroy()
+    if interrupted:
+        code = latch.exit_code
+    elif isinstance(spinner.error, InputError):
+        print(f'p3dx_demo: error: {spinner.error}', file=sys.stderr)
+        code = EXIT_USAGE
+    elif spinner.error is not None:
+        print(f'p3dx_demo: {name} failed: {spinner.error!r}', file=sys.stderr)
+        code = EXIT_FAILURE
+    elif spinner.timed_out:
+        print(f'p3dx_demo: {name} not over after {options.timeout:g} s of wall-clock time',
+              file=sys.stderr)
+        code = EXIT_FAILURE
+    else:
+        code = scenario.exit_code()
+    saved = scenario.plotter.saved_runs
+    return code, (saved[-1] if saved else None)
+
+
+@contextlib.contextmanager
+def _speed_window(node, should_quit, keep):
+    """
+    Show the speed window of ``node`` (a SpeedGuiNode, or None: no window) in this thread.
+
+    Yields a function that runs the Qt event loop while the window is open: the live
+    plot's loop serves the window while the plot is open, this one when there is no plot
+    or after it has closed. The window closes once ``should_quit()`` (the scenario is over
+    or a signal came; a held plot window stays) and when the block ends. The controller is
+    appended to ``keep``, which must outlive the node's spinning: a callback in flight in the
+    executor's thread may still reach it.
+    """
+    if node is None:
+        yield lambda: None
+        return
+    from PyQt5.QtCore import QTimer
+    from PyQt5.QtWidgets import QApplication
+
+    application = QApplication.instance() or QApplication(['p3dx_demo'])
+    controller = open_speed_window(node)
+    keep.append(controller)
+    # At the screen's right edge, clear of the live plot (which opens at the left).
+    screen = application.primaryScreen().availableGeometry()
+    controller.window.move(screen.right() - controller.window.frameGeometry().width(),
+                           screen.top())
+    own_loop = []
+
+    def watch_scenario():
+        if should_quit():
+            controller.window.close()
+            if own_loop:
+                application.quit()
+    watch = QTimer()  # also lets the Python signal handlers run while Qt waits
+    watch.timeout.connect(watch_scenario)
+    watch.start(int(1000 * SPIN_SLICE_S))
+
+    def run():
+        if controller.window.isVisible():
+            own_loop.append(True)
+            application.exec_()
+    try:
+        yield run
+    finally:
+        watch.stop()
+        controller.close()
+
+
+def format_metrics_table(results):
+    """Return a short text table of the scenarios' main figures."""
+    rows = [('scenario', 'sim time [s]', 'path [m]', 'final err [m]', 'max err [m]',
+             'rms err [m]', 'to goal [m]')]
+    for name, saved in results:
+        metrics = saved.metrics if saved else None
+
+        def cell(key, digits=3):
+            value = metrics.get(key) if metrics else None
+            return '-' if value is None else f'{value:.{digits}f}'
+        rows.append((name, cell('sim_duration_s', 1), cell('path_length_sim_m', 2),
+                     cell('final_position_error_m'),
+                     cell('max_position_error_m'), cell('rms_position_error_m'),
+                     cell('final_distance_to_goal_m')))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return '\n'.join('  '.join(c.rjust(w) if i else c.ljust(w)
+                               for i, (c, w) in enumerate(zip(row, widths))) for row in rows)
+
+
+def main(args=None, key_source=None):
+    """
+    Run the scenarios named on the command line; return the exit code.
+
+    ``key_source`` drives the teleop scenario instead of this terminal's keyboard (tests).
+    """
+    argv = sys.argv if args is None else list(args)
+    own_arguments, ros_arguments = split_ros_arguments(argv)
+    options = build_argument_parser().parse_args(launch_style_to_options(own_arguments))
+    try:
+        check_options(options)
+    except InputError as error:
+        print(f'p3dx_demo: error: {error}', file=sys.stderr)
+        return EXIT_USAGE
+    if 'teleop' in options.scenarios and key_source is None and not sys.stdin.isatty():
+        print(NO_TTY_MESSAGE_DEMO, file=sys.stderr)
+        return EXIT_USAGE
+    results_dir = options.results_dir or str(default_results_directory())
+    context = rclpy.Context()
+    if not init_rclpy(argv[:1] + ros_arguments, 'p3dx_demo', context=context,
+                      signal_handler_options=SignalHandlerOptions.NO):
+        return EXIT_USAGE
+    latch = SignalLatch()
+    results, code = [], EXIT_OK
+    try:
+        with contextlib.ExitStack() as stack:
+            if 'teleop' in options.scenarios and key_source is None:
+                key_source = stack.enter_context(TerminalKeySource(sys.stdin))
+            for name in options.scenarios:
+                # The teleop's status line stays at the bottom of this terminal: every
+                # node's log lines (fd 2) go above it while the teleop scenario runs.
+                screen = TeleopScreen(sys.stdout) \
+                    if name == 'teleop' and sys.stdout.isatty() else None
+                with StderrThroughScreen(screen) if screen else contextlib.nullcontext():
+                    scenario_code, saved = run_scenario(name, options, context, latch,
+                                                        key_source, screen)
+                results.append((name, saved))
+                code = code or scenario_code
+                if latch.stop_requested:
+                    break
+    except InputError as error:
+        print(f'p3dx_demo: error: {error}'.replace('\n', '\np3dx_demo: error: '),
+              file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        # A third signal: the run's CSV and JSON are on disk, its figures may not be.
+        print('p3dx_demo: aborted; the data files of the run are saved', file=sys.stderr)
+        return latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
+    finally:
+        with contextlib.suppress(KeyboardInterrupt):
+            latch.uninstall()
+            if context.ok():
+                rclpy.shutdown(context=context)
+    print()
+    print(f'Results in {results_dir}:')
+    for name, saved in results:
+        if saved is not None:
+            print(f'  {name}: {saved.folder}')
+    print(format_metrics_table(results))
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

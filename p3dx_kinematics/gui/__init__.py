@@ -1,0 +1,1 @@
+"""The Qt windows (PyQt5; no rclpy): the speed window, display probing."""

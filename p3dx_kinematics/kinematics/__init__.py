@@ -1,0 +1,1 @@
+"""Kinematics of the P3-DX (no rclpy): SE(2) arcs, the wheel model, geometry, point 1."""

@@ -1,0 +1,1 @@
+"""Keyboard driving (no rclpy): key decoding, keys to twists, the terminal screen."""

@@ -1,0 +1,128 @@
+"""
+The simulator's TF and robot description: ``/tf``, ``/tf_static``, ``robot_description``.
+
+What robot_state_publisher would do for a real robot, done by the simulator itself, from
+the model of ``p3dx_sim.physics.robot_description`` (the same parameters the physics steps):
+
+``robot_description`` (std_msgs/String, reliable, transient local, depth 1)
+    The URDF text, latched: a subscriber that comes late (rviz2's RobotModel) still gets it.
+``/tf_static`` (tf2_msgs/TFMessage, reliable, transient local, depth 1)
+    The fixed joints (``base_link`` -> ``chassis``, ``caster``), sent once at start.
+``/tf`` (tf2_msgs/TFMessage, reliable, depth 100)
+    With every ``odom`` sample, stamped with that sample's sim time: ``odom`` ->
+    ``base_link`` (the pose of odom itself, REP-105) and ``base_link`` -> ``left_wheel``,
+    ``right_wheel`` (the wheel angles of ``joint_states``), while anyone subscribes. The
+    simulator publishes the wheels itself rather than leaving them to
+    robot_state_publisher: the pip route has no robot_state_publisher, the angles are the
+    physics' own at exactly the odom stamp, and a robot_state_publisher would need a second
+    copy of the URDF as a launch parameter that could disagree with the simulator's
+    ``wheel_radius``.
+
+Frame names come from ``declare_frame_parameters``: ``odom_frame``, ``base_frame``,
+``frame_prefix``. ``tf2_msgs`` has no wheel on PyPI: without it (a venv without the ros2 CLI
+kit's interfaces) one info line says TF is off and why, and everything else runs as before.
+"""
+
+import math
+
+from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
+from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
+from std_msgs.msg import String
+
+TF_QOS = reliable_qos(100)
+"""QoS of ``/tf`` (as tf2_ros's TransformBroadcaster)."""
+
+
+def declare_frame_parameters(node):
+    """Declare ``odom_frame``, ``base_frame`` and ``frame_prefix``; return RobotFrames."""
+    defaults = RobotFrames()
+    return RobotFrames(
+        odom_frame=declare_parameter(node, 'odom_frame', defaults.odom_frame,
+                                     'Odometry frame (odom.header.frame_id, TF parent), '
+                                     'before frame_prefix'),
+        base_frame=declare_parameter(node, 'base_frame', defaults.base_frame,
+                                     'Robot base frame (odom.child_frame_id, the URDF root '
+                                     'link), before frame_prefix'),
+        frame_prefix=declare_parameter(node, 'frame_prefix', defaults.frame_prefix,
+                                       'Prepended to every TF frame id, e.g. robot1/ for a '
+                                       'namespaced robot; empty for none'))
+
+
+def _axis_angle_quaternion(quaternion, axis, angle_rad):
+    half = angle_rad / 2.0
+    sine = math.sin(half)
+    quaternion.x, quaternion.y, quaternion.z = axis[0] * sine, axis[1] * sine, axis[2] * sine
+    quaternion.w = math.cos(half)
+
+
+class RobotStatePublisher:
+    """
+    Publish the robot description at once and the TF of each odom sample on ``publish``.
+
+    ``enabled`` says whether TF is on (tf2_msgs importable); the description is published
+    either way.
+    """
+
+    def __init__(self, node, frames, model):
+        """Latch the URDF of ``model`` (a P3dxModel) and the fixed joints on ``node``."""
+        self.frames = frames
+        self._description_pub = node.create_publisher(String, 'robot_description',
+                                                      LATCHED_QOS)
+        self._description_pub.publish(String(data=p3dx_urdf(
+            model.geometry, model.parameters, model.base_link)))
+        try:
+            from tf2_msgs.msg import TFMessage
+            from geometry_msgs.msg import TransformStamped
+        except ImportError:
+            self.enabled = False
+            # One short line: on the pip route this is normal, not a fault (tf2_msgs has no
+            # wheel; a ROS 2 install has it, ros2-cli-kit/install-interfaces.sh builds it).
+            node.get_logger().info(
+                'no /tf (tf2_msgs missing): only rviz2 needs it; see docs/simulator.md')
+            return
+        self.enabled = True
+        self._tf_pub = node.create_publisher(TFMessage, '/tf', TF_QOS)
+        static = [joint for joint in model.joints if joint.kind == 'fixed']
+        # The wheels, in the order of joint_states and of the physics' wheel_angles.
+        self._wheels = [next(joint for joint in model.joints if joint.name == name)
+                        for name in ('left_wheel_joint', 'right_wheel_joint')]
+
+        def transform(parent, child, xyz=(0.0, 0.0, 0.0)):
+            message = TransformStamped()
+            message.header.frame_id = frames.frame(parent)
+            message.child_frame_id = frames.frame(child)
+            translation = message.transform.translation
+            translation.x, translation.y, translation.z = (float(value) for value in xyz)
+            message.transform.rotation.w = 1.0
+            return message
+
+        # Stamped at sim time 0, when the simulator starts: a fixed joint holds at any time.
+        static_pub = node.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
+        static_pub.publish(TFMessage(transforms=[
+            transform(joint.parent, joint.child, joint.xyz) for joint in static]))
+        self._tf_msg = TFMessage(transforms=[transform(frames.odom_frame, frames.base_frame)] + [
+            transform(joint.parent, joint.child, joint.xyz) for joint in self._wheels])
+
+    def publish(self, odom, wheel_angles_rad):
+        """
+        Publish ``/tf`` for the odom sample ``odom`` (a filled nav_msgs/Odometry).
+
+        ``wheel_angles_rad`` is (left, right) [rad], the joint_states positions. Every
+        transform carries the odom's stamp; odom -> base is the odom pose itself. Nothing
+        is sent while nobody subscribes (/tf is volatile: nobody misses anything), which
+        keeps a lockstep run without a TF listener as fast as without TF (the message costs
+        about 30 us per sample, a subscriber count about 1 us).
+        """
+        if not self.enabled or self._tf_pub.get_subscription_count() == 0:
+            return
+        base, left, right = self._tf_msg.transforms
+        pose = odom.pose.pose
+        base.header.stamp = left.header.stamp = right.header.stamp = odom.header.stamp
+        translation = base.transform.translation
+        translation.x, translation.y, translation.z = (pose.position.x, pose.position.y,
+                                                       pose.position.z)
+        base.transform.rotation = pose.orientation
+        for message, joint, angle in zip((left, right), self._wheels, wheel_angles_rad):
+            _axis_angle_quaternion(message.transform.rotation, joint.axis, angle)
+        self._tf_pub.publish(self._tf_msg)

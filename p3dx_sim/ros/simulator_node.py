@@ -1,0 +1,576 @@
+"""
+The ``p3dx_sim`` node: runs ``P3dxPhysics`` and speaks ROS 2 (the V-REP stand-in).
+
+Publishes ``/clock`` at every physics step and ``odom``, ``joint_states`` (and, with
+``vrep_compat``, ``/pioneerPosition`` and ``/simulationTime``) at ``publish_rate`` in
+simulation time; subscribes ``cmd_vel``, ``wheel_cmd`` [left, right] (and ``/motorsVel``).
+The transient-local ``p3dx_sim/config`` (std_msgs/String, JSON) says once what the run
+simulates: ``motor_model`` (``p3dx_sim.physics.motor_models``), step, rates and every physical
+parameter. ``p3dx_sim.ros.robot_state`` adds ``/tf`` with each odom sample, ``/tf_static`` and
+the latched ``robot_description`` (frames: parameters ``odom_frame``, ``base_frame``,
+``frame_prefix``, which odom's frame ids follow too). Services
+``p3dx_sim/start|pause|stop|reset`` drive the state published on the transient-local
+``p3dx_sim/state`` topic:
+
+- ``start``: paused -> running; stopped -> a new run from ``initial_pose`` at time 0
+  (as V-REP does); running -> no change.
+- ``pause``: running -> paused (time frozen, commands kept).
+- ``stop``: -> stopped: the wheels' set points are zeroed and time freezes; the pose stays
+  where the run ended, so plots can be saved. No odom follows a stop: the last one, its
+  twist too, is the state at the instant of the stop.
+- ``reset``: the robot at rest at ``initial_pose``, time 0, set points zero; the state
+  (running, paused, stopped) is kept.
+
+``autostart`` true starts running at once, or, with ``wait_for_clients`` N > 0, as soon as
+N lockstep clients have joined; false waits in ``paused`` for ``start``. The stepping runs
+on a steady (wall-clock) timer, never on simulation time, and in lockstep with the clients
+of ``p3dx_kinematics.ros.lockstep`` (path_plotter, profile_follower, go_to_pose): no step
+past the sample of time t until each of them has answered t.
+
+One ROS domain hosts one simulator: a simulator that finds another one (``clock_guard``)
+stops with exit code 2 and a message naming both and the ROS_DOMAIN_ID.
+"""
+
+from dataclasses import fields
+import json
+import math
+import time
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
+from p3dx_kinematics.ros.lockstep import LockstepServer
+from p3dx_kinematics.ros.messages import LATCHED_QOS, make_odometry
+from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.process import run_node
+from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
+from p3dx_sim.physics.pymunk_model import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
+from p3dx_sim.physics.robot_description import p3dx_model
+from p3dx_sim.ros.clock_guard import ClockGuard
+from p3dx_sim.ros.robot_state import declare_frame_parameters, RobotStatePublisher
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
+from std_srvs.srv import Trigger
+
+RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
+STATE_QOS = LATCHED_QOS
+"""QoS of ``p3dx_sim/state`` and ``p3dx_sim/config``: latched for late joiners."""
+LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
+# Paced runs (real_time_factor > 0) step on a steady timer that fires once per physics
+# step of wall time, but never more often than this [s]: every wake-up costs the executor
+# a wait-set rebuild, shared with every other node in the process.
+MIN_PACED_TIMER_PERIOD_S = 0.001
+# Paced runs step at most this many physics steps in one timer tick.
+MAX_PACED_STEPS_PER_TICK = 50
+# Paced runs that fall further behind than this [s of wall time] drop the backlog.
+MAX_BACKLOG_S = 1.0
+WARNING_THROTTLE_S = 2.0
+ODOM_TWIST_AT_REST = 1e-9
+"""odom twist components below this [m/s, rad/s] are published as exactly 0."""
+
+# The physical parameters a user may set: ROS name, P3dxPhysicalParameters field,
+# description, range. Their defaults come from the motor_model preset; a ramp of 0 is none.
+MOTOR_PARAMETERS = (
+    ('mass', 'mass_kg', 'Robot mass [kg]', (0.1, 1000.0)),
+    ('max_acceleration', 'max_acceleration_m_s2',
+     'Acceleration at the motor torque limit [m/s^2] (sizes the torque limit)', (0.01, 100.0)),
+    ('friction_coefficient', 'friction_coefficient', 'Tyre-floor friction coefficient mu',
+     (0.01, 5.0)),
+    ('rolling_resistance', 'rolling_resistance', 'Rolling resistance coefficient of the tyres',
+     (0.0, 1.0)),
+    ('trans_accel', 'trans_accel_m_s2',
+     'Firmware ramp of the translation set point while it grows [m/s^2]; 0 = no ramp',
+     (0.0, 100.0)),
+    ('trans_decel', 'trans_decel_m_s2',
+     'Firmware ramp of the translation set point while it shrinks [m/s^2]; 0 = no ramp',
+     (0.0, 100.0)),
+    ('rot_accel', 'rot_accel_rad_s2',
+     'Firmware ramp of the rotation set point while it grows [rad/s^2]; 0 = no ramp',
+     (0.0, 1000.0)),
+    ('rot_decel', 'rot_decel_rad_s2',
+     'Firmware ramp of the rotation set point while it shrinks [rad/s^2]; 0 = no ramp',
+     (0.0, 1000.0)),
+)
+
+
+def ramp_parameter(value):
+    """Return a physical figure as a ROS parameter value: no ramp (inf) is 0.0."""
+    return 0.0 if math.isinf(value) else float(value)
+
+
+class SimulatorNode(Node):
+    """The P3-DX physics simulation as a ROS 2 node named ``p3dx_sim``."""
+
+    def __init__(self, **kwargs):
+        """Declare and validate the parameters, build the physics, start (or wait)."""
+        super().__init__('p3dx_sim', **kwargs)
+        self._declare_parameters()
+        self.frames = declare_frame_parameters(self)
+        # One simulator per ROS domain (clock_guard): refuse before publishing /clock.
+        self.refusal = None
+        self._clock_guard = ClockGuard(self)
+        self._clock_guard.check_at_start()
+        self.kinematics = DifferentialDriveKinematics(self.geometry)
+        self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
+                                   self.physical_parameters)
+        self._step_ns = int(round(self.step_size_s * 1e9))
+        self._last_command_time_s = 0.0
+
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+        self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
+        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
+        self._config_pub = self.create_publisher(String, 'p3dx_sim/config', STATE_QOS)
+        self._config_pub.publish(String(data=json.dumps(self.config())))
+        self._robot_state = RobotStatePublisher(self, self.frames, p3dx_model(
+            self.geometry, self.physical_parameters, self.frames.base_frame))
+        self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
+        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
+        self._vrep_pose_pub = self._vrep_time_pub = None
+        if self.vrep_compat:
+            self._vrep_pose_pub = self.create_publisher(Twist, '/pioneerPosition', 10)
+            self._vrep_time_pub = self.create_publisher(Float32, '/simulationTime', 10)
+            self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel, 10)
+        self.create_service(Trigger, 'p3dx_sim/start', self._on_start)
+        self.create_service(Trigger, 'p3dx_sim/pause', self._on_pause)
+        self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
+        self.create_service(Trigger, 'p3dx_sim/reset', self._on_reset)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._build_messages()
+        self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self._timer = None
+        self._stopped_report_pending = False
+        self._lockstep = LockstepServer(
+            self, self.lockstep_timeout_s, on_command=self._on_lockstep_command,
+            on_release=self._on_lockstep_release, on_resend=self._on_lockstep_resend,
+            on_roster=self._on_lockstep_roster)
+        self._waiting_for_clients = self.autostart and self.wait_for_clients > 0
+        self.state = PAUSED
+        self._publish_clock()
+        self._publish_state_topics()
+        if self.autostart and not self._waiting_for_clients:
+            self._set_state(RUNNING)
+        else:
+            self._state_pub.publish(String(data=PAUSED))
+        self._clock_guard.start(self._refuse_to_run)
+        waiting = (f', waiting for {self.wait_for_clients} lockstep client(s)'
+                   if self._waiting_for_clients else '')
+        self.get_logger().info(
+            f'P3-DX simulator {self.state}{waiting}: motor_model {self.motor_model}, '
+            f'step {self.step_size_s * 1e3:g} ms, '
+            f'publish {self.publish_rate_hz:g} Hz, real_time_factor '
+            f'{self.real_time_factor:g}, initial_pose {list(self.initial_pose)}')
+
+    # ------------------------------------------------------------------ parameters
+
+    def config(self):
+        """
+        Return what a run's results should say about the simulator (JSON-ready).
+
+        The motor model, the physics step, the odom rate, the geometry and every physical
+        parameter in SI units (``null``: no ramp).
+        """
+        parameters = {}
+        for field in fields(self.physical_parameters):
+            value = getattr(self.physical_parameters, field.name)
+            parameters[field.name] = None if math.isinf(value) else value
+        return {
+            'motor_model': self.motor_model, 'step_size_s': self.step_size_s,
+            'publish_rate_hz': self.publish_rate_hz,
+            'wheel_radius_m': self.geometry.wheel_radius_m,
+            'wheel_separation_m': self.geometry.wheel_separation_m,
+            'max_wheel_speed_rad_s': self.geometry.max_wheel_speed_rad_s,
+            'physical_parameters': parameters,
+        }
+
+    def _declare_parameters(self):
+        defaults = DifferentialDriveGeometry()
+        radius = declare_parameter(self, 'wheel_radius', defaults.wheel_radius_m,
+                                   'Wheel radius r [m]', value_range=(1e-3, 1.0))
+        separation = declare_parameter(self, 'wheel_separation', defaults.wheel_separation_m,
+                                       'Distance 2l between the wheel contact points [m]',
+                                       value_range=(1e-3, 5.0))
+        max_speed = declare_parameter(self, 'max_wheel_speed', defaults.max_wheel_speed_rad_s,
+                                      'Motor speed limit [rad/s]', value_range=(1e-3, 1000.0))
+        pose = declare_parameter(self, 'initial_pose', [0.0, 0.0, 0.0],
+                                 'Pose [x m, y m, theta rad] in odom at start and after reset')
+        self.step_size_s = declare_parameter(self, 'step_size', DEFAULT_STEP_SIZE_S,
+                                             'Physics step [s of sim time]',
+                                             value_range=(1e-4, 0.05))
+        self.publish_rate_hz = declare_parameter(self, 'publish_rate', 50.0,
+                                                 'odom/joint_states rate [Hz of sim time]',
+                                                 value_range=(0.1, 1000.0))
+        self.real_time_factor = declare_parameter(
+            self, 'real_time_factor', 1.0, 'Sim seconds per wall second; 0 = as fast as possible',
+            value_range=(0.0, 1000.0))
+        self.cmd_timeout_s = declare_parameter(
+            self, 'cmd_timeout', 0.5, 'Zero the wheels after this long without a command '
+            '[s of sim time]; 0 disables', value_range=(0.0, 3600.0))
+        self.autostart = declare_parameter(self, 'autostart', True,
+                                           'Start running at once (else wait paused for start)')
+        self.wait_for_clients = declare_parameter(
+            self, 'wait_for_clients', 0,
+            'With autostart: stay paused at time 0 until this many lockstep clients have '
+            'joined (e.g. 2 for path_plotter and a scenario node); 0 runs at once')
+        if self.wait_for_clients < 0:
+            raise InputError(f'parameter wait_for_clients must be >= 0, got '
+                             f'{self.wait_for_clients}')
+        self.lockstep_timeout_s = declare_parameter(
+            self, 'lockstep_timeout', DEFAULT_LOCKSTEP_TIMEOUT_S,
+            'Wall-clock wait [s] for the answer of a lockstep client before it is dropped',
+            value_range=(0.01, 3600.0))
+        self.vrep_compat = declare_parameter(
+            self, 'vrep_compat', False,
+            'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
+        self.motor_model = declare_parameter(
+            self, 'motor_model', DEFAULT_MOTOR_MODEL,
+            f'Motor preset, one of {", ".join(MOTOR_MODELS)}: the default of the motor and '
+            'ramp parameters below (see docs/simulator.md)')
+        preset = physical_parameters(self.motor_model)
+        figures = {}
+        for name, field, description, value_range in MOTOR_PARAMETERS:
+            value = declare_parameter(self, name, ramp_parameter(getattr(preset, field)),
+                                      description, value_range=value_range)
+            figures[field] = float(value) if field not in RAMP_FIELDS or value > 0.0 \
+                else math.inf
+        self.geometry = DifferentialDriveGeometry(float(radius), float(separation),
+                                                  float(max_speed))
+        if len(pose) != 3 or not all(math.isfinite(value) for value in pose):
+            raise InputError(f'parameter initial_pose must be three finite numbers '
+                             f'[x, y, theta], got {list(pose)!r}')
+        self.initial_pose = [float(value) for value in pose]
+        steps = round(1.0 / (self.publish_rate_hz * self.step_size_s))
+        if steps < 1 or abs(steps * self.step_size_s * self.publish_rate_hz - 1.0) > 1e-6:
+            raise InputError(
+                f'parameter publish_rate: 1/publish_rate must be a whole number of steps of '
+                f'step_size {self.step_size_s} s, got publish_rate {self.publish_rate_hz} Hz')
+        self.steps_per_publish = int(steps)
+        self.physical_parameters = physical_parameters(self.motor_model, **figures)
+
+    def _on_set_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == 'use_sim_time':
+                continue
+            if parameter.name not in LIVE_PARAMETERS:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'{parameter.name} cannot change while the simulator runs; '
+                           f'only {", ".join(LIVE_PARAMETERS)} can (restart the node)')
+            value = parameter.value
+            if not isinstance(value, (int, float)) or isinstance(value, bool) \
+                    or not math.isfinite(value) or value < 0.0:
+                return SetParametersResult(successful=False,
+                                           reason=f'{parameter.name} must be a number >= 0')
+        for parameter in parameters:
+            if parameter.name == 'real_time_factor':
+                self.real_time_factor = float(parameter.value)
+                self._restart_stepping()
+            elif parameter.name == 'cmd_timeout':
+                self.cmd_timeout_s = float(parameter.value)
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def sim_time_s(self):
+        """Return the simulation time [s]."""
+        return self.physics.time_s
+
+    def _restart_stepping(self):
+        """
+        (Re)start the stepping for the current state and real_time_factor.
+
+        Paced runs (real_time_factor > 0) step on a steady timer, one physics step of wall
+        time apart (at least 1 ms), and anchor the pacing at now: each tick steps up to the
+        anchored target, so timer jitter never accumulates into drift. Unpaced runs (0) step
+        on a zero-period steady timer, one chunk per call, so that every subscription and
+        service of the executor is served between two chunks; the timer is cancelled while
+        lockstep clients owe an answer and reset when they have all answered. Either way
+        a chunk ends at the next publish instant when lockstep clients must answer it.
+        """
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        if self.state != RUNNING or self.refusal is not None:
+            return
+        self._anchor_wall_s = time.monotonic()
+        self._anchor_steps = self.physics.step_count
+        period_s = 0.0
+        if self.real_time_factor > 0.0:
+            period_s = max(self.step_size_s / self.real_time_factor, MIN_PACED_TIMER_PERIOD_S)
+        self._timer = self.create_timer(period_s, self._on_step_timer, clock=self._steady_clock)
+        if self._lockstep.blocking and not period_s:
+            self._timer.cancel()
+
+    def _on_step_timer(self):
+        self._advance_chunk()
+        if self._lockstep.blocking and self.real_time_factor == 0.0:
+            self._timer.cancel()
+
+    def _advance_chunk(self):
+        """Step up to the next publish instant (unpaced) or the wall-clock target (paced)."""
+        if self.state != RUNNING or self._lockstep.blocking:
+            return
+        physics = self.physics
+        # Unpaced: step to the next publish instant, never further in one callback.
+        steps = self.steps_per_publish - physics.step_count % self.steps_per_publish
+        if self.real_time_factor > 0.0:
+            elapsed = time.monotonic() - self._anchor_wall_s
+            target = self._anchor_steps + int(
+                elapsed * self.real_time_factor / self.step_size_s + 1e-9)
+            behind = target - physics.step_count
+            if behind * self.step_size_s > MAX_BACKLOG_S * self.real_time_factor:
+                self.get_logger().warning(
+                    'cannot keep up with real_time_factor '
+                    f'{self.real_time_factor:g}; dropping the backlog',
+                    throttle_duration_sec=WARNING_THROTTLE_S)
+                self._anchor_wall_s = time.monotonic()
+                self._anchor_steps = physics.step_count
+                behind = 0
+            # Paced: catch up with the wall clock (a late or missed tick is made good).
+            steps = min(behind, MAX_PACED_STEPS_PER_TICK)
+        for _ in range(steps):
+            self._check_command_timeout()
+            physics.step()
+            self._publish_clock()
+            if physics.step_count % self.steps_per_publish == 0 and self._publish_sample():
+                return
+
+    def _publish_sample(self):
+        """Publish the state topics; return whether lockstep clients must answer first."""
+        self._publish_state_topics()
+        return self.state == RUNNING and self._lockstep.await_sample(self._odom_msg.header.stamp)
+
+    # ------------------------------------------------------------------ lockstep
+    def _on_lockstep_command(self, left, right, client):
+        self._apply_wheel_command(left, right, f'lockstep command of {client}')
+
+    def _on_lockstep_release(self):
+        if self.state == STOPPED and self._stopped_report_pending:
+            self._stopped_report_pending = False
+            self._state_pub.publish(String(data=STOPPED))
+        elif self.state == RUNNING:
+            # Unpaced, step at once rather than one executor round later.
+            self._on_step_timer()
+            if not self._lockstep.blocking and self._timer.is_canceled():
+                self._timer.reset()
+
+    def _on_lockstep_resend(self):
+        self._resend_sample()
+
+    def _resend_sample(self):
+        # The whole awaited sample: a recorder keeps joint_states' wheel speeds with the
+        # odom of the same stamp (a repeat replaces, so sending it twice changes nothing).
+        self._odom_pub.publish(self._odom_msg)
+        self._joint_pub.publish(self._joint_msg)
+
+    def _on_lockstep_roster(self):
+        if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
+            self._waiting_for_clients = False
+            self.get_logger().info(
+                f'{len(self._lockstep.roster)} lockstep client(s) '
+                f'({", ".join(self._lockstep.roster.members)}): running')
+            self._set_state(RUNNING)
+
+    def _check_command_timeout(self):
+        if self.cmd_timeout_s <= 0.0 or self.physics.wheel_targets == (0.0, 0.0):
+            return
+        if self.sim_time_s - self._last_command_time_s > self.cmd_timeout_s + 1e-9:
+            self.physics.set_wheel_targets(0.0, 0.0)
+            self.get_logger().info(
+                f'no command for {self.cmd_timeout_s:g} s of sim time: wheels stopped',
+                throttle_duration_sec=WARNING_THROTTLE_S)
+
+    # ------------------------------------------------------------------ publishing
+    def _build_messages(self):
+        """Build the messages once; publishing refills them (message construction is slow)."""
+        self._clock_msg = ClockMsg()
+        self._odom_msg = make_odometry(Time(), self.physics.pose, frame_id=self.frames.odom,
+                                       child_frame_id=self.frames.base)
+        self._joint_msg = JointState()
+        self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
+        self._vrep_pose_msg = Twist()
+        self._vrep_time_msg = Float32()
+
+    def _fill_stamp(self, stamp):
+        nanoseconds = self.physics.step_count * self._step_ns
+        stamp.sec, stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
+
+    def _publish_clock(self):
+        self._fill_stamp(self._clock_msg.clock)
+        self._clock_pub.publish(self._clock_msg)
+
+    def _publish_state_topics(self):
+        physics = self.physics
+        x, y, theta, forward, lateral, yaw_rate = physics.state()
+        # A body coming to rest decays towards 0 without reaching it (1e-109 m/s): at rest.
+        forward, lateral, yaw_rate = (0.0 if abs(v) < ODOM_TWIST_AT_REST else v
+                                      for v in (forward, lateral, yaw_rate))
+        odom = self._odom_msg
+        self._fill_stamp(odom.header.stamp)
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        odom.pose.pose.orientation.z = math.sin(theta / 2.0)
+        odom.pose.pose.orientation.w = math.cos(theta / 2.0)
+        odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
+        odom.twist.twist.angular.z = yaw_rate
+        self._robot_state.publish(odom, physics.wheel_angles)
+        self._odom_pub.publish(odom)
+        joints = self._joint_msg
+        joints.header.stamp = odom.header.stamp
+        joints.position = list(physics.wheel_angles)
+        joints.velocity = list(physics.wheel_speeds)
+        self._joint_pub.publish(joints)
+        if self._vrep_pose_pub is not None:
+            position = self._vrep_pose_msg
+            position.linear.x, position.linear.y, position.angular.z = x, y, theta
+            self._vrep_pose_pub.publish(position)
+            self._vrep_time_msg.data = float(self.sim_time_s)
+            self._vrep_time_pub.publish(self._vrep_time_msg)
+
+    def _set_state(self, state):
+        """
+        Enter ``state`` and report it on ``p3dx_sim/state``.
+
+        Entering ``running`` waits for the lockstep clients' answers to the current sample,
+        sent again for them: whoever joined while the simulator was paused starts from it.
+        ``stopped`` is reported only once every lockstep client has answered the last
+        sample (or left, or was dropped), so that a recorder that sees ``stopped`` has
+        every sample of the run.
+        """
+        self.state = state
+        if self._stopped_report_pending and state != STOPPED:
+            self._stopped_report_pending = False
+            self._state_pub.publish(String(data=STOPPED))
+        if state == STOPPED and self._lockstep.blocking:
+            self._stopped_report_pending = True
+        else:
+            self._state_pub.publish(String(data=state))
+        if state == RUNNING:
+            self._waiting_for_clients = False
+            if self._lockstep.await_sample(self._odom_msg.header.stamp):
+                self._resend_sample()
+        self._restart_stepping()
+
+    # ------------------------------------------------------------------ commands
+    def _apply_wheel_command(self, left, right, source):
+        try:
+            self.physics.set_wheel_targets(left, right)
+        except (TypeError, ValueError):
+            self.get_logger().warning(
+                f'dropped a {source} command with non-finite values: left={left!r}, '
+                f'right={right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        self._last_command_time_s = self.sim_time_s
+
+    def _on_cmd_vel(self, msg):
+        linear, angular = msg.linear.x, msg.angular.z
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            self.get_logger().warning(
+                f'dropped a cmd_vel with non-finite values: linear.x={linear!r}, '
+                f'angular.z={angular!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        right, left = self.kinematics.wheel_speeds_from_twist(linear, angular)
+        self._apply_wheel_command(left, right, 'cmd_vel')
+
+    def _wheel_pair(self, msg, topic):
+        if len(msg.data) != 2:
+            self.get_logger().warning(
+                f'dropped a {topic} command of length {len(msg.data)}: expected 2 values '
+                '[left, right] in rad/s', throttle_duration_sec=WARNING_THROTTLE_S)
+            return
+        self._apply_wheel_command(msg.data[0], msg.data[1], topic)
+
+    def _on_wheel_cmd(self, msg):
+        self._wheel_pair(msg, 'wheel_cmd')
+
+    def _on_motors_vel(self, msg):
+        self._wheel_pair(msg, '/motorsVel')
+
+    # ------------------------------------------------------------------ services
+    def _on_start(self, request, response):
+        response.success = True
+        if self.state == RUNNING:
+            response.message = 'already running'
+        elif self.state == PAUSED:
+            self._set_state(RUNNING)
+            response.message = 'resumed'
+        else:
+            self._reset_run()
+            self._set_state(RUNNING)
+            response.message = 'new run from initial_pose at time 0'
+        return response
+
+    def _on_pause(self, request, response):
+        if self.state == STOPPED:
+            response.success, response.message = False, 'stopped: call start for a new run'
+            return response
+        response.success = True
+        response.message = 'already paused' if self.state == PAUSED else 'paused'
+        if self.state == RUNNING:
+            self._set_state(PAUSED)
+        return response
+
+    def _on_stop(self, request, response):
+        response.success = True
+        response.message = self.stop_run()
+        return response
+
+    def stop_run(self):
+        """
+        End the run as the ``p3dx_sim/stop`` service does; return what happened, in words.
+
+        For an owner in the same process and executor thread (p3dx_demo): the wheel set
+        points go to zero and the state to ``stopped``, which makes path_plotter save.
+        """
+        self.physics.set_wheel_targets(0.0, 0.0)
+        if self.state == STOPPED:
+            return 'already stopped'
+        self._set_state(STOPPED)
+        return 'stopped'
+
+    def _on_reset(self, request, response):
+        self._reset_run()
+        self._restart_stepping()
+        response.success, response.message = True, f'reset to {self.initial_pose} at time 0'
+        return response
+
+    def _reset_run(self):
+        self._lockstep.cancel()
+        self.physics.reset()
+        self._last_command_time_s = 0.0
+        self._publish_clock()
+        self._publish_sample()
+
+    def _refuse_to_run(self, message):
+        """Stop stepping for good: another simulator runs on this ROS domain (clock_guard)."""
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        self.state = STOPPED
+        self.refusal = InputError(message)
+
+    def shutdown(self):
+        """Zero the wheel set points (called by run_node before the node is destroyed)."""
+        self.physics.set_wheel_targets(0.0, 0.0)
+
+
+def main(args=None):
+    """
+    Run the simulator node; return the process exit code.
+
+    SIGINT, SIGTERM and SIGHUP end it within ``SPIN_SLICE_S`` whatever its state (run_node
+    spins in slices), with the wheels' set points zeroed.
+    """
+    return run_node(lambda _args: SimulatorNode(), 'simulator', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
