@@ -30,6 +30,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pyqt5</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- Babel: the report's gettext catalogues and dates (p3dx_report, p3dx_compare). -->
+  <exec_depend>python3-babel</exec_depend>
   <!-- p3dx_replay's GIF fallback (Pillow; matplotlib needs it too). -->
   <exec_depend>python3-pil</exec_depend>
   <!-- imageio-ffmpeg (the ffmpeg of p3dx_replay and video:=true) is a pip dependency:

@@ -10,6 +10,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    # The report's translations: .po catalogues, compiled by Babel when loaded.
+    package_data={package_name: ['handin/locale/*/LC_MESSAGES/*.po']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

@@ -32,9 +32,10 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from p3dx_kinematics.control.gain_sweep import evaluate  # noqa: E402
 from p3dx_kinematics.control.polar_control import (  # noqa: E402
     DEFAULT_GAINS, DEFAULT_MAX_LINEAR_SPEED_M_S, PolarGains)
-from sweep_gains import evaluate, P3dxPhysics  # noqa: E402
+from sweep_gains import MODELS, P3dxPhysics  # noqa: E402
 
 DEFAULT_TASK = [('default', (0.0, 0.0, -math.pi), (40.0, 40.0, math.pi / 2.0))]
 
@@ -64,7 +65,7 @@ def main():
     print('|---|---|---|---|---|---|---|---|---|---|')
     for label, gains, controller_options in CANDIDATES:
         for model in models:
-            row = evaluate(gains, options.rate, model, DEFAULT_TASK, check_gains=False,
+            row = evaluate(gains, options.rate, MODELS[model], DEFAULT_TASK, check_gains=False,
                            timeout_s=1200.0, controller_options=controller_options)[0]
             local = 'no' if gains.local_stability_problems() else 'yes'
             strong = 'yes' if gains.strong_stability_margin() > 0.0 else 'no'

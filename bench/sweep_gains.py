@@ -1,7 +1,9 @@
 """
 Sweep the go_to_pose gains on the kinematic model and the physics core; pick the defaults.
 
-Run from the repository root::
+The grid, the tasks and the rule live in ``p3dx_kinematics.control.gain_sweep`` (the
+report sweeps a run's own gains with it); this script adds the physics model. Run from the
+repository root::
 
     .venv/bin/python bench/sweep_gains.py [--rate 50] [--top 25] [--csv sweep.csv]
 
@@ -29,7 +31,6 @@ k_alpha, then the smallest k_rho (lower gains tolerate more delay), then the lar
 
 import argparse
 import csv
-import itertools
 import math
 import os
 import sys
@@ -37,9 +38,9 @@ import sys
 # Run as a script from a source checkout: the repository root holds both packages.
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from p3dx_kinematics.control.polar_control import (  # noqa: E402
-    DEFAULT_MAX_LINEAR_SPEED_M_S, KinematicRun, PolarController, PolarGains,
-    simulate_kinematic)
+from p3dx_kinematics.control.gain_sweep import (  # noqa: E402
+    choose, evaluate, grid, summarise, TASKS)
+from p3dx_kinematics.control.polar_control import KinematicRun, simulate_kinematic  # noqa: E402
 from p3dx_kinematics.kinematics.angles import wrap_angle  # noqa: E402
 
 try:
@@ -48,22 +49,6 @@ try:
 except ImportError:  # the physics core is optional for this script
     P3dxPhysics = None
 
-# (name, start [x, y, theta], goal [x, y, theta]); the first is the assignment's task.
-TASKS = [
-    ('default', (0.0, 0.0, -math.pi), (40.0, 40.0, math.pi / 2.0)),
-    ('ahead', (0.0, 0.0, 0.0), (5.0, 0.0, 0.0)),
-    ('behind', (0.0, 0.0, 0.0), (-5.0, 0.0, 0.0)),
-    ('beside', (0.0, 0.0, 0.0), (0.0, 5.0, 0.0)),
-    ('diagonal_turn', (0.0, 0.0, 0.0), (3.0, 3.0, -math.pi / 2.0)),
-    ('behind_left', (0.0, 0.0, math.pi / 2.0), (-4.0, 2.0, math.pi)),
-    ('far_reversed', (0.0, 0.0, 0.0), (10.0, -10.0, math.pi)),
-]
-
-K_RHO = (0.5, 1.0, 2.0, 3.0, 5.0, 9.0)
-K_ALPHA = (2.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0)
-K_BETA = (-0.5, -1.0, -1.5, -2.0, -3.0)
-
-NO_OVERSHOOT_M = 1e-3
 LAG_STAND_IN_S = 0.1
 
 
@@ -123,51 +108,6 @@ MODELS = {
 }
 
 
-def evaluate(gains, rate_hz, model='kinematic', tasks=TASKS,
-             max_linear_speed=DEFAULT_MAX_LINEAR_SPEED_M_S, check_gains=True,
-             timeout_s=600.0, controller_options=None):
-    """Return per-task figures of ``gains`` on ``model``: dicts of ratio, errors, overshoot."""
-    rows = []
-    for name, start, goal in tasks:
-        controller = PolarController(goal, gains, check_gains=check_gains,
-                                     **(controller_options or {}))
-        run = MODELS[model](controller, start, rate_hz, timeout_s)
-        distance = math.hypot(goal[0] - start[0], goal[1] - start[1])
-        bound = distance / max_linear_speed
-        rows.append({
-            'task': name, 'reached': run.reached, 'time_to_goal_s': run.time_to_goal_s,
-            'ratio': run.time_to_goal_s / bound, 'final_distance_m': run.final_distance_m,
-            'final_heading_error_deg': math.degrees(run.final_heading_error_rad),
-            'path_ratio': run.path_length_m / distance, 'overshoot_m': run.overshoot_m})
-    return rows
-
-
-def summarise(gains, rows, physics_rows):
-    """Return the ranking record of one gain set (ratios from ``rows``, the kinematic model)."""
-    ok = all(row['reached'] and row['overshoot_m'] <= NO_OVERSHOOT_M
-             for row in rows + physics_rows)
-    ratios = [row['ratio'] for row in rows]
-    return {
-        'k_rho': gains.k_rho, 'k_alpha': gains.k_alpha, 'k_beta': gains.k_beta,
-        'qualifies': ok, 'strong': gains.strong_stability_margin() > 0.0,
-        'default_ratio': rows[0]['ratio'], 'physics_default_ratio': physics_rows[0]['ratio'],
-        'worst_ratio': max(ratios), 'mean_ratio': sum(ratios) / len(ratios),
-        'default_path_ratio': rows[0]['path_ratio'],
-        'worst_physics_overshoot_m': max(row['overshoot_m'] for row in physics_rows),
-        'worst_physics_distance_m': max(row['final_distance_m'] for row in physics_rows)}
-
-
-def choose(records, target_ratio=1.2, tie_fraction=0.02):
-    """Return the record chosen by the rule of the module docstring, or None."""
-    candidates = [r for r in records
-                  if r['qualifies'] and r['strong'] and r['default_ratio'] <= target_ratio]
-    if not candidates:
-        return None
-    best = min(r['mean_ratio'] for r in candidates)
-    near = [r for r in candidates if r['mean_ratio'] <= best * (1.0 + tie_fraction)]
-    return min(near, key=lambda r: (r['k_alpha'], r['k_rho'], r['k_beta']))
-
-
 def main():
     """Run the sweep, print the best gain sets as a Markdown table and the choice."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -175,13 +115,9 @@ def main():
     parser.add_argument('--top', type=int, default=25, help='rows of the table')
     parser.add_argument('--csv', default=None, help='also write every gain set here')
     options = parser.parse_args()
-    records = []
-    for k_rho, k_alpha, k_beta in itertools.product(K_RHO, K_ALPHA, K_BETA):
-        gains = PolarGains(k_rho, k_alpha, k_beta)
-        if gains.local_stability_problems():
-            continue
-        records.append(summarise(gains, evaluate(gains, options.rate),
-                                 evaluate(gains, options.rate, 'physics')))
+    records = [summarise(gains, evaluate(gains, options.rate),
+                         evaluate(gains, options.rate, MODELS['physics']))
+               for gains in grid()]
     records.sort(key=lambda r: (not r['qualifies'], r['mean_ratio'], r['worst_ratio']))
     physics = 'pymunk physics core' if P3dxPhysics else f'{LAG_STAND_IN_S} s lag stand-in'
     print(f'{len(records)} locally stable gain sets, {sum(r["qualifies"] for r in records)} '

@@ -1,16 +1,15 @@
 """
 Save a picture of the speed GUI window for the README: ``grab_speed_gui.py OUT.png``.
 
-Run by ``make docs`` with ``QT_QPA_PLATFORM=offscreen``: it renders the real SpeedWindow in
-the state it shows while connected to a running teleop_keyboard (speed 0.50 m/s, sim
-running), without ROS.
+Run by ``make docs``: the real SpeedWindow in the state it shows while connected to a
+running teleop_keyboard (speed 0.50 m/s, sim running), drawn offscreen without ROS by
+``p3dx_kinematics.gui.window_picture``, the same picture the report shows for point 2.
 """
 
+from pathlib import Path
 import sys
 
-from p3dx_kinematics.gui.speed_window import SpeedWindow
-from p3dx_kinematics.teleop.commands import top_speed_m_s
-from PyQt5.QtWidgets import QApplication
+from p3dx_kinematics.gui.window_picture import speed_window_png
 
 SHOWN_SPEED_M_S = 0.5
 
@@ -20,15 +19,8 @@ def main(argv):
     if len(argv) != 2:
         print('usage: grab_speed_gui.py OUT.png', file=sys.stderr)
         return 2
-    application = QApplication(argv[:1])
-    window = SpeedWindow(top_speed_m_s())
-    window.set_target_available(True)
-    window.show_speed(SHOWN_SPEED_M_S)
-    window.show_sim_state('running')
-    window.show_status(f'{window.target_name} speed set to {SHOWN_SPEED_M_S:.2f} m/s')
-    window.show()
-    application.processEvents()
-    return 0 if window.grab().save(argv[1]) else 1
+    Path(argv[1]).write_bytes(speed_window_png(SHOWN_SPEED_M_S))
+    return 0
 
 
 if __name__ == '__main__':

@@ -3,8 +3,8 @@
 import math
 
 import numpy as np
-from p3dx_kinematics.runs.recording import CSV_COLUMNS, interpolate_poses, path_length_m, \
-    PoseSeries, RunRecording
+from p3dx_kinematics.runs.recording import CSV_COLUMNS, DRIVER_QUIT, interpolate_poses, \
+    path_length_m, PoseSeries, RunRecording, SIMULATION_STOPPED
 import pytest
 
 OMEGA = 0.7  # rad/s: the heading wraps past pi several times in the runs below
@@ -202,9 +202,35 @@ def test_non_finite_pose_is_rejected():
     (None, {}, 'unfinished'),
     (False, {'interrupted': 'SIGINT'}, 'interrupted'),
     (True, {'aborted': 'the simulation was reset'}, 'aborted'),
+    (None, {'ended_by_user': DRIVER_QUIT}, 'ended_by_user'),
+    # the driver quit, then launch ended path_plotter with a signal: still the user's end
+    (None, {'ended_by_user': DRIVER_QUIT, 'interrupted': 'SIGINT'}, 'ended_by_user'),
 ])
 def test_metrics_say_how_the_run_ended(final, metrics, outcome):
     recording = RunRecording('go_to_pose')
     recording.add_sim_pose(0.0, [0.0, 0.0, 0.0])
     recording.set_info(metrics=metrics, final=final)
     assert recording.metrics()['outcome'] == outcome
+
+
+def test_a_run_without_a_final_word_stopped_by_its_user_is_ended_by_user():
+    teleop = RunRecording('teleop')
+    teleop.add_sim_pose(0.0, [0.0, 0.0, 0.0])
+    teleop.note_simulation_stopped()
+    assert teleop.outcome() == 'ended_by_user'
+    assert teleop.metrics()['ended_by_user'] == SIMULATION_STOPPED
+
+
+@pytest.mark.parametrize('final', [True, False])
+def test_a_stop_leaves_the_outcome_of_a_scenario_with_a_final_word_to_it(final):
+    profile = RunRecording('profile')
+    profile.set_info(final=final)
+    profile.note_simulation_stopped()
+    assert profile.outcome() == ('completed' if final else 'unfinished')
+
+
+def test_a_stop_keeps_the_reason_the_scenario_gave():
+    teleop = RunRecording('teleop')
+    teleop.set_info(metrics={'ended_by_user': DRIVER_QUIT})
+    teleop.note_simulation_stopped()
+    assert teleop.scenario_metrics['ended_by_user'] == DRIVER_QUIT

@@ -1,30 +1,39 @@
 """
 The workshop report of saved runs: ``report.md`` (figures linked) and ``report.pdf``.
 
-The runs are grouped by scenario in the workshop's order (point 1 pose_calculator, 2 teleop,
-3 profile, 4 go_to_pose); each scenario gets its task, and each run its parameters,
-equations, metrics and figures (``report_sections``). A scenario given with several runs
-also gets a comparison (``compare``): its figure ``compare_<scenario>.png`` is written next
-to the report. Every file is written through the results writer (temporary file, then
-``os.replace``), the PDF and the Markdown last, so a failure leaves no half-written report.
+Page 1 is the cover (the student's title, course, authors, group, date: ``cover``) and the
+list of the runs shown (folders relative to the report, run names, dates, outcomes). Then
+the introduction, and the runs grouped by scenario in the workshop's order (point 1
+pose_calculator, 2 teleop, 3 profile, 4 go_to_pose): each scenario gets its task, each run
+its parameters, equations, metrics and figures (``report_point1`` ... ``report_point4``),
+a scenario given with several runs a comparison (``compare``), and each point the
+student's analysis; the conclusions close it. The student's texts are their notes, or
+marked placeholders where they have not written them yet.
+
+Everything is in the language chosen (``language``: the catalogues), the default the
+course's, Spanish. Every file is written through the results writer (temporary file, then
+``os.replace``): first the figures the report draws itself (comparisons, the speed window,
+the sweeps), then the PDF and the Markdown, so a failure leaves no half-written report.
 No rclpy.
 """
 
 from collections import OrderedDict
-import time
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin import compare
-from p3dx_kinematics.handin.report_blocks import Heading, Paragraph, Table, to_markdown
-from p3dx_kinematics.handin.report_sections import (run_blocks, scenario_blocks,
-                                                    scenario_sort_key, sweep_source_path,
-                                                    task_blocks)
+from p3dx_kinematics.handin.cover import cover_fields, note_blocks, ReportConfig
+from p3dx_kinematics.handin.language import _, DEFAULT_LANGUAGE, use_language
+from p3dx_kinematics.handin.report_blocks import Cover, Heading, Paragraph, Table, to_markdown
+from p3dx_kinematics.handin.report_point4 import sweep_source_path
+from p3dx_kinematics.handin.report_sections import (outcome_text, point_title, ReportContext,
+                                                    run_blocks, run_date, run_label,
+                                                    scenario_sort_key, task_blocks)
 from p3dx_kinematics.handin.report_tasks import TASKS
 from p3dx_kinematics.runs.writer import ResultsWriter
 
-REPORT_TITLE = 'P3-DX mobile-robot kinematics: workshop report'
 MARKDOWN_NAME = 'report.md'
 PDF_NAME = 'report.pdf'
+FIGURE_DPI = 150
 
 
 def group_by_scenario(runs):
@@ -40,84 +49,114 @@ def comparison_figure_name(scenario):
     return f'compare_{scenario}.png'
 
 
-HOW_THE_RUNS_WERE_MADE = (
-    'How the runs were made: ROS 2 Jazzy nodes of the package p3dx_kinematics (simulator, '
-    'profile_follower, go_to_pose, teleop_keyboard with speed_gui, path_plotter) drove a '
-    'simulated Pioneer P3-DX, here run together by p3dx_demo (ros2 launch runs the same '
-    'nodes and gives the same numbers). The simulator p3dx_sim is a physics model (pymunk: '
-    'mass, motor limits, tyre friction) that stands in for the course’s V-REP scene; its '
-    'motor model "vrep" means motors that follow their commands at once, as V-REP’s do. '
-    'Inputs come from resources/, results go to results/<scenario>/<time>/. "The seed" is '
-    'the course’s original solution (ROS 1 + V-REP, 2019), whose mistakes are pointed out '
-    'where they matter.')
-NO_TELEOP_RUN = (
-    'Point 2 (driving with the keyboard) is driven by hand, so this report has no run of it: '
-    'drive with `p3dx_demo teleop gui:=true`, then give results/teleop/latest to p3dx_report '
-    '(make report adds it when it exists).')
+def report_title(config):
+    """Return the report's title: the student's, else the workshop's name."""
+    return config.title or _('Workshop 2: kinematics of mobile robots (Pioneer P3-DX)')
 
 
-def build_blocks(runs, out_dir, sweep_path=None, generated=None):
+def runs_table(groups, context):
+    """Return the table of page 1: every run shown, its folder, name, date and outcome."""
+    rows = tuple((str(TASKS[s].point) if s in TASKS else '–', s, run_label(run),
+                  context.shown_path(run.folder), run_date(run), outcome_text(run.metrics))
+                 for s, group in groups.items() for run in group)
+    return Table((_('point'), _('scenario'), _('run name'),
+                  _('run folder (relative to this report)'), _('saved'), _('outcome')), rows)
+
+
+def how_the_runs_were_made():
+    """Return the paragraph on the software that made the runs (neutral, factual)."""
+    return Paragraph(_(
+        'The runs were made with ROS 2 Jazzy nodes of the package p3dx_kinematics (simulator, '
+        'profile_follower, go_to_pose, teleop_keyboard with speed_gui, path_plotter) driving a '
+        'simulated Pioneer P3-DX, run together by p3dx_demo or ros2 launch (the same nodes, '
+        'the same numbers). The simulator p3dx_sim is a physics model (pymunk: mass, motor '
+        'limits, tyre friction) in the place of the course’s V-REP scene; its motor model '
+        '“vrep” means motors that follow their commands at once, as V-REP’s do. Inputs come '
+        'from resources/, each run is saved in results/<scenario>/<time>[_<name>]/. The '
+        'original assignment’s scripts were written for ROS 1 and V-REP; what the nodes do '
+        'differently is said where it matters.'))
+
+
+def build_blocks(runs, context, config=None):
     """
-    Return ``(blocks, figures)``: the report's blocks and the comparison figures to write.
+    Return the report's blocks (in the language in force); fill ``context.figures``.
 
-    ``figures`` maps a file name in ``out_dir`` to a matplotlib Figure; the blocks refer to
-    those files, so they are written before the report. ``generated`` is the time text of
-    the title page (default: now).
+    ``context`` is a ReportContext (the report's folder, the sweep page); ``config`` the
+    student's ReportConfig (cover and notes; default: none given).
     """
+    config = config or ReportConfig()
     groups = group_by_scenario(runs)
-    generated = generated or time.strftime('%Y-%m-%d %H:%M')
     blocks = [
-        Heading(1, REPORT_TITLE),
-        Paragraph(f'Generated by p3dx_report on {generated} from {len(runs)} saved run '
-                  f'folder(s). Every number below is read from those folders (their metrics '
-                  'JSON and trajectory CSV) or recomputed by the library that produced it; '
-                  'equations are those of the modules that ran.'),
-        Table(('point', 'scenario', 'run folder'),
-              tuple((str(TASKS[s].point) if s in TASKS else '–', s, str(run.folder))
-                    for s, group in groups.items() for run in group)),
-        Paragraph(HOW_THE_RUNS_WERE_MADE),
+        Cover(report_title(config), cover_fields(config)),
+        Heading(3, _('Runs shown in this report')),
+        runs_table(groups, context),
+        Paragraph(_('Every number below is read from these folders (their metrics JSON and '
+                    'trajectory CSV) or computed again by the library that produced it; the '
+                    'equations are those of the modules that ran.')),
     ]
     if 'teleop' not in groups:
-        blocks.append(Paragraph(NO_TELEOP_RUN))
-    figures = {}
+        blocks.append(Paragraph(_(
+            'Point 2 (driving with the keyboard) is driven by hand, so this report has no run '
+            'of it yet: drive with p3dx_demo teleop gui:=true, then make report again (it '
+            'takes the newest run of each scenario in results/).')))
+    blocks += [Heading(2, _('Introduction')), *note_blocks(config, 'intro'),
+               Heading(3, _('How the runs were made')), how_the_runs_were_made()]
     for scenario, group in groups.items():
-        task = TASKS.get(scenario)
-        title = f'Point {task.point}: {task.title}' if task else f'Scenario {scenario}'
-        blocks.append(Heading(2, f'{title} ({scenario})'))
+        blocks.append(Heading(2, point_title(scenario)))
         blocks += task_blocks(scenario)
         for run in group:
             if len(group) > 1:
-                blocks.append(Heading(3, f'Run {run.name}'))
-            blocks += run_blocks(run)
-        blocks += scenario_blocks(scenario, sweep_path)
+                blocks.append(Heading(3, _('Run {name}').format(name=run.name)))
+            blocks += run_blocks(run, context)
         if len(group) > 1:
             name = comparison_figure_name(scenario)
-            figures[name] = compare.comparison_figure(group)
-            blocks += compare.comparison_blocks(group, out_dir / name)
-    return blocks, figures
+            context.figures[name] = compare.comparison_figure(group)
+            blocks += compare.comparison_blocks(group, context.out_dir / name)
+        if scenario in TASKS:
+            blocks += [Heading(3, _('Analysis')), *note_blocks(config, TASKS[scenario].point)]
+    blocks += [Heading(2, _('Conclusions')), *note_blocks(config, 'conclusions')]
+    return blocks
 
 
-def write_report(runs, out_dir, sweep_path=None):
+def footer_text(config):
+    """Return the discreet footer of every page: the title and the authors."""
+    parts = [report_title(config)]
+    if config.authors:
+        parts.append(', '.join(config.authors))
+    return ' · '.join(parts)
+
+
+def write_report(runs, out_dir, sweep_path=None, lang=DEFAULT_LANGUAGE, config=None):
     """
-    Write the comparison figures, ``report.pdf`` and ``report.md`` into ``out_dir``.
+    Write the report's own figures, ``report.pdf`` and ``report.md`` into ``out_dir``.
 
-    Returns ``{'markdown': path, 'pdf': path, 'figures': [paths]}``. Raises InputError (from
-    the results writer) when ``out_dir`` cannot be written, or naming the run whose metrics
+    ``lang`` is the language ('es', 'en'), ``config`` the student's ReportConfig. Returns
+    ``{'markdown': path, 'pdf': path, 'figures': [paths]}``. Raises InputError (from the
+    results writer) when ``out_dir`` cannot be written, or naming the run whose metrics
     lack what its section needs; nothing of the report is written then.
     """
     from p3dx_kinematics.handin.report_pdf import to_pdf
 
+    config = config or ReportConfig()
     writer = ResultsWriter(out_dir)
     out_dir = writer.results_dir
     if sweep_path is None:
         sweep_path = sweep_source_path()
-    blocks, figures = build_blocks(runs, out_dir, sweep_path)
-    markdown = to_markdown(blocks, out_dir)
-    problem = writer.check_writable()
-    if problem:
-        raise InputError(problem)
-    written = [writer.write_figure(name, figure, dpi=150) for name, figure in figures.items()]
-    pdf = to_pdf(blocks, REPORT_TITLE, 'p3dx_kinematics workshop report')
+    context = ReportContext(out_dir=out_dir, sweep_path=sweep_path)
+    with use_language(lang):
+        blocks = build_blocks(runs, context, config)
+        markdown = to_markdown(blocks, out_dir)
+        problem = writer.check_writable()
+        if problem:
+            raise InputError(problem)
+        written = []
+        for name, figure in context.figures.items():
+            if isinstance(figure, bytes):
+                written.append(writer.write_bytes(name, figure))
+            else:
+                written.append(writer.write_figure(name, figure, dpi=FIGURE_DPI))
+        title = report_title(config)
+        pdf = to_pdf(blocks, title, footer_text(config), out_dir)
     return {'pdf': writer.write_bytes(PDF_NAME, pdf),
             'markdown': writer.write_text(MARKDOWN_NAME, markdown),
             'figures': written}

@@ -5,12 +5,16 @@ Text is set in DejaVu Sans (the TTF that ships with matplotlib: it has the Greek
 sub- and superscripts the report uses), shaped by HarfBuzz (uharfbuzz) so that combining
 dots sit over their letters (ξ̇, θ̇), preformatted text in DejaVu Sans Mono. Each
 equation is rendered by mathtext to a 300 dpi PNG in memory and placed at its natural size
-(11 pt), scaled down only when wider than the text column. Figures are embedded at the
-column width, on the next page when they would not fit. No hand-written PDF syntax.
+(11 pt), scaled down only when wider than the text column. Figures are embedded at their
+share of the column width; one that does not fit in the rest of the page is drawn smaller
+there (down to ``MIN_FIGURE_SCALE`` of its size) before it moves to the next page, so no
+page is left half empty by a figure's size. Page 1 is the cover. Paths are shown relative
+to the report's folder. No hand-written PDF syntax.
 """
 
 import io
 from pathlib import Path
+import re
 
 from fpdf import FPDF
 from fpdf.enums import XPos, YPos
@@ -19,8 +23,10 @@ import matplotlib
 from matplotlib import mathtext
 from matplotlib.font_manager import FontProperties
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
-                                                  Preformatted, Table)
+from p3dx_kinematics.handin.language import _
+from p3dx_kinematics.handin.report_blocks import (BulletList, Cover, Equation, Figure, Heading,
+                                                  Link, Paragraph, Placeholder, Preformatted,
+                                                  relative_path, Table)
 from PIL import Image
 import uharfbuzz  # noqa: F401 - fpdf2's text shaping needs it; missing, say so at import
 
@@ -29,12 +35,20 @@ FONTS = {('DejaVu', ''): 'DejaVuSans.ttf', ('DejaVu', 'B'): 'DejaVuSans-Bold.ttf
          ('DejaVu', 'I'): 'DejaVuSans-Oblique.ttf', ('DejaVuMono', ''): 'DejaVuSansMono.ttf'}
 EQUATION_DPI = 300
 EQUATION_SIZE_PT = 11
-HEADING_SIZES_PT = {1: 18, 2: 14, 3: 11.5}
+HEADING_SIZES_PT = {1: 18, 2: 14, 3: 11.5, 4: 10}
 BODY_SIZE_PT = 9.5
 TABLE_SIZE_PT = 7.5
 MONO_SIZE_PT = 7
 MM_PER_INCH = 25.4
 HEADINGS_STYLE = FontFace(family='DejaVu', emphasis='BOLD', fill_color=(232, 236, 242))
+HIGHLIGHT_STYLE = FontFace(family='DejaVu', emphasis='BOLD', fill_color=(255, 236, 179))
+PLACEHOLDER_FILL = (255, 248, 222)
+PLACEHOLDER_TEXT = (120, 84, 0)
+COVER_TITLE_SIZE_PT = 20
+COVER_FIELD_SIZE_PT = 11
+MIN_FIGURE_SCALE = 0.6
+"""A figure may be drawn down to this share of its size to fill the rest of a page."""
+MARKUP = re.compile(r'(\*\*|__)(.+?)\1|(?<![\w*])[*_](?!\s)(.+?)(?<!\s)[*_](?![\w*])')
 
 
 def render_equation(latex):
@@ -63,17 +77,18 @@ class _ReportPdf(FPDF):
         self.set_auto_page_break(True, margin=16)
 
     def footer(self):
-        """Write the report's name and the page number at the foot of every page."""
+        """Write the report's title and the page number, small, at the foot of every page."""
         self.set_y(-11)
-        self.set_font('DejaVu', '', 7.5)
-        self.set_text_color(110)
-        self.cell(0, 5, f'{self.footer_text} · page {self.page_no()}/{{nb}}', align='C')
+        self.set_font('DejaVu', '', 7)
+        self.set_text_color(130)
+        page = _('page {page}/{pages}').format(page=self.page_no(), pages='{nb}')
+        self.cell(0, 5, f'{self.footer_text} · {page}', align='C')
         self.set_text_color(0)
 
 
-def _figure_size_mm(pdf, path):
+def _figure_size_mm(pdf, path, width=1.0):
     """
-    Return the (width, height) [mm] a figure takes: the column width, at most a page.
+    Return the (width, height) [mm] a figure takes: its share of the column, at most a page.
 
     Raises InputError naming the file when it is not a whole, readable image.
     """
@@ -83,7 +98,7 @@ def _figure_size_mm(pdf, path):
             width_px, height_px = image.size
     except (OSError, Image.DecompressionBombError) as error:
         raise InputError(f'{path}: not a readable PNG figure ({error})') from None
-    width_mm = pdf.epw
+    width_mm = pdf.epw * width
     height_mm = width_mm * height_px / width_px
     body = pdf.eph - 12  # leave room for the caption
     if height_mm > body:
@@ -95,7 +110,8 @@ def _heading(pdf, block, following):
     # Keep a heading with what follows it: a figure whole, else a few lines.
     needed = 30.0
     if isinstance(following, Figure):
-        needed = _figure_size_mm(pdf, following.path)[1] + 20.0
+        needed = MIN_FIGURE_SCALE * _figure_size_mm(pdf, following.path,
+                                                    following.width)[1] + 20.0
     if block.level <= 2 and pdf.get_y() > pdf.t_margin + 1:
         pdf.add_page()
     elif pdf.will_page_break(needed):
@@ -110,14 +126,75 @@ def _heading(pdf, block, following):
     pdf.ln(1.5)
 
 
+def plain_text(text):
+    """Return Markdown text with its ``**bold**`` and ``*italic*`` marks taken away."""
+    return MARKUP.sub(lambda match: match.group(2) or match.group(3), text)
+
+
 def _paragraph(pdf, text, style='', size=BODY_SIZE_PT):
     pdf.set_font('DejaVu', style, size)
     pdf.multi_cell(0, size * 0.48, text, align='L', new_x=XPos.LMARGIN, new_y=YPos.NEXT)
     pdf.ln(1.5)
 
 
+def _placeholder(pdf, block):
+    pdf.set_font('DejaVu', 'I', BODY_SIZE_PT)
+    pdf.set_fill_color(*PLACEHOLDER_FILL)
+    pdf.set_draw_color(*PLACEHOLDER_TEXT)
+    pdf.set_text_color(*PLACEHOLDER_TEXT)
+    pdf.multi_cell(0, BODY_SIZE_PT * 0.55, block.text, border=1, fill=True, align='L',
+                   new_x=XPos.LMARGIN, new_y=YPos.NEXT, padding=2)
+    pdf.set_text_color(0)
+    pdf.set_draw_color(0)
+    pdf.ln(2.5)
+
+
+def _bullets(pdf, block):
+    pdf.set_font('DejaVu', '', BODY_SIZE_PT)
+    indent = 5.0
+    for item in block.items:
+        pdf.set_x(pdf.l_margin)
+        pdf.cell(indent, BODY_SIZE_PT * 0.48, '•')
+        pdf.multi_cell(pdf.epw - indent, BODY_SIZE_PT * 0.48, plain_text(item), align='L',
+                       new_x=XPos.LMARGIN, new_y=YPos.NEXT)
+        pdf.ln(0.8)
+    pdf.ln(1.0)
+
+
+def _cover(pdf, block):
+    pdf.set_y(pdf.t_margin + 40)
+    pdf.set_font('DejaVu', 'B', COVER_TITLE_SIZE_PT)
+    pdf.multi_cell(0, COVER_TITLE_SIZE_PT * 0.5, block.title, align='C', new_x=XPos.LMARGIN,
+                   new_y=YPos.NEXT)
+    pdf.start_section(block.title, level=0)
+    pdf.ln(12)
+    label_mm = 30.0
+    left = pdf.l_margin + 20.0
+    for label, value in block.fields:
+        pdf.set_x(left)
+        pdf.set_font('DejaVu', 'B', COVER_FIELD_SIZE_PT)
+        pdf.cell(label_mm, COVER_FIELD_SIZE_PT * 0.55, f'{label}:')
+        if isinstance(value, Placeholder):
+            pdf.set_font('DejaVu', 'I', COVER_FIELD_SIZE_PT - 1)
+            pdf.set_text_color(*PLACEHOLDER_TEXT)
+            text = f'[{value.text}]'
+        else:
+            pdf.set_font('DejaVu', '', COVER_FIELD_SIZE_PT)
+            text = value
+        pdf.multi_cell(pdf.epw - label_mm - 40.0, COVER_FIELD_SIZE_PT * 0.55, text, align='L',
+                       new_x=XPos.LMARGIN, new_y=YPos.NEXT)
+        pdf.set_text_color(0)
+        pdf.ln(2.5)
+    pdf.ln(14)
+
+
 def _equation(pdf, block):
-    data, width_mm, height_mm = render_equation(block.latex)
+    try:
+        data, width_mm, height_mm = render_equation(block.latex)
+    except ValueError as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else 'a syntax error'
+        raise InputError(f'equation {block.latex[:80]!r}: matplotlib mathtext cannot draw it '
+                         f'({first})') from None
     column = pdf.epw
     if width_mm > column:
         width_mm, height_mm = column, height_mm * column / width_mm
@@ -139,10 +216,10 @@ def _table(pdf, block):
     with pdf.table(col_widths=widths, width=min(pdf.epw, sum(widths)), text_align='LEFT',
                    align='LEFT', line_height=TABLE_SIZE_PT * 0.5,
                    headings_style=HEADINGS_STYLE, first_row_as_headings=True) as table:
-        for row in (block.header,) + tuple(block.rows):
-            cells = table.row()
-            for cell in row:
-                cells.cell(str(cell))
+        table.row([str(cell) for cell in block.header])
+        for index, row in enumerate(block.rows):
+            table.row([str(cell) for cell in row],
+                      style=HIGHLIGHT_STYLE if index in block.highlight else None)
     pdf.ln(2.5)
 
 
@@ -155,34 +232,50 @@ def _preformatted(pdf, block):
 
 
 def _figure(pdf, block):
-    width_mm, height_mm = _figure_size_mm(pdf, block.path)
-    if pdf.will_page_break(height_mm + 8):
-        pdf.add_page()
+    width_mm, height_mm = _figure_size_mm(pdf, block.path, block.width)
+    room_mm = pdf.page_break_trigger - pdf.get_y() - 8
+    if height_mm > room_mm:
+        if room_mm >= MIN_FIGURE_SCALE * height_mm:
+            width_mm, height_mm = width_mm * room_mm / height_mm, room_mm
+        else:
+            pdf.add_page()
     pdf.image(str(block.path), x=pdf.l_margin + (pdf.epw - width_mm) / 2.0, y=pdf.get_y(),
               w=width_mm, h=height_mm)
     pdf.set_y(pdf.get_y() + height_mm + 1)
     _paragraph(pdf, block.caption, style='I', size=8)
 
 
-def _link(pdf, block):
-    _paragraph(pdf, f'{block.text}: {block.path} (not embedded; open it beside the PDF).')
+def _link(pdf, block, out_dir):
+    _paragraph(pdf, _('{text}: {path} (not embedded; open it beside the PDF).').format(
+        text=block.text, path=relative_path(block.path, out_dir)))
+
+
+def _text(pdf, block):
+    _paragraph(pdf, plain_text(block.text) if block.markup else block.text)
 
 
 RENDERERS = {Equation: _equation, Table: _table, Preformatted: _preformatted,
-             Figure: _figure, Link: _link,
-             Paragraph: lambda pdf, block: _paragraph(pdf, block.text)}
+             Figure: _figure, Paragraph: _text, Placeholder: _placeholder,
+             BulletList: _bullets, Cover: _cover}
 
 
-def to_pdf(blocks, title, footer_text):
-    """Return the PDF of ``blocks`` as bytes; ``title`` goes into the document's metadata."""
+def to_pdf(blocks, title, footer_text, out_dir):
+    """
+    Return the PDF of ``blocks`` as bytes; ``title`` goes into the document's metadata.
+
+    ``footer_text`` is written small at the foot of every page; links are shown relative
+    to ``out_dir``, the report's folder.
+    """
     pdf = _ReportPdf(footer_text)
     pdf.set_title(title)
-    pdf.set_creator('p3dx_report (p3dx_kinematics, fpdf2)')
+    pdf.set_creator('p3dx_kinematics')
     pdf.add_page()
     for index, block in enumerate(blocks):
         if isinstance(block, Heading):
             following = blocks[index + 1] if index + 1 < len(blocks) else None
             _heading(pdf, block, following)
+        elif isinstance(block, Link):
+            _link(pdf, block, out_dir)
         else:
             RENDERERS[type(block)](pdf, block)
     return bytes(pdf.output())

@@ -391,6 +391,8 @@ class PathPlotterNode(Node):
         with self._lock:
             if not self._dirty_locked():
                 return None
+            if reason == 'stopped':
+                self._recording.note_simulation_stopped()
             if len(self._recording.sim) < 2:
                 kept = (f' (the files keep run {self._run_index - 1})' if self._run_index
                         else '')

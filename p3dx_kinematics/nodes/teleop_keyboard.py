@@ -26,10 +26,12 @@ from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.runs.recording import DRIVER_QUIT
 from p3dx_kinematics.teleop import keys as teleop_keys
 from p3dx_kinematics.teleop.commands import (
-    binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HoldToDrive, key_map_lines, Motion,
-    release_note, SPEED_COMMANDS, status_line, stepped_speeds, top_speed_m_s, turning_rate,
+    binding_for_key, Command, DEFAULT_TURN_RADIUS_M, E_STOP_EVENT, HoldToDrive,
+    key_event_label, key_map_lines, Motion, RELEASE_EVENT, release_note, SPEED_COMMANDS,
+    speed_event_label, status_line, stepped_speeds, top_speed_m_s, turning_rate,
     twist_for_motion)
 from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
 from rcl_interfaces.msg import SetParametersResult
@@ -114,7 +116,9 @@ class TeleopKeyboardNode(Node):
 
     Publishes ``cmd_vel`` (geometry_msgs/Twist) at ``publish_rate`` while a motion is in
     force and one zero twist when it ends, and ``scenario_info`` (JSON, transient-local)
-    with the current speed. Serves ``~/stop`` (std_srvs/Trigger): stop now, as Space does.
+    with the speeds and the run's events: each key that changed the motion, each release,
+    each new speed setting (sim time; ``teleop.commands`` words them), and, when the
+    driver quits, ``ended_by_user``. Serves ``~/stop`` (std_srvs/Trigger): stop now, as Space does.
     Follows ``p3dx_sim/state`` (paused/stopped: motion keys ignored) and ``p3dx_sim/config``
     (the braking figure of the release note). ``finished`` completes when the user quits.
     """
@@ -142,6 +146,9 @@ class TeleopKeyboardNode(Node):
         self._sim_config = None
         self._ignored_note_shown = False
         self._speeds_used = [self._speed_m_s]
+        self._initial_speed_m_s = self._speed_m_s
+        self._events = []
+        self._ended_by = None
         self.finished = Future()
         self.exit_code = EXIT_OK
         self._shut_down = False
@@ -221,17 +228,19 @@ class TeleopKeyboardNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_new_parameters(self, parameters):
+        setting = (self._speed_m_s, self._turn_radius_m)
         for parameter in parameters:
             if parameter.name == 'speed':
                 self._speed_m_s = float(parameter.value)
                 self._speeds_used.append(self._speed_m_s)
-                self._publish_scenario_info()
             elif parameter.name == 'turn_radius':
                 self._turn_radius_m = float(parameter.value)
             elif parameter.name == 'key_timeout':
                 self._hold.key_timeout_s = float(parameter.value)
             elif parameter.name == 'repeat_timeout':
                 self._hold.repeat_timeout_s = float(parameter.value)
+        if (self._speed_m_s, self._turn_radius_m) != setting:
+            self._add_event(speed_event_label(self._speed_m_s, self.turn_rate_rad_s))
         if self._hold.moving:
             self._publish_current_twist()
         self._show_status()
@@ -266,6 +275,8 @@ class TeleopKeyboardNode(Node):
                 self._note_ignored_key(key)
                 return
             changed = self._hold.press(binding, self._now_s())
+            if changed:
+                self._add_event(key_event_label(key, binding))
             if changed or binding is Motion.STOP:
                 self._publish_current_twist()
                 self._show_status()
@@ -294,6 +305,8 @@ class TeleopKeyboardNode(Node):
         state = msg.data
         if state == self.sim_state:
             return
+        if state == 'running' and self.sim_state == 'stopped':
+            self._start_new_run()
         self.sim_state = state
         self._ignored_note_shown = False
         if state not in DRIVING_STATES:
@@ -314,15 +327,18 @@ class TeleopKeyboardNode(Node):
             self._note(note)
 
     def stop_and_finish(self):
-        """Stop the robot (one zero twist) and complete ``finished``."""
+        """Stop the robot (one zero twist), say the driver ended the run, finish."""
         self._hold.stop()
         self._publish_twist(0.0, 0.0)
+        self._ended_by = DRIVER_QUIT
+        self._publish_scenario_info()
         self._show_status()
         if not self.finished.done():
             self.finished.set_result(self.exit_code)
 
     def _on_stop_service(self, _request, response):
-        self._hold.stop()
+        if self._hold.stop():
+            self._add_event(E_STOP_EVENT)
         self._publish_twist(0.0, 0.0)
         self._show_status()
         response.success = True
@@ -360,6 +376,7 @@ class TeleopKeyboardNode(Node):
 
     def _stop_if_expired(self):
         if self._hold.expire(self._now_s()):
+            self._add_event(RELEASE_EVENT)
             self._publish_twist(0.0, 0.0)
             self._show_status()
             return True
@@ -379,15 +396,33 @@ class TeleopKeyboardNode(Node):
         msg.angular.z = float(angular_rad_s)
         self._cmd_vel_publisher.publish(msg)
 
+    def _add_event(self, label):
+        """Record a moment of the run (sim time) and republish the scenario's info."""
+        now_s = self._now_s()
+        if self._events and now_s < self._events[-1]['t_s']:
+            self._events = []  # sim time went back (a reset): this is another run
+        self._events.append({'t_s': now_s, 'label': label})
+        self._publish_scenario_info()
+
+    def _start_new_run(self):
+        """Start was pressed after Stop: the next run's events and speeds start afresh."""
+        self._events = []
+        self._speeds_used = [self._speed_m_s]
+        self._initial_speed_m_s = self._speed_m_s
+        self._publish_scenario_info()
+
     def _publish_scenario_info(self):
         low, high = min(self._speeds_used), max(self._speeds_used)
         speeds = f'{high:.2f}' if high - low < 0.005 else f'{low:.2f}-{high:.2f}'
-        info = {
-            'scenario': 'teleop',
-            'title': f'speed {speeds} m/s',
-            'metrics': {'speed_m_s': self._speed_m_s, 'min_speed_m_s': low,
-                        'max_speed_m_s': high, 'key_timeout_s': self._hold.key_timeout_s},
-        }
+        metrics = {'speed_m_s': self._speed_m_s, 'initial_speed_m_s': self._initial_speed_m_s,
+                   'min_speed_m_s': low, 'max_speed_m_s': high,
+                   'turn_radius_m': self._turn_radius_m,
+                   'key_timeout_s': self._hold.key_timeout_s,
+                   'repeat_timeout_s': self._hold.repeat_timeout_s}
+        if self._ended_by:
+            metrics['ended_by_user'] = self._ended_by
+        info = {'scenario': 'teleop', 'title': f'speed {speeds} m/s', 'metrics': metrics,
+                'events': list(self._events)}
         self._scenario_publisher.publish(String(data=json.dumps(info)))
 
     def status_text(self):

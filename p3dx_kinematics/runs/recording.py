@@ -20,6 +20,11 @@ import numpy as np
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.robot_geometry import P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 
+# Why a run ended by the user's hand ended (metric ``ended_by_user``): the simulation was
+# stopped (the speed window's Stop, p3dx_ctl stop) or the driver quit the keyboard.
+SIMULATION_STOPPED = 'the simulation was stopped'
+DRIVER_QUIT = 'the driver quit teleop_keyboard'
+ENDED_BY_USER_REASONS = (SIMULATION_STOPPED, DRIVER_QUIT)
 # What the exact pose stream is when the scenario node does not say.
 DEFAULT_EXACT_LABEL = 'exact model (ideal_odom)'
 CSV_COLUMNS = (
@@ -285,14 +290,31 @@ class RunRecording:
             return np.full(len(sim), np.nan)
         return np.hypot(sim[:, 0] - self.goal[0], sim[:, 1] - self.goal[1])
 
+    def note_simulation_stopped(self):
+        """
+        Record that the simulation was stopped while this run was recorded.
+
+        A scenario that gives no final word of its own (teleop) ends when the user stops
+        the simulation: its run is then ``ended_by_user`` (SIMULATION_STOPPED), unless the
+        scenario already said why. A scenario with a final word decides its outcome itself.
+        """
+        if self.final is None and not self.scenario_metrics.get('ended_by_user'):
+            self.scenario_metrics = {**self.scenario_metrics,
+                                     'ended_by_user': SIMULATION_STOPPED}
+
     def outcome(self):
         """
         Return how the run ended, from the scenario's own word.
 
-        ``interrupted`` (a signal: its ``interrupted`` metric), ``aborted`` (the scenario
-        gave up: its ``aborted`` reason), ``completed`` (its final info came), else
-        ``unfinished`` (no final word: teleop, or a scenario node that vanished).
+        ``ended_by_user`` (a run without a final word of its own, teleop, ended by its
+        user: its ``ended_by_user`` reason, one of ENDED_BY_USER_REASONS; it stays so when
+        a signal ends the processes afterwards), ``interrupted`` (a signal: its
+        ``interrupted`` metric), ``aborted`` (the scenario gave up: its ``aborted`` reason),
+        ``completed`` (its final info came), else ``unfinished`` (no final word: a scenario
+        node that vanished, or a recording of a robot driven by something else).
         """
+        if self.scenario_metrics.get('ended_by_user'):
+            return 'ended_by_user'
         if self.scenario_metrics.get('interrupted'):
             return 'interrupted'
         if self.scenario_metrics.get('aborted'):

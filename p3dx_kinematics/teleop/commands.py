@@ -128,6 +128,35 @@ def key_map_lines(key_timeout_s, repeat_timeout_s):
     ]
 
 
+KEY_NAMES = {' ': 'space', keys.KEY_UP: 'Up', keys.KEY_DOWN: 'Down', keys.KEY_LEFT: 'Left',
+             keys.KEY_RIGHT: 'Right', keys.KEY_ESC: 'Esc'}
+"""How a key is written in the key map and the run's events (letters as typed)."""
+KEY_EVENT_PREFIX = 'key '
+SPEED_EVENT_PREFIX = 'speed '
+RELEASE_EVENT = 'key released: stopped'
+E_STOP_EVENT = 'emergency stop (speed window): stopped'
+
+
+def key_name(key):
+    """Return how the key map writes ``key`` (a key name of teleop.keys): 'Up', 'space', 'w'."""
+    return KEY_NAMES.get(key, key)
+
+
+def key_event_label(key, motion):
+    """Return the event of a key that changed the motion: ``key w: forward``."""
+    return f'{KEY_EVENT_PREFIX}{key_name(key)}: {motion.label}'
+
+
+def speed_event_label(speed_m_s, turn_rate_rad_s):
+    """Return the event of a new speed setting: ``speed 0.55 m/s, turning 1.10 rad/s``."""
+    return f'{SPEED_EVENT_PREFIX}{speed_m_s:.2f} m/s, turning {turn_rate_rad_s:.2f} rad/s'
+
+
+def is_speed_event(label):
+    """Return whether an event label is a speed setting (else a key or a stop)."""
+    return label.startswith(SPEED_EVENT_PREFIX)
+
+
 STATE_LABELS = {'running': 'running', 'paused': 'PAUSED', 'stopped': 'STOPPED', None: 'no sim'}
 """The simulator states of ``p3dx_sim/state`` as the status line shows them (None: unknown)."""
 
