@@ -49,6 +49,23 @@ def test_the_figure_overlays_paths_errors_and_distances(two_gain_sets):
     assert distance.lines[0].get_ydata()[0] == pytest.approx((1.0 + 0.01 ** 2) ** 0.5)
 
 
+def test_runs_of_the_same_path_stay_distinguishable(tmp_path):
+    # three runs of one path: each must still be seen (none hidden under another)
+    runs = [load_run(go_to_pose_run(tmp_path / name)) for name in ('a', 'b', 'c')]
+    paths = compare.comparison_figure(runs).axes[0]
+    curves = [line for line in paths.lines if len(line.get_xdata()) > 1]
+    assert len(curves) == 3
+    assert len({str(compare.run_style(index, 11)['linestyle']) for index in range(3)}) == 3
+    assert len({line.get_marker() for line in curves}) == 3
+    widths = [line.get_linewidth() for line in curves]
+    assert widths == sorted(widths, reverse=True) and widths[0] > widths[-1]
+    orders = [line.get_zorder() for line in curves]
+    assert orders == sorted(orders) and len(set(orders)) == 3  # the last drawn on top
+    assert all(line.get_alpha() < 1.0 for line in curves)
+    # the markers of each run sit at other samples than the others'
+    assert len({line.get_markevery()[0] for line in curves}) == 3
+
+
 def test_runs_without_a_goal_have_no_distance_panel(tmp_path):
     runs = [load_run(profile_run(tmp_path / name)) for name in ('a', 'b')]
     assert len(compare.comparison_figure(runs).axes) == 2
@@ -73,10 +90,14 @@ def test_the_command_writes_the_png_and_the_markdown(tmp_path, capsys):
     with Image.open(out / 'compare_go_to_pose.png') as image:
         assert image.size == (1800, 900)  # 12 x 6 in at 150 dpi
     markdown = (out / 'compare_go_to_pose.md').read_text()
+    # in the course's language unless told otherwise, as p3dx_report
+    assert '### Comparación de las 3 ejecuciones de go_to_pose' in markdown
+    assert markdown.count('\n| a |') == 1
+    assert main([str(r) for r in runs] + ['--out', str(out), '--lang', 'en']) == 0
+    markdown = (out / 'compare_go_to_pose.md').read_text()
     assert '### Comparison of the 3 go_to_pose runs' in markdown
     assert '![go_to_pose: the runs compared (compare_go_to_pose.png)](compare_go_to_pose.png)' \
         in markdown
-    assert markdown.count('\n| a |') == 1
 
 
 def test_the_command_refuses_mixed_scenarios_with_one_line(tmp_path, capsys):

@@ -13,7 +13,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
                                                   Preformatted, Table, to_markdown)
 from p3dx_kinematics.handin.report_pdf import render_equation
-from p3dx_kinematics.handin.report_sections import read_sweep, stability_rows
+from p3dx_kinematics.handin.report_point4 import read_sweep, stability_rows
 from pypdf import PdfReader
 import pytest
 
@@ -90,13 +90,10 @@ def test_an_equation_is_drawn_at_its_natural_size():
 
 
 def test_the_sweep_table_is_read_from_the_go_to_pose_page():
-    paragraphs, header, rows = read_sweep(REPOSITORY / 'docs' / 'go_to_pose.md')
+    header, rows = read_sweep(REPOSITORY / 'docs' / 'go_to_pose.md')
     assert header[:3] == ('k_rho', 'k_alpha', 'k_beta')
     # the chosen set, bold in the page, as plain cells
-    assert ('2', '20', '-3', 'yes', '1.122') == rows[1][:5]
-    assert any(text.startswith('Rule:') for text in paragraphs)
-    assert any(text.startswith('Chosen: k_rho = 2, k_alpha = 20, k_beta = -3')
-               for text in paragraphs)
+    assert ('2', '20', '-3', 'yes') in {row[:4] for row in rows}
 
 
 def test_a_page_without_the_sweep_section_is_named(tmp_path):
@@ -108,9 +105,14 @@ def test_a_page_without_the_sweep_section_is_named(tmp_path):
 
 # -- whole reports ------------------------------------------------------------------------
 
+def english_report(*arguments):
+    """Run p3dx_report in English; return its exit code."""
+    return main([str(argument) for argument in arguments] + ['--lang', 'en'])
+
+
 def test_the_report_fills_in_the_gains_as_typed_and_checks_them(tmp_path):
     run = go_to_pose_run(tmp_path / 'runs' / 'go_to_pose' / '20261215-100000')
-    assert main([str(run), '--out', str(tmp_path / 'report')]) == 0
+    assert english_report(run, '--out', tmp_path / 'report') == 0
     markdown = (tmp_path / 'report' / 'report.md').read_text()
     assert r'v = k_\rho\,\rho = 1.5\,\rho' in markdown
     assert r'= 7.25\,\alpha - 2.5\,\beta' in markdown
@@ -127,13 +129,13 @@ def test_the_report_fills_in_the_gains_as_typed_and_checks_them(tmp_path):
 def test_a_run_video_is_linked_when_the_folder_has_one(tmp_path):
     run = go_to_pose_run(tmp_path / 'runs' / 'go_to_pose' / 'a')
     (run / 'run.mp4').write_bytes(b'not really a video')
-    assert main([str(run), '--out', str(tmp_path / 'report')]) == 0
+    assert english_report(run, '--out', tmp_path / 'report') == 0
     assert '(../runs/go_to_pose/a/run.mp4)' in (tmp_path / 'report' / 'report.md').read_text()
 
 
 def test_the_profile_table_shows_each_line_and_its_twist(tmp_path):
     run = profile_run(tmp_path / 'runs' / 'profile' / 'a')
-    assert main([str(run), '--out', str(tmp_path / 'report')]) == 0
+    assert english_report(run, '--out', tmp_path / 'report') == 0
     markdown = (tmp_path / 'report' / 'report.md').read_text()
     # line 2: v = 0.0975 * 7 / 2, omega = 0.0975 * 7 / 0.33 = 2.0682, radius v/omega = l
     assert '| 2 | 7 | 0 | 8 | 0–8 |' in markdown and '| 2.0682 | 0.165 |' in markdown
@@ -143,49 +145,56 @@ def test_the_profile_table_shows_each_line_and_its_twist(tmp_path):
 
 
 def test_point_1_shows_the_working_and_both_results(tmp_path, point1_run):
-    assert main([str(point1_run), '--out', str(tmp_path / 'report')]) == 0
+    assert english_report(point1_run, '--out', tmp_path / 'report') == 0
     markdown = (tmp_path / 'report' / 'report.md').read_text()
-    # the assignment's answers (test_pose_calculator): exact and the seed's Euler
+    # the assignment's answers (test_pose_calculator): exact and the 2019 solution's Euler
     assert '| exact (arcs) | 10.1453 | -0.6986 | 2.7489 | 157.50 |' in markdown
-    assert ('| one Euler step per motion (the seed) | 11.4455 | 0.2193 | 2.7489 | 157.50 |'
-            in markdown)
-    assert 'Motion 2: robot frame R' in markdown
+    assert '| one Euler step per motion | 11.4455 | 0.2193 | 2.7489 | 157.50 |' in markdown
+    # the working as a table, a column per motion: motion 1 turns pi/4 * 1.5 s on an arc
+    working = markdown.split('| quantity | motion 1 | motion 2 | motion 3 |')[1]
+    assert '| frame of the velocity | robot R | robot R | global I |' in working
+    assert '| Δθ = θ̇ t [rad] | 1.1781 | −1.5708 | 0.0000 |' in working
+    assert '| end pose ξ_I [m, m, rad] | [' in working and '[10.1453, −0.6986, 2.7489] |' \
+        in working
+    assert 'Motion 2: robot frame R' not in markdown  # no terminal dump
     text = '\n'.join(pdf_text(tmp_path / 'report' / 'report.pdf'))
-    assert 'Final pose after 6.500 s: x = 10.1453 m, y = -0.6986 m' in text
+    assert 'x = 10.1453 m, y = -0.6986 m' in text
 
 
 def test_point_1_states_its_answer_with_theta_as_a_part_of_pi(tmp_path, point1_run):
-    assert main([str(point1_run), '--out', str(tmp_path / 'report')]) == 0
+    assert english_report(point1_run, '--out', tmp_path / 'report') == 0
     markdown = (tmp_path / 'report' / 'report.md').read_text()
     assert ('Answer: after 6.5 s the robot is at x = 10.1453 m, y = -0.6986 m, '
             'θ = 7π/8 = 2.7489 rad (157.50°)') in markdown
 
 
 def test_several_runs_of_a_scenario_get_a_comparison_and_one_gain_section(tmp_path):
-    runs = [go_to_pose_run(tmp_path / 'go_to_pose' / name, k_rho=k)
-            for name, k in (('slow', 1.0), ('fast', 2.0))]
-    assert main([str(r) for r in runs] + ['--out', str(tmp_path / 'report')]) == 0
+    runs = [go_to_pose_run(tmp_path / 'go_to_pose' / name, k_rho=2.0, k_alpha=20.0,
+                           k_beta=-3.0) for name in ('first', 'second')]
+    assert english_report(*runs, '--out', tmp_path / 'report') == 0
     markdown = (tmp_path / 'report' / 'report.md').read_text()
     assert '### Comparison of the 2 go_to_pose runs' in markdown
     assert '](compare_go_to_pose.png)' in markdown
     assert (tmp_path / 'report' / 'compare_go_to_pose.png').stat().st_size > 0
-    assert markdown.count('### How the default gains were chosen') == 1
-    assert '### Run slow' in markdown and '### Run fast' in markdown
+    # both have the default gains: the sweep that chose them is shown once
+    assert markdown.count('The rule: a set qualifies') == 1
+    assert markdown.count('how they were chosen is shown above') == 1
+    assert '### Run first' in markdown and '### Run second' in markdown
 
 
 def test_the_pdf_has_one_section_per_point_in_the_workshops_order(tmp_path, point1_run):
     profile = profile_run(tmp_path / 'runs' / 'profile' / 'a')
     goal = go_to_pose_run(tmp_path / 'runs' / 'go_to_pose' / 'a')
     # given out of order: the report puts point 1 first
-    assert main([str(goal), str(profile), str(point1_run), '--out',
-                 str(tmp_path / 'report')]) == 0
+    assert english_report(goal, profile, point1_run, '--out', tmp_path / 'report') == 0
     pdf = tmp_path / 'report' / 'report.pdf'
     pages = outline_pages(pdf)
     starts = [pages[title] for title in (
         'Point 1: Pose after consecutive constant-velocity motions (pose_calculator)',
         'Point 3: Following a wheel-speed profile read from a file (profile)',
         'Point 4: Driving to a goal pose with a polar control law (go_to_pose)')]
-    assert starts == sorted(starts) and starts[0] == 1  # page 0 is the title page
+    # page 0 is the cover, page 1 the introduction
+    assert starts == sorted(starts) and starts[0] == 2
     text = pdf_text(pdf)
     for start, point in zip(starts, ('Point 1', 'Point 3', 'Point 4')):
         assert text[start].startswith(point)
@@ -208,7 +217,7 @@ def test_a_folder_that_is_not_a_run_exits_2_with_one_line_and_writes_nothing(tmp
 def test_ctrl_c_while_writing_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
     from p3dx_kinematics.apps import p3dx_report as report_cli
 
-    def interrupted(_runs, _out):
+    def interrupted(_runs, _out, **_options):
         raise KeyboardInterrupt
     monkeypatch.setattr(report_cli, 'write_report', interrupted)
     run = profile_run(tmp_path / 'runs')
@@ -286,7 +295,7 @@ def test_a_report_of_the_three_scenarios_from_the_real_demo(tmp_path, point1_run
     assert goal['limits']['position_tolerance_m'] == 0.05
     out = tmp_path / 'report'
     scenarios = ('pose_calculator', 'profile', 'go_to_pose')
-    assert main([str(results / s / 'latest') for s in scenarios] + ['--out', str(out)]) == 0
+    assert english_report(*(results / s / 'latest' for s in scenarios), '--out', out) == 0
     text = '\n'.join(pdf_text(out / 'report.pdf'))
     # the default gains and limits of go_to_pose, as its metrics record them
     assert 'k_α − k_ρ > 0 20 − 2 = 18 yes' in text
