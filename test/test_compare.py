@@ -62,8 +62,8 @@ def test_runs_of_the_same_path_stay_distinguishable(tmp_path):
     orders = [line.get_zorder() for line in curves]
     assert orders == sorted(orders) and len(set(orders)) == 3  # the last drawn on top
     assert all(line.get_alpha() < 1.0 for line in curves)
-    # the markers of each run sit at other samples than the others'
-    assert len({line.get_markevery()[0] for line in curves}) == 3
+    # on a run of 2400 samples the markers of each run sit at other samples than the others'
+    assert len({compare.run_style(index, 2400)['markevery'][0] for index in range(3)}) == 3
 
 
 def test_runs_without_a_goal_have_no_distance_panel(tmp_path):
