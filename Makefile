@@ -15,16 +15,18 @@ export MPLBACKEND ?= Agg
 DOCS_RUN := $(VENV)/docs-run
 DEMO_SCENARIOS := profile go_to_pose real_time_factor:=0 show:=false
 
-# `make report`: point 1 (pose_calculator), profile and go_to_pose as run folders in
-# $(REPORT_RESULTS)/<scenario>/<time>/ (the usual results/ folder), each with its video
-# run.mp4, then one report of the whole workshop in $(REPORT_DIR)/: report.md (figures and
-# videos linked) and report.pdf (figures embedded).
+# `make report`: the report of the newest run of each scenario in $(REPORT_RESULTS)/ (your own
+# runs, run_name:= ones included), in $(REPORT_DIR)/: report.md (figures and videos linked)
+# and report.pdf (figures embedded). Point 1, the profile and go_to_pose are run first when
+# they have no run yet (p3dx_demo real_time_factor:=0 show:=false video:=true), every run
+# shown gets its video run.mp4; point 2 is driven by hand (p3dx_demo teleop gui:=true).
+# FRESH=1 runs point 1, the profile and go_to_pose again; RUNS="dir dir ..." takes those
+# run folders instead; REPORT_LANG=en writes it in English (default: report.yaml's lang,
+# else Spanish). The cover and your texts: $(REPORT_RESULTS)/report.yaml (docs/report.md).
 REPORT_RESULTS ?= results
 REPORT_DIR ?= $(REPORT_RESULTS)/report
-# Point 2 is driven by hand (p3dx_demo teleop gui:=true): its latest run joins the report
-# when there is one.
-REPORT_RUNS = $(foreach s,pose_calculator profile go_to_pose,$(REPORT_RESULTS)/$(s)/latest) \
-	$(wildcard $(REPORT_RESULTS)/teleop/latest)
+REPORT_OPTIONS = --results $(REPORT_RESULTS) --out $(REPORT_DIR) $(if $(FRESH),--fresh) \
+	$(if $(RUNS),--runs "$(RUNS)") $(if $(REPORT_LANG),--lang $(REPORT_LANG))
 
 .PHONY: demo test venv docs bench mutation clean report
 
@@ -42,11 +44,7 @@ demo: $(STAMP)
 	$(BIN)/p3dx_demo $(DEMO_SCENARIOS)
 
 report: $(STAMP)
-	$(BIN)/pose_calculator --method both --results-dir $(REPORT_RESULTS)
-	$(BIN)/p3dx_replay $(REPORT_RESULTS)/pose_calculator/latest
-	$(BIN)/p3dx_demo $(DEMO_SCENARIOS) results_dir:=$(REPORT_RESULTS) video:=true
-	$(if $(wildcard $(REPORT_RESULTS)/teleop/latest),$(BIN)/p3dx_replay $(REPORT_RESULTS)/teleop/latest)
-	$(BIN)/p3dx_report $(REPORT_RUNS) --out $(REPORT_DIR)
+	$(BIN)/python -m p3dx_kinematics.apps.workshop_report $(REPORT_OPTIONS)
 
 # The real ros2 command line and launch (no wheels on PyPI) for the tests of the ros2 route,
 # and the interfaces without wheels (tf2_msgs for /tf), when the kit is there; without it
@@ -68,7 +66,7 @@ test: $(STAMP)
 # go_to_pose video, a page of the report, and the speed GUI.
 docs: $(STAMP)
 	rm -rf $(DOCS_RUN)
-	$(MAKE) report REPORT_RESULTS=$(DOCS_RUN)
+	$(MAKE) report REPORT_RESULTS=$(DOCS_RUN) REPORT_LANG=en
 	cp $(DOCS_RUN)/profile/latest/profile_trajectory.png \
 	   $(DOCS_RUN)/profile/latest/profile_error.png \
 	   $(DOCS_RUN)/go_to_pose/latest/go_to_pose_trajectory.png \

@@ -196,3 +196,96 @@ def test_an_abort_between_frames_writes_nothing(tmp_path):
                            should_abort=abort_at_the_fifth_frame)
     assert sorted(p.name for p in folder.iterdir()) == [
         'go_to_pose_metrics.json', 'go_to_pose_trajectory.csv']
+
+
+# -- what a grader reads on the frames ----------------------------------------------------
+
+def teleop_run(folder):
+    """
+    Write a teleop run at 50 Hz: forward 2 s at 0.5 m/s, 5 s at rest, then forward 1 s.
+
+    Its events: the key that drove, the release, a new speed setting during the rest.
+    """
+    folder.mkdir(parents=True)
+    rows, x = [], 0.0
+    for i in range(8 * 50 + 1):
+        t = i / 50.0
+        moving = t < 2.0 or t > 7.0
+        if i and moving:
+            x += 0.5 / 50.0
+        rows.append(f'{t},{x},0,0,nan,nan,nan,{0.5 if moving else 0.0},0.0\n')
+    (folder / 'teleop_trajectory.csv').write_text(HEADER + ''.join(rows))
+    events = [{'t_s': 0.0, 'label': 'key w: forward'},
+              {'t_s': 2.0, 'label': 'key released: stopped'},
+              {'t_s': 4.0, 'label': 'speed 0.80 m/s, turning 1.60 rad/s'},
+              {'t_s': 7.0, 'label': 'key Up: forward'}]
+    (folder / 'teleop_metrics.json').write_text(json.dumps({
+        'scenario': 'teleop', 'initial_speed_m_s': 0.5, 'speed_m_s': 0.8, 'events': events,
+        'simulator': {'motor_model': 'vrep'}}))
+    return folder
+
+
+def test_a_teleop_video_shows_the_key_in_force_and_the_speed_setting(tmp_path):
+    frames = video.ReplayFrames(load_run(teleop_run(tmp_path / 'teleop')), SMALL)
+    assert frames.current_event(1.0) == 'key w: forward'
+    assert frames.current_event(3.0) == 'key released: stopped'
+    assert frames.current_event(7.5) == 'key Up: forward'  # a speed setting is no key
+    assert frames.speed_setting(3.9) == 0.5 and frames.speed_setting(4.0) == 0.8
+    frames.frame_rgba(5.0)
+    assert frames.values_text.get_text().splitlines()[-1] == '0.80'
+
+
+def test_a_rest_longer_than_2_s_is_compressed_and_said_so(tmp_path):
+    run = load_run(teleop_run(tmp_path / 'teleop'))
+    frames = video.ReplayFrames(run, SMALL)
+    # the robot last moves at the sample of 1.98 s, again from 7.0 s on
+    assert frames.rests == [pytest.approx((1.98, 7.0))]
+    times = video.frame_times_s(0.0, 8.0, fps=10.0, speed=1.0, rests=frames.rests)
+    # 81 frames at 10 fps without the compression; of the rest, 1 s is shown (to 2.98 s):
+    # the 40 frames of 3.0 ... 6.9 s are left out
+    assert len(times) == 81 - 40
+    assert not ((times > 2.98 + 1e-9) & (times < 7.0 - 1e-9)).any()
+    assert frames.rest_at(2.5) == pytest.approx((1.98, 7.0)) and frames.rest_at(7.5) is None
+    frames.frame_rgba(2.5)
+    assert frames.rest_text.get_text() == 'robot at rest for 5.0 s: 1 s of it shown'
+    result = video.render_video(run, tmp_path / 'teleop.mp4', fps=10.0, size_px=SMALL)
+    assert result.frames == len(times) + 20  # and the last frame held 2 s
+
+
+def test_a_short_stop_is_not_compressed():
+    times = np.arange(0.0, 3.01, 0.02)
+    poses = np.zeros((len(times), 3))
+    poses[:, 0] = np.where(times < 1.0, times, 1.0) + np.where(times > 2.5, times - 2.5, 0.0)
+    assert video.rest_stretches(times, poses) == []  # 1.5 s at rest
+
+
+def extents(frames):
+    """Return the pixel boxes of the info panel's texts and of the legend."""
+    renderer = frames.canvas.get_renderer()
+    texts = [text for text in frames.figure.texts if text.get_text()]
+    boxes = [text.get_window_extent(renderer) for text in texts]
+    boxes += [legend.get_window_extent(renderer) for legend in frames.figure.legends]
+    return boxes
+
+
+def test_no_text_of_a_go_to_pose_frame_overlaps_another_even_at_the_end(tmp_path):
+    folder = straight_run(tmp_path / 'run')
+    metrics = json.loads((folder / 'go_to_pose_metrics.json').read_text())
+    metrics['events'] = [{'t_s': 0.0, 'label': 'approach'}, {'t_s': 2.5, 'label': (
+        'at the goal position: turn in place to the goal heading, a long event label '
+        'that a narrow panel cannot hold on one line')}]
+    (folder / 'go_to_pose_metrics.json').write_text(json.dumps(metrics))
+    frames = video.ReplayFrames(load_run(folder), video.VIDEO_SIZE_PX)
+    frames.frame_rgba(3.0)  # the final frame, the one held for 2 s
+    event = frames.current_event(3.0)
+    assert '\n' not in event and event.endswith('…')
+    boxes = extents(frames)
+    for i, first in enumerate(boxes):
+        for second in boxes[i + 1:]:
+            assert not first.overlaps(second), (first, second)
+    # the readout: one line per label, none wrapped, all inside the frame
+    labels, values = (frames.labels_text.get_text().splitlines(),
+                      frames.values_text.get_text().splitlines())
+    assert len(labels) == len(values) == 6  # t, x y, theta, v, omega, to goal
+    width, height = video.VIDEO_SIZE_PX
+    assert all(box.x1 <= width and box.y0 >= 0 for box in boxes)

@@ -14,9 +14,16 @@ metres, equal aspect) with the start, the goal, the trail of the robot so far, t
 to scale with a heading arrow, and the exact model (the ideal twin of go_to_pose) as an
 outline; on the right the same scene zoomed on the robot and following it (a third of
 the overview wide, 1.2 to 3 m), the legend, and the sim time, v and omega of the sample
-shown, the distance to the goal and the scenario's current event. A run of the exact model
-alone (no ``sim_*`` columns) shows the exact robot as the robot. Each frame shows the last
-recorded sample at or before its time (no interpolation): the robot is where the CSV says.
+shown, the distance to the goal, then the scenario's current event on one line of its own
+(shortened with an ellipsis, never wrapped over the numbers) above the progress bar. A
+teleop run shows instead the speed setting in the numbers and, large, the key in force
+("key w: forward", from the run's events). A run of the exact model alone (no ``sim_*``
+columns) shows the exact robot as the robot. Each frame shows the last recorded sample at
+or before its time (no interpolation): the robot is where the CSV says.
+
+Stretches of more than ``REST_MIN_S`` with the robot at rest (neither moving nor turning)
+are compressed: the video shows ``REST_SHOWN_S`` of each, with a banner that says how long
+the robot stood still, then goes on where it moves again (the sim time shown jumps).
 
 Fast enough for a 53 s run at 20 fps and 1280 x 720 in well under 20 s on two cores
 (``bench/bench_replay.py``): everything that does not move (axes, ticks, grid, labels,
@@ -48,6 +55,7 @@ from p3dx_kinematics.kinematics.robot_footprint import footprint_in_robot_frame,
 from p3dx_kinematics.plots.figures import EXACT_COLOUR, GOAL_COLOUR, RENDER_LOCK, SCENARIO_NAMES, \
     SIM_COLOUR, START_COLOUR
 from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.teleop.commands import is_speed_event, parse_speed_event
 
 VIDEO_SIZE_PX = (1280, 720)
 DEFAULT_FPS = 20.0
@@ -74,8 +82,23 @@ GIF_MAX_WIDTH_PX = 640
 X264_PRESET = 'ultrafast'
 X264_CRF = 20
 TITLE_WIDTH_CHARS = 110
-EVENT_WIDTH_CHARS = 52
 ARROW_LENGTH_IN = 0.35
+REST_MIN_S = 2.0
+"""A stretch of sim time [s] longer than this with the robot at rest is compressed."""
+REST_SHOWN_S = 1.0
+"""How much of a compressed rest [s of sim time] the video shows, with its banner."""
+REST_SPEED_M_S = 1e-3
+REST_TURN_RAD_S = 1e-3
+# The panel under the legend, in figure fractions: the numbers from the top down, the
+# event on one line of its own above the progress bar.
+INFO_LEFT, INFO_WIDTH = 0.655, 0.325
+INFO_TOP = 0.292
+INFO_GAP = 0.012
+EVENT_BASELINE = 0.048
+PROGRESS_BOX = (0.02, 0.016)
+READOUT_SIZE_PT = 9.5
+EVENT_SIZE_PT = 10
+KEY_SIZE_PT = 12
 
 
 class VideoError(RuntimeError):
@@ -139,16 +162,49 @@ def check_options(fps, speed, size_px):
                          '(yuv420p), e.g. --size 1280x720')
 
 
-def frame_times_s(start_s, duration_s, fps, speed):
+def frame_times_s(start_s, duration_s, fps, speed, rests=()):
     """
     Return the simulation time [s] of every frame.
 
     Frame k shows ``start_s + k * speed / fps``; the last frame shows the end of the run,
-    so a run of D seconds gives ceil(D * fps / speed) + 1 frames.
+    so a run of D seconds gives ceil(D * fps / speed) + 1 frames. Of each ``rests``
+    stretch ``(begin, end)`` [s] only the first REST_SHOWN_S are shown: the frames after
+    it and before ``end`` are left out.
     """
     step_s = speed / fps
     count = int(math.ceil(duration_s / step_s - 1e-9)) + 1 if duration_s > 0.0 else 1
-    return np.minimum(start_s + step_s * np.arange(count), start_s + duration_s)
+    times = np.minimum(start_s + step_s * np.arange(count), start_s + duration_s)
+    keep = np.ones(len(times), dtype=bool)
+    for begin, end in rests:
+        keep &= ~((times > begin + REST_SHOWN_S + 1e-9) & (times < end - 1e-9))
+    return times[keep]
+
+
+def rest_stretches(times_s, poses, min_s=REST_MIN_S):
+    """
+    Return the ``(begin, end)`` [s] stretches longer than ``min_s`` with the robot at rest.
+
+    At rest between two samples: it moved less than REST_SPEED_M_S and turned less than
+    REST_TURN_RAD_S (per second of sim time); unknown poses (NaN) are not rest.
+    """
+    times_s = np.asarray(times_s, dtype=float)
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    if len(times_s) < 2:
+        return []
+    dt = np.diff(times_s)
+    moved = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    turned = np.abs(np.angle(np.exp(1j * np.diff(poses[:, 2]))))
+    still = (moved <= REST_SPEED_M_S * dt) & (turned <= REST_TURN_RAD_S * dt)
+    stretches, begin = [], None
+    for index, at_rest in enumerate(still):
+        if at_rest and begin is None:
+            begin = times_s[index]
+        elif not at_rest and begin is not None:
+            stretches.append((float(begin), float(times_s[index])))
+            begin = None
+    if begin is not None:
+        stretches.append((float(begin), float(times_s[-1])))
+    return [(begin, end) for begin, end in stretches if end - begin > min_s]
 
 
 def video_title(run):
@@ -261,9 +317,18 @@ class ReplayFrames:
         self.canvas = FigureCanvasAgg(self.figure)
         self.times_s = run.times_s
         self.start_s = float(self.times_s[0])
-        self._events = sorted((float(e['t_s']), str(e['label']))
-                              for e in run.metrics.get('events') or []
-                              if isinstance(e, dict) and 't_s' in e and 'label' in e)
+        events = sorted((float(e['t_s']), str(e['label']))
+                        for e in run.metrics.get('events') or []
+                        if isinstance(e, dict) and 't_s' in e and 'label' in e)
+        self.teleop = run.scenario == 'teleop'
+        # A teleop run: its keys in the event line, its speed settings among the numbers.
+        self._events = [e for e in events if not (self.teleop and is_speed_event(e[1]))]
+        self._speeds = [(t, parse_speed_event(label)[0]) for t, label in events
+                        if self.teleop and is_speed_event(label)
+                        and parse_speed_event(label) is not None]
+        initial = run.metrics.get('initial_speed_m_s', run.metrics.get('speed_m_s'))
+        self._initial_speed = float(initial) if isinstance(initial, (int, float)) else None
+        self.rests = rest_stretches(self.times_s, run.robot_poses)
         goal = run.metrics.get('goal')
         self.goal = (tuple(float(v) for v in goal)
                      if isinstance(goal, (list, tuple)) and len(goal) == 3 else None)
@@ -336,20 +401,29 @@ class ReplayFrames:
         count = len(self.robots) // 2
         handles = [robot.trail for robot in self.robots[:count][::-1]]
         handles += [artist for artist in overview_markers if isinstance(artist, Line2D)]
-        figure.legend(handles=handles, loc='upper left', bbox_to_anchor=(0.65, 0.385),
-                      ncol=1, fontsize=9, frameon=False, handlelength=2.4,
-                      borderaxespad=0.0, labelspacing=0.3)
-        self._build_info(simulated)
+        legend = figure.legend(handles=handles, loc='upper left', bbox_to_anchor=(0.65, 0.385),
+                               ncol=1, fontsize=9, frameon=False, handlelength=2.4,
+                               borderaxespad=0.0, labelspacing=0.3)
+        # The numbers start under the legend, whatever its number of entries.
+        legend_bottom = figure.transFigure.inverted().transform(
+            legend.get_window_extent(self.canvas.get_renderer()).p0)[1]
+        self._build_info(simulated, min(INFO_TOP, legend_bottom - INFO_GAP))
 
-    def _build_info(self, simulated):
-        """Lay out the numbers under the legend: labels and units once, values per frame."""
-        info = self.info = self.figure.add_axes((0.655, 0.025, 0.325, 0.22))
-        info.set_axis_off()
+    def _build_info(self, simulated, top):
+        """
+        Lay out the numbers from ``top`` (figure fraction) down, then event and progress.
+
+        Labels and units are drawn once, the values per frame; the event on a line of its
+        own above the progress bar.
+        """
+        figure = self.figure
         duration_s = float(self.times_s[-1]) - self.start_s
         labels = [('t', f's of {duration_s:.2f} s sim time'), ('x, y', 'm (frame I)'),
                   ('theta', 'deg')]
         if self._twist is not None:
             labels += [('v', f'm/s ({self._twist_label})'), ('omega', 'rad/s')]
+        if self.teleop and self._initial_speed is not None:
+            labels.append(('speed set', 'm/s (keys + -, window)'))
         if self.goal is not None:
             labels.append(('to goal', 'm'))
         self._error = self.run.column('position_error_m') if simulated else None
@@ -357,23 +431,43 @@ class ReplayFrames:
             self._error = None
         if self._error is not None:
             labels.append(('error', 'm (robot to exact model)'))
-        style = {'va': 'top', 'family': 'monospace', 'fontsize': 10,
-                 'transform': info.transAxes, 'linespacing': 1.3}
-        info.text(0.0, 1.0, '\n'.join(name for name, _ in labels), ha='left', **style)
-        info.text(0.50, 1.0, '\n'.join(unit for _, unit in labels), ha='left', **style)
-        self.values_text = info.text(0.47, 1.0, '', ha='right', multialignment='right',
-                                     animated=True, **style)
+        style = {'va': 'top', 'family': 'monospace', 'fontsize': READOUT_SIZE_PT,
+                 'linespacing': 1.3}
+        left = INFO_LEFT
+        self.labels_text = figure.text(left, top, '\n'.join(name for name, _ in labels),
+                                       ha='left', **style)
+        figure.text(left + 0.50 * INFO_WIDTH, top, '\n'.join(unit for _, unit in labels),
+                    ha='left', **style)
+        self.values_text = figure.text(left + 0.47 * INFO_WIDTH, top, '', ha='right',
+                                       multialignment='right', animated=True, **style)
+        # The numbers are copied as pixels between changes: this region holds them.
+        self.info = figure.add_axes((left, EVENT_BASELINE + 0.035, INFO_WIDTH,
+                                     top - EVENT_BASELINE - 0.035))
+        self.info.set_axis_off()
         self._values_pixels = None
-        # The current event changes a few times a run: drawn into the background, which is
-        # redrawn when it changes.
-        self.event_text = info.text(0.0, 0.095, '', ha='left', va='bottom', fontsize=10,
-                                    style='italic', color='0.25', transform=info.transAxes)
-        info.add_patch(Rectangle((0.0, 0.0), 1.0, 0.08, transform=info.transAxes,
-                                 facecolor='0.92', edgecolor='0.6', linewidth=0.6))
-        self.progress = Rectangle((0.0, 0.0), 0.0, 0.08, transform=info.transAxes,
+        # The event (teleop: the key in force) on one line of its own, never wrapped.
+        self.event_area = figure.add_axes((left, EVENT_BASELINE - 0.006, INFO_WIDTH, 0.036))
+        self.event_area.set_axis_off()
+        self.event_text = figure.text(
+            left, EVENT_BASELINE, '', ha='left', va='baseline', animated=True,
+            fontsize=KEY_SIZE_PT if self.teleop else EVENT_SIZE_PT,
+            weight='bold' if self.teleop else 'normal',
+            style='normal' if self.teleop else 'italic', color='0.15' if self.teleop else '0.25')
+        self._event_pixels = None
+        self._event_shown = None
+        bar_bottom, bar_height = PROGRESS_BOX
+        figure.add_artist(Rectangle((left, bar_bottom), INFO_WIDTH, bar_height,
+                                    transform=figure.transFigure, facecolor='0.92',
+                                    edgecolor='0.6', linewidth=0.6))
+        self.progress = Rectangle((left, bar_bottom), 0.0, bar_height,
+                                  transform=figure.transFigure,
                                   facecolor=SIM_COLOUR if simulated else EXACT_COLOUR,
                                   edgecolor='none', animated=True)
-        info.add_patch(self.progress)
+        figure.add_artist(self.progress)
+        self.rest_text = self.overview.text(
+            0.5, 0.97, '', transform=self.overview.transAxes, ha='center', va='top',
+            fontsize=12, weight='bold', color='#5a4500', animated=True, zorder=20,
+            bbox={'boxstyle': 'round,pad=0.4', 'facecolor': '#fff3c4', 'edgecolor': '#b38600'})
 
     def _markers(self, axes, arrow):
         """Start (open circle) and goal (star, its pose in outline) on ``axes``."""
@@ -437,24 +531,42 @@ class ReplayFrames:
         return float(column), float(self.size_px[1] - from_bottom)
 
     def current_event(self, time_s):
-        """Return the label of the last event at or before ``time_s``, or ''."""
+        """
+        Return the line of the last event at or before ``time_s``, or ''.
+
+        A teleop run's keys read as they were recorded ("key w: forward"), before the
+        first one "no key pressed yet". One line, shortened with an ellipsis to fit.
+        """
         current = [label for event_s, label in self._events if event_s <= time_s]
         if not current:
-            return ''
-        lines = textwrap.wrap(current[-1], EVENT_WIDTH_CHARS)
-        if len(lines) > 2:
-            lines = [lines[0], textwrap.shorten(' '.join(lines[1:]), EVENT_WIDTH_CHARS,
-                                                placeholder='...')]
-        return '\n'.join(lines)
+            return 'no key pressed yet' if self.teleop else ''
+        return self._one_line(current[-1])
+
+    def _one_line(self, text):
+        """Return ``text`` shortened (an ellipsis at its end) to fit the event line."""
+        renderer = self.canvas.get_renderer()
+        limit = self.event_area.get_window_extent(renderer).width
+        shown = text
+        while True:
+            self.event_text.set_text(shown)
+            if self.event_text.get_window_extent(renderer).width <= limit or len(shown) < 4:
+                return shown
+            shown = shown[:-2].rstrip() + '…'
+
+    def speed_setting(self, time_s):
+        """Return the teleop speed setting [m/s] in force at ``time_s`` (None: unknown)."""
+        current = [speed for event_s, speed in self._speeds if event_s <= time_s]
+        return current[-1] if current else self._initial_speed
+
+    def rest_at(self, time_s):
+        """Return the compressed rest stretch ``(begin, end)`` that ``time_s`` shows, or None."""
+        for begin, end in self.rests:
+            if begin <= time_s <= begin + REST_SHOWN_S + 1e-9:
+                return begin, end
+        return None
 
     def frame_rgba(self, time_s):
         """Draw the frame of simulation time ``time_s``; return it as (H, W, 4) uint8."""
-        event = self.current_event(time_s)
-        if event != self.event_text.get_text():
-            self.event_text.set_text(event)
-            self.canvas.draw()
-            self._background = self.canvas.copy_from_bbox(self.figure.bbox)
-            self._values_pixels = None  # drawn over the old event: draw them again
         index = self.sample_index(time_s)
         self.canvas.restore_region(self._background)
         centre = self.run.robot_poses[index, :2]
@@ -477,6 +589,20 @@ class ReplayFrames:
                 if artist.get_visible():
                     draw(artist)
         draw(self.zoom_frame)
+        rest = self.rest_at(time_s)
+        if rest is not None:
+            begin, end = rest
+            self.rest_text.set_text(f'robot at rest for {end - begin:.1f} s: '
+                                    f'{REST_SHOWN_S:g} s of it shown')
+            draw(self.rest_text)
+        event = self.current_event(time_s)
+        if event != self._event_shown or self._event_pixels is None:
+            self._event_shown = event
+            self.event_text.set_text(event)
+            draw(self.event_text)
+            self._event_pixels = self.canvas.copy_from_bbox(self.event_area.bbox)
+        else:
+            self.canvas.restore_region(self._event_pixels)
         # The numbers change VALUES_RATE_HZ times a second (readable, and text is the
         # costly part of a frame): between changes their pixels are copied, not drawn.
         shown_s = self.start_s + math.floor((time_s - self.start_s) * VALUES_RATE_HZ
@@ -491,7 +617,8 @@ class ReplayFrames:
         else:
             self.canvas.restore_region(self._values_pixels)
         duration_s = float(self.times_s[-1]) - self.start_s
-        self.progress.set_width((time_s - self.start_s) / duration_s if duration_s > 0 else 1)
+        done = (time_s - self.start_s) / duration_s if duration_s > 0 else 1.0
+        self.progress.set_width(INFO_WIDTH * done)
         draw(self.progress)
         return np.asarray(self.canvas.buffer_rgba())
 
@@ -504,6 +631,8 @@ class ReplayFrames:
                  f'{math.degrees(pose[2]):+.1f}' if known else '-']
         if self._twist is not None:
             lines += [f'{value:+.3f}' for value in self._twist[index]]
+        if self.teleop and self._initial_speed is not None:
+            lines.append(f'{self.speed_setting(time_s):.2f}')
         if self.goal is not None:
             lines.append(f'{math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1]):.3f}'
                          if known else '-')
@@ -655,7 +784,7 @@ def render_video(run, out_path, fps=DEFAULT_FPS, speed=1.0, size_px=VIDEO_SIZE_P
         with RENDER_LOCK:
             frames = ReplayFrames(run, size_px)
         times = frame_times_s(frames.start_s, float(run.times_s[-1]) - frames.start_s,
-                              fps, speed)
+                              fps, speed, frames.rests)
         encoder = (_Mp4Encoder(ffmpeg, temp_path, size_px, fps) if suffix == '.mp4'
                    else _GifEncoder(temp_path, fps))
         for time_s in times:

@@ -19,6 +19,9 @@ from p3dx_kinematics.errors import InputError
 LATEST = 'latest'
 TIME_FORMAT = '%Y%m%d-%H%M%S'
 RUN_NAME_PATTERN = re.compile(r'[A-Za-z0-9][A-Za-z0-9._-]{0,63}')
+RUN_FOLDER_PATTERN = re.compile(r'(\d{8}-\d{6})(?:-(\d+))?(?:_.+)?$')
+METRICS_SUFFIX = '_metrics.json'
+"""A folder holding a ``<scenario>_metrics.json`` is a saved run (see runs/saved_run.py)."""
 
 
 def check_run_name(run_name):
@@ -88,3 +91,34 @@ def latest_run_folder(results_dir, scenario):
     """Return the newest run folder of ``scenario`` under ``results_dir``, or None."""
     link = Path(results_dir).expanduser() / str(scenario) / LATEST
     return link.resolve() if link.is_dir() else None
+
+
+def run_folders(results_dir, scenario):
+    """
+    Return the saved run folders of ``scenario`` under ``results_dir``, oldest first.
+
+    A saved run is a folder with a metrics JSON; folders named ``<time>[-N][_name]`` are
+    ordered by that time and N, any other saved run (renamed by hand) by its modification
+    time, after them when newer. ``latest`` and hidden folders are not runs of their own.
+    """
+    scenario_dir = Path(results_dir).expanduser() / str(scenario)
+    if not scenario_dir.is_dir():
+        return []
+    found = []
+    for path in scenario_dir.iterdir():
+        if path.name == LATEST or path.name.startswith('.') or path.is_symlink() \
+                or not path.is_dir() or not any(path.glob('*' + METRICS_SUFFIX)):
+            continue
+        match = RUN_FOLDER_PATTERN.match(path.name)
+        if match:
+            stamp = time.mktime(time.strptime(match.group(1), TIME_FORMAT))
+            found.append((stamp, int(match.group(2) or 1), path))
+        else:
+            found.append((path.stat().st_mtime, 0, path))
+    return [path for _stamp, _counter, path in sorted(found)]
+
+
+def newest_run_folder(results_dir, scenario):
+    """Return the newest saved run folder of ``scenario`` under ``results_dir``, or None."""
+    folders = run_folders(results_dir, scenario)
+    return folders[-1] if folders else None

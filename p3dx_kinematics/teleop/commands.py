@@ -157,6 +157,15 @@ def is_speed_event(label):
     return label.startswith(SPEED_EVENT_PREFIX)
 
 
+def parse_speed_event(label):
+    """Return ``(speed [m/s], turning rate [rad/s])`` of a speed event label, or None."""
+    words = label[len(SPEED_EVENT_PREFIX):].replace(',', ' ').split()
+    try:
+        return float(words[0]), float(words[3])
+    except (IndexError, ValueError):
+        return None
+
+
 STATE_LABELS = {'running': 'running', 'paused': 'PAUSED', 'stopped': 'STOPPED', None: 'no sim'}
 """The simulator states of ``p3dx_sim/state`` as the status line shows them (None: unknown)."""
 

@@ -1,0 +1,145 @@
+"""
+``make report``: the report of the student's own runs, making only the runs that are missing.
+
+``python -m p3dx_kinematics.apps.workshop_report [--results DIR] [--out DIR] [--fresh]
+[--runs "DIR DIR ..."] [--lang es|en]``, what ``make report`` calls:
+
+1. the runs: the folders ``--runs`` names; else the newest saved run of each scenario in
+   ``--results`` (``runs.folders.newest_run_folder``: a run the student named,
+   ``run_name:=gains_b``, counts as any other);
+2. point 1 (``pose_calculator --method both``) when it has no run, and the profile and
+   go_to_pose scenarios that have none, by ``p3dx_demo ... real_time_factor:=0
+   show:=false video:=true`` in a process of its own (ROS stays out of this one); with
+   ``--fresh`` all three again, the student's runs staying on disk; teleop is driven by
+   hand, never run here;
+3. a video (``run.mp4``) for every run shown that has none (``handin.video``);
+4. the report, ``p3dx_report`` on those runs into ``--out`` (its cover and notes from
+   ``report.yaml`` in the results folder when there is one).
+
+Each step says what it does in one line. A user mistake (a folder that is not a run) is
+one line ``make report: error: ...`` and exit code 2; a failed scenario run ends it with
+that run's exit code. No rclpy.
+"""
+
+from pathlib import Path
+import subprocess
+import sys
+
+from p3dx_kinematics.apps.cli_support import EXIT_USAGE, OneLineArgumentParser
+from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.handin.language import LANGUAGES
+from p3dx_kinematics.runs.folders import newest_run_folder
+
+PROG = 'make report'
+SCENARIOS = ('pose_calculator', 'teleop', 'profile', 'go_to_pose')
+SIMULATED = ('profile', 'go_to_pose')
+DEMO_OPTIONS = ('real_time_factor:=0', 'show:=false', 'video:=true')
+VIDEO_NAME = 'run.mp4'
+
+
+def build_argument_parser():
+    """Return the command-line parser of the make report driver."""
+    parser = OneLineArgumentParser(
+        prog=PROG, description='The workshop report of the newest run of each scenario; '
+                               'the scenarios without a run are run first.')
+    parser.add_argument('--results', default='results', metavar='DIR',
+                        help='the results folder of the runs (default: results)')
+    parser.add_argument('--out', default=None, metavar='DIR',
+                        help='the report folder (default: RESULTS/report)')
+    parser.add_argument('--fresh', action='store_true',
+                        help='run point 1, the profile and go_to_pose again, with defaults')
+    parser.add_argument('--runs', default='', metavar='"DIR ..."',
+                        help='these run folders instead of the newest of each scenario')
+    parser.add_argument('--lang', choices=LANGUAGES, default=None,
+                        help='the report’s language (default: report.yaml, else es)')
+    return parser
+
+
+def say(text):
+    """Print one line of what make report does."""
+    print(f'{PROG}: {text}', flush=True)
+
+
+def choose_runs(results, fresh):
+    """Return ``(runs, missing)``: the newest run folder per scenario, the ones to make."""
+    runs, missing = {}, []
+    for scenario in SCENARIOS:
+        folder = newest_run_folder(results, scenario)
+        if scenario != 'teleop' and (fresh or folder is None):
+            missing.append(scenario)
+        elif folder is not None:
+            runs[scenario] = folder
+    return runs, missing
+
+
+def make_runs(results, missing):
+    """Make the missing runs: point 1 here, the simulated ones with p3dx_demo; return rc."""
+    from p3dx_kinematics.apps import pose_calculator
+
+    if 'pose_calculator' in missing:
+        say('point 1: pose_calculator --method both')
+        code = pose_calculator.main(['--method', 'both', '--results-dir', str(results)])
+        if code:
+            return code
+    simulated = [scenario for scenario in SIMULATED if scenario in missing]
+    if simulated:
+        arguments = [*simulated, *DEMO_OPTIONS, f'results_dir:={results}']
+        say('p3dx_demo ' + ' '.join(arguments))
+        code = subprocess.run([sys.executable, '-m', 'p3dx_kinematics.apps.p3dx_demo',
+                               *arguments]).returncode
+        if code:
+            say(f'p3dx_demo ended with exit code {code}: no report')
+            return code
+    return 0
+
+
+def render_missing_videos(folders):
+    """Render ``run.mp4`` into every run folder of ``folders`` that has none."""
+    from p3dx_kinematics.handin.video import render_run_folder, VideoError
+
+    for folder in folders:
+        if not (Path(folder) / VIDEO_NAME).is_file():
+            try:
+                result = render_run_folder(folder)
+            except VideoError as error:
+                say(f'no video for {folder}: {error}')
+                continue
+            say(f'video {result.path} ({result.frames} frames)')
+
+
+def main(argv=None):
+    """Run make report's steps; return the exit code."""
+    from p3dx_kinematics.apps import p3dx_report
+
+    arguments = build_argument_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    results = Path(arguments.results)
+    out = arguments.out or str(results / 'report')
+    try:
+        if arguments.runs.split():
+            folders = arguments.runs.split()
+            say('the runs given: ' + ' '.join(folders))
+        else:
+            _runs, missing = choose_runs(results, arguments.fresh)
+            if missing:
+                code = make_runs(results, missing)
+                if code:
+                    return code
+            runs, _missing = choose_runs(results, fresh=False)
+            folders = [str(runs[s]) for s in SCENARIOS if s in runs]
+            say('the newest run of each scenario: ' + ', '.join(
+                f'{Path(folder).parent.name}/{Path(folder).name}' for folder in folders))
+        render_missing_videos(folders)
+    except InputError as error:
+        print(f'{PROG}: error: {error}', file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f'{PROG}: interrupted', file=sys.stderr)
+        return 130
+    report_arguments = [*folders, '--out', out]
+    if arguments.lang:
+        report_arguments += ['--lang', arguments.lang]
+    return p3dx_report.main(report_arguments)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
