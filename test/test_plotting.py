@@ -243,3 +243,42 @@ def test_time_marks_apart_keep_their_own_labels():
     poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
     assert plotting.time_label_groups(np.array([1.0, 2.0, 3.0]), np.arange(3), poses) == [
         (1.0, 1.0, 0), (2.0, 2.0, 1), (3.0, 3.0, 2)]
+
+
+def _error_peak_recording(peak_s):
+    """A go_to_pose run whose simulated robot strays 0.1 m from the exact one at ``peak_s``."""
+    recording = RunRecording('go_to_pose')
+    for t in np.linspace(0.0, 10.0, 201):
+        offset = 0.1 * math.exp(-(t - peak_s) ** 2)
+        recording.add_sim_pose(t, [0.2 * t, offset, 0.0])
+        recording.add_exact_pose(t, [0.2 * t, 0.0, 0.0])
+    recording.set_goal([2.0, 0.0, 0.0])
+    return recording
+
+
+def test_the_error_figures_statistics_box_never_covers_the_largest_error():
+    for peak_s in (0.5, 5.0, 9.5):  # the largest error early, in the middle, at the end
+        figure = plotting.error_figure(_error_peak_recording(peak_s))
+        canvas = FigureCanvasAgg(figure)
+        canvas.draw()
+        axes = figure.axes[0]
+        box = axes.texts[0].get_bbox_patch().get_window_extent(canvas.get_renderer())
+        line = axes.lines[0]
+        peak = int(np.nanargmax(line.get_ydata()))
+        x, y = axes.transData.transform((line.get_xdata()[peak], line.get_ydata()[peak]))
+        assert not (box.x0 <= x <= box.x1 and box.y0 <= y <= box.y1), peak_s
+        # and the whole curve stays under the box
+        top = axes.transData.transform((0.0, np.nanmax(line.get_ydata())))[1]
+        assert top < box.y0
+
+
+def test_the_controller_figure_says_when_alpha_and_beta_are_the_reversed_robots():
+    from p3dx_kinematics.plots.controller_figure import controller_figure
+
+    for v_cmd, note in ((-0.5, 'reversed robot'), (0.5, '')):
+        recording = make_recording()
+        for t in recording.sim.times_s:
+            recording.wheel_commands.add(t, v_cmd / 0.0975, v_cmd / 0.0975)
+        angles = controller_figure(recording).axes[1]
+        assert (note in angles.get_title(loc='left')) and bool(note) == bool(
+            angles.get_title(loc='left'))

@@ -3,7 +3,8 @@ The go-to-pose controller's own figure: what the polar law saw and did, over sim
 
 Siegwart's plots of a polar go-to-pose run, from a ``RunRecording`` with a goal: the
 distance to the goal rho (log scale), the bearings alpha and beta in the driving direction
-and the heading error to the goal, the commanded and measured v and omega, and the gap
+(while the robot drives backwards, those of the reversed robot of heading theta + pi, which
+the panel says) and the heading error to the goal, the commanded and measured v and omega, and the gap
 between the robot and its ideal twin. The controller's phases (approach driving forwards,
 approach driving backwards, turn in place) are shaded, and the scenario's events are the
 numbered lines of the trajectory figure. No rclpy.
@@ -46,7 +47,8 @@ def controller_series(recording):
 
     ``rho_m``, ``alpha_rad``, ``beta_rad`` (polar coordinates in the driving direction, as
     ``polar_control.polar_coordinates``), ``heading_error_rad`` (theta - theta_goal),
-    ``v_m_s``/``omega_rad_s`` (measured), ``v_cmd_m_s``/``omega_cmd_rad_s`` (commanded).
+    ``v_m_s``/``omega_rad_s`` (measured), ``v_cmd_m_s``/``omega_cmd_rad_s`` (commanded),
+    ``reverse`` (True where the robot drives backwards: alpha, beta of the reversed robot).
     """
     poses, goal = recording.sim.poses, recording.goal
     commanded = recording.commanded_twists()
@@ -55,11 +57,23 @@ def controller_series(recording):
     polar = np.array([polar_coordinates(pose, goal, backwards)
                       for pose, backwards in zip(poses, reverse)]).reshape(-1, 3)
     return {
+        'reverse': reverse,
         'rho_m': polar[:, 0], 'alpha_rad': polar[:, 1], 'beta_rad': polar[:, 2],
         'heading_error_rad': wrap_angle(poses[:, 2] - goal[2]),
         'v_m_s': measured[:, 0], 'omega_rad_s': measured[:, 1],
         'v_cmd_m_s': commanded[:, 0], 'omega_cmd_rad_s': commanded[:, 1],
     }
+
+
+def reversed_robot_note(reverse):
+    """Return what the angles panel says of the reversed robot (empty: it never reverses)."""
+    if not len(reverse) or not reverse.any():
+        return ''
+    if reverse.all():
+        return ('alpha, beta of the reversed robot (heading theta + pi): the robot drives '
+                'backwards all the way')
+    return ('alpha, beta of the reversed robot (heading theta + pi) while it drives '
+            'backwards (shaded blue)')
 
 
 def controller_figure(recording):
@@ -85,6 +99,9 @@ def controller_figure(recording):
     ax.axhline(0.0, color='black', linewidth=0.7, alpha=0.6)
     ax.set_ylabel('angles [deg]')
     ax.legend(loc='best', fontsize=8, ncol=3, framealpha=0.85)
+    note = reversed_robot_note(series['reverse'])
+    if note:
+        ax.set_title(note, fontsize=8, loc='left', color='0.2')
 
     for ax, measured, commanded, label in (
             (axes[2], 'v_m_s', 'v_cmd_m_s', 'v [m/s]'),

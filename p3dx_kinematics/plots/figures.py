@@ -51,6 +51,9 @@ LABEL_CROWD_FRACTION = 0.04
 """Time labels closer than this fraction of the path's extent share one label."""
 MIN_LABEL_EXTENT_M = 0.5
 """The smallest path extent [m] that labels are spaced against (a robot that barely moved)."""
+SUMMARY_BAND = 0.24
+"""The top share of the position-error panel kept for its final/max/RMS box: the curve
+stays below it, so the box never hides the largest error."""
 SCENARIO_NAMES = {
     'teleop': 'Keyboard teleoperation',
     'profile': 'Wheel-speed profile',
@@ -452,6 +455,11 @@ class ErrorPlot:
         valid = ~np.isnan(position)
         if valid.any():
             last = np.flatnonzero(valid)[-1]
+            # The box goes to the side away from the largest error.
+            peak = np.flatnonzero(valid)[np.argmax(position[valid])]
+            early = times[peak] - times[0] < 0.5 * (times[-1] - times[0])
+            self.summary.set_position((0.99, 0.95) if early else (0.01, 0.95))
+            self.summary.set_horizontalalignment('right' if early else 'left')
             self.summary.set_text(
                 f'final {position[last]:.3f} m   max {position[valid].max():.3f} m   '
                 f'RMS {math.sqrt(np.mean(position[valid] ** 2)):.3f} m')
@@ -488,6 +496,7 @@ class ErrorPlot:
         # Errors start at zero: keep the baseline in view; and never zoom into rounding
         # noise (a 1e-13 deg heading error is zero).
         _floor_span(self.axes[0], MIN_POSITION_SPAN_M, from_zero=True)
+        _keep_band_free(self.axes[0], self.position_line, SUMMARY_BAND)
         _floor_span(self.axes[1], MIN_HEADING_SPAN_DEG, from_zero=False)
         if self.goal_line is not None:
             _floor_span(self.axes[2], MIN_DISTANCE_SPAN_M, from_zero=True)
@@ -524,6 +533,18 @@ def _outside(ax, xy):
     (x_low, x_high), (y_low, y_high) = sorted(ax.get_xlim()), sorted(ax.get_ylim())
     return bool(xy[:, 0].min() < x_low or xy[:, 0].max() > x_high
                 or xy[:, 1].min() < y_low or xy[:, 1].max() > y_high)
+
+
+def _keep_band_free(ax, line, band):
+    """Raise the top of ``ax`` so that ``line`` stays below the top ``band`` of its height."""
+    values = np.asarray(line.get_ydata(), dtype=float)
+    values = values[np.isfinite(values)]
+    if not len(values):
+        return
+    bottom, top = ax.get_ylim()
+    needed = bottom + (values.max() - bottom) / (1.0 - band)
+    if needed > top:
+        ax.set_ylim(bottom, needed, auto=True)
 
 
 def _floor_span(ax, min_span, from_zero):
