@@ -3,11 +3,11 @@ The go-to-pose controller's own figure: what the polar law saw and did, over sim
 
 Siegwart's plots of a polar go-to-pose run, from a ``RunRecording`` with a goal: the
 distance to the goal rho (log scale), the bearings alpha and beta in the driving direction
-(while the robot drives backwards, those of the reversed robot of heading theta + pi, which
-the panel says) and the heading error to the goal, the commanded and measured v and omega,
-and the gap between the robot and its ideal twin. The controller's phases (approach driving forwards,
-approach driving backwards, turn in place) are shaded, and the scenario's events are the
-numbered lines of the trajectory figure. No rclpy.
+(while the robot drives backwards, those of the reversed robot, heading theta + pi, as the
+panel says) and the heading error to the goal, the commanded and measured v and omega, and
+the gap between the robot and its ideal twin. The controller's phases (approach driving
+forwards, approach driving backwards, turn in place) are shaded, and the scenario's events
+are the numbered lines of the trajectory figure. No rclpy.
 """
 
 import math
