@@ -244,7 +244,8 @@ class TrajectoryPlot:
                 text, (poses[i, 0], poses[i, 1]), xytext=(4, 4),
                 textcoords='offset points', fontsize=7, color='0.2', zorder=9))
         placed = []
-        for number, (event_s, _) in enumerate(recording.events, start=1):
+        # The numbers on the path are those the key lists (a teleop run records every key).
+        for number, (event_s, _) in enumerate(recording.events[:MAX_TIME_MARKS], start=1):
             i = min(int(np.searchsorted(times, event_s)), len(times) - 1)
             # Events at (nearly) one place, as at a pivot: side by side, not on top.
             here = poses[i, :2]
