@@ -67,3 +67,19 @@ def profile_run(folder, **extra):
                                          'profile_duration_s': 18.0,
                                          'profile_segments': segments, **extra},
                      offset_m=0.02)
+
+
+TELEOP_EVENTS = [{'t_s': 0.1, 'label': 'key w: forward'},
+                 {'t_s': 0.5, 'label': 'speed 0.60 m/s, turning 1.20 rad/s'},
+                 {'t_s': 0.9, 'label': 'key released: stopped'}]
+
+
+def teleop_run(folder, **extra):
+    """Write a teleop run folder: driven at 0.5 m/s, set to 0.6 m/s, ended by its driver."""
+    return write_run(folder, 'teleop', {'speed_m_s': 0.6, 'initial_speed_m_s': 0.5,
+                                        'min_speed_m_s': 0.5, 'max_speed_m_s': 0.6,
+                                        'turn_radius_m': 0.5, 'key_timeout_s': 0.6,
+                                        'repeat_timeout_s': 0.2, 'events': TELEOP_EVENTS,
+                                        'outcome': 'ended_by_user',
+                                        'ended_by_user': 'the driver quit teleop_keyboard',
+                                        **extra})

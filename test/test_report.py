@@ -14,6 +14,7 @@ from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Lin
                                                   Preformatted, Table, to_markdown)
 from p3dx_kinematics.handin.report_pdf import render_equation
 from p3dx_kinematics.handin.report_point4 import read_sweep, stability_rows
+from PIL import Image
 from pypdf import PdfReader
 import pytest
 
@@ -305,3 +306,53 @@ def test_a_report_of_the_three_scenarios_from_the_real_demo(tmp_path, point1_run
     for name in ('pose_calculator_trajectory.png', 'profile_error.png',
                  'go_to_pose_controller.png'):
         assert name + ')' in markdown
+
+
+# -- point 2 described, point 4's gains justified ---------------------------------------------
+
+def test_point_2_has_the_key_map_the_window_and_the_wheel_speeds_of_the_run(tmp_path):
+    from handin_runs import teleop_run
+    from p3dx_kinematics.teleop.commands import key_map_lines
+
+    run = teleop_run(tmp_path / 'runs' / 'teleop' / '20261215-090000')
+    out = tmp_path / 'report'
+    assert english_report(run, '--out', out) == 0
+    markdown = (out / 'report.md').read_text()
+    # the very lines teleop_keyboard prints, for the run's timeouts
+    assert '\n'.join(key_map_lines(0.6, 0.2)) in markdown
+    # forward at the run's starting speed 0.5 m/s: both wheels at 0.5 / 0.0975 rad/s
+    assert '| forward | w i Up | +0.500 | +0.000 | +5.128 | +5.128 |' in markdown
+    # on the spot at omega_s = 0.5 / 0.5 = 1 rad/s: l omega_s / r = 0.165 / 0.0975
+    assert '| turn left | a j Left | +0.000 | +1.000 | +1.692 | -1.692 |' in markdown
+    assert 'speed:=0.8' in markdown and 'ros2 param set /teleop_keyboard speed 0.8' in markdown
+    assert '](speed_window.png)' in markdown
+    with Image.open(out / 'speed_window.png') as image:  # drawn now, by the window's code
+        assert image.size[0] > 200 and image.size[1] > 200
+    assert '| 0.50 | speed 0.60 m/s, turning 1.20 rad/s |' in markdown
+    assert 'ended by the user (the driver quit teleop_keyboard)' in markdown
+
+
+def test_a_run_with_its_own_gains_gets_a_sweep_around_them_and_no_chosen_line(tmp_path):
+    run = go_to_pose_run(tmp_path / 'runs' / 'go_to_pose' / '20261215-100000_k3', k_rho=3.0,
+                         k_alpha=20.0, k_beta=-3.0)
+    out = tmp_path / 'report'
+    assert main([str(run), '--out', str(out)]) == 0
+    text = '\n'.join(pdf_text(out / 'report.pdf'))
+    assert 'k_ρ = 3' in text and 'v = k_ρ ρ = 3ρ'.replace(' ', '') not in text
+    assert 'Escogidas' not in text and 'k_ρ = 2,' not in text
+    markdown = (out / 'report.md').read_text()
+    # the run's own row first and highlighted, then the sets with one gain changed
+    assert '| **3** | **20** | **-3** | **sí** | **sí** |' in markdown
+    assert '| 1.5 | 20 | -3 | sí | sí |' in markdown
+    assert '](sweep_20261215-100000_k3.png)' in markdown
+    assert (out / 'sweep_20261215-100000_k3.png').stat().st_size > 0
+
+
+def test_the_default_gains_are_justified_by_the_sweep_that_chose_them(tmp_path):
+    run = go_to_pose_run(tmp_path / 'go_to_pose' / 'a', k_rho=2.0, k_alpha=20.0, k_beta=-3.0)
+    assert main([str(run), '--out', str(tmp_path / 'report')]) == 0
+    markdown = (tmp_path / 'report' / 'report.md').read_text()
+    assert 'Escogidas: k_ρ = 2, k_α = 20, k_β = -3, las ganancias de esta ejecución.' \
+        in markdown
+    assert '| **2** | **20** | **-3** | **sí** |' in markdown  # the table, its row highlighted
+    assert '](sweep_' not in markdown  # no sweep of its own

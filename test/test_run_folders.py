@@ -47,3 +47,20 @@ def test_an_unwritable_results_dir_is_an_input_error_naming_it(tmp_path):
     blocker.write_text('')
     with pytest.raises(InputError, match='file'):
         RunFolders(blocker, 'profile').folder(0)
+
+
+def test_the_newest_saved_run_is_found_by_the_time_in_its_name_own_names_included(tmp_path):
+    from p3dx_kinematics.runs.folders import newest_run_folder, run_folders
+
+    scenario = tmp_path / 'go_to_pose'
+    for name in ('20261215-100000', '20261215-100000-2', '20261215-120000_gains_b',
+                 '20261215-110000_k3', 'not-a-run-yet'):
+        (scenario / name).mkdir(parents=True)
+        if name != 'not-a-run-yet':  # a folder without its metrics is no saved run
+            (scenario / name / 'go_to_pose_metrics.json').write_text('{}')
+    (scenario / 'latest').symlink_to('20261215-100000')
+    assert [path.name for path in run_folders(tmp_path, 'go_to_pose')] == [
+        '20261215-100000', '20261215-100000-2', '20261215-110000_k3',
+        '20261215-120000_gains_b']
+    assert newest_run_folder(tmp_path, 'go_to_pose').name == '20261215-120000_gains_b'
+    assert newest_run_folder(tmp_path, 'profile') is None

@@ -254,8 +254,26 @@ def test_scenario_info_names_the_scenario_and_speed(rig):
     _, _, driver, _, _ = rig(speed=0.5)
     assert driver.infos[-1] == {
         'scenario': 'teleop', 'title': 'speed 0.50 m/s',
-        'metrics': {'speed_m_s': 0.5, 'min_speed_m_s': 0.5, 'max_speed_m_s': 0.5,
-                    'key_timeout_s': 0.6}}
+        'metrics': {'speed_m_s': 0.5, 'initial_speed_m_s': 0.5, 'min_speed_m_s': 0.5,
+                    'max_speed_m_s': 0.5, 'turn_radius_m': 0.5, 'key_timeout_s': 0.6,
+                    'repeat_timeout_s': 0.2},
+        'events': []}
+
+
+def test_keys_releases_and_speed_settings_are_the_runs_events_in_sim_time(rig):
+    teleop, keys, driver, executor, advance_clock = rig(speed=0.5, key_timeout=0.6,
+                                                        repeat_timeout=0.2)
+    press(executor, driver, keys, 'w')  # at 1.0 s
+    keys.push('w', '+')  # a repeat (the motion goes on: no event), then a faster setting
+    assert spin_until(executor, lambda: teleop.speed_m_s == 0.55, 5.0)
+    advance_clock(1.5)  # past the repeat timeout: released
+    assert spin_until(executor, lambda: teleop.motion is Motion.STOP, 5.0)
+    assert spin_until(executor, lambda: len(driver.infos[-1]['events']) == 3, 5.0)
+    assert driver.infos[-1]['events'] == [
+        {'t_s': 1.0, 'label': 'key w: forward'},
+        {'t_s': 1.0, 'label': 'speed 0.55 m/s, turning 1.10 rad/s'},
+        {'t_s': 1.5, 'label': 'key released: stopped'}]
+    assert driver.infos[-1]['metrics']['max_speed_m_s'] == 0.55
 
 
 def test_ctrl_c_stops_the_robot_and_finishes(rig):
@@ -264,6 +282,9 @@ def test_ctrl_c_stops_the_robot_and_finishes(rig):
     assert press(executor, driver, keys, KEY_CTRL_C) == (0.0, 0.0)
     assert teleop.finished.done()
     assert teleop.exit_code == 0
+    # the run was ended by its driver: so says the last scenario_info
+    assert spin_until(executor, lambda: 'ended_by_user' in driver.infos[-1]['metrics'], 5.0)
+    assert driver.infos[-1]['metrics']['ended_by_user'] == 'the driver quit teleop_keyboard'
 
 
 def test_without_a_terminal_it_says_how_to_run_it_and_exits_2():

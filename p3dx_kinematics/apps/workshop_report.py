@@ -9,10 +9,11 @@
    ``run_name:=gains_b``, counts as any other);
 2. point 1 (``pose_calculator --method both``) when it has no run, and the profile and
    go_to_pose scenarios that have none, by ``p3dx_demo ... real_time_factor:=0
-   show:=false video:=true`` in a process of its own (ROS stays out of this one); with
-   ``--fresh`` all three again, the student's runs staying on disk; teleop is driven by
-   hand, never run here;
-3. a video (``run.mp4``) for every run shown that has none (``handin.video``);
+   show:=false`` in a process of its own (ROS stays out of this one); with ``--fresh``
+   all three again, the student's runs staying on disk; teleop is driven by hand, never
+   run here;
+3. a video (``run.mp4``) for every run shown that has none, by ``p3dx_replay``, as many
+   at a time as there are cores (two at most): rendering is most of the time it takes;
 4. the report, ``p3dx_report`` on those runs into ``--out`` (its cover and notes from
    ``report.yaml`` in the results folder when there is one).
 
@@ -21,11 +22,12 @@ one line ``make report: error: ...`` and exit code 2; a failed scenario run ends
 that run's exit code. No rclpy.
 """
 
+import os
 from pathlib import Path
 import subprocess
 import sys
 
-from p3dx_kinematics.apps.cli_support import EXIT_USAGE, OneLineArgumentParser
+from p3dx_kinematics.apps.cli_support import EXIT_USAGE, load_runs, OneLineArgumentParser
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.language import LANGUAGES
 from p3dx_kinematics.runs.folders import newest_run_folder
@@ -33,8 +35,9 @@ from p3dx_kinematics.runs.folders import newest_run_folder
 PROG = 'make report'
 SCENARIOS = ('pose_calculator', 'teleop', 'profile', 'go_to_pose')
 SIMULATED = ('profile', 'go_to_pose')
-DEMO_OPTIONS = ('real_time_factor:=0', 'show:=false', 'video:=true')
+DEMO_OPTIONS = ('real_time_factor:=0', 'show:=false')
 VIDEO_NAME = 'run.mp4'
+VIDEO_JOBS = max(1, min(2, os.cpu_count() or 1))
 
 
 def build_argument_parser():
@@ -93,18 +96,23 @@ def make_runs(results, missing):
     return 0
 
 
-def render_missing_videos(folders):
-    """Render ``run.mp4`` into every run folder of ``folders`` that has none."""
-    from p3dx_kinematics.handin.video import render_run_folder, VideoError
-
-    for folder in folders:
-        if not (Path(folder) / VIDEO_NAME).is_file():
-            try:
-                result = render_run_folder(folder)
-            except VideoError as error:
-                say(f'no video for {folder}: {error}')
-                continue
-            say(f'video {result.path} ({result.frames} frames)')
+def render_missing_videos(folders, jobs=VIDEO_JOBS):
+    """Render ``run.mp4`` into every run folder of ``folders`` that has none (p3dx_replay)."""
+    waiting = [folder for folder in folders if not (Path(folder) / VIDEO_NAME).is_file()]
+    running = []
+    try:
+        while waiting or running:
+            while waiting and len(running) < jobs:
+                folder = waiting.pop(0)
+                running.append((folder, subprocess.Popen(
+                    [sys.executable, '-m', 'p3dx_kinematics.apps.p3dx_replay', folder])))
+            folder, process = running.pop(0)
+            if process.wait():
+                say(f'no video for {folder} (p3dx_replay exit code {process.returncode})')
+    finally:
+        for _folder, process in running:
+            process.terminate()  # p3dx_replay ends as on Ctrl-C: no half-written video
+            process.wait()
 
 
 def main(argv=None):
@@ -128,6 +136,7 @@ def main(argv=None):
             folders = [str(runs[s]) for s in SCENARIOS if s in runs]
             say('the newest run of each scenario: ' + ', '.join(
                 f'{Path(folder).parent.name}/{Path(folder).name}' for folder in folders))
+        load_runs(folders)  # every folder a run, before any video is rendered
         render_missing_videos(folders)
     except InputError as error:
         print(f'{PROG}: error: {error}', file=sys.stderr)

@@ -72,9 +72,9 @@ def event_text(label):
 
 
 def keys_of(motion):
-    """Return the keys bound to ``motion`` as the key map writes them, in map order."""
-    return ' '.join(key_name(key) for key, bound in KEY_BINDINGS.items()
-                    if bound is motion and not (len(key) == 1 and key.isupper()))
+    """Return the keys bound to ``motion`` as the key map writes them: letters, then names."""
+    bound = [key for key, binding in KEY_BINDINGS.items() if binding is motion]
+    return ' '.join(key_name(key) for key in sorted(bound, key=lambda key: len(key) > 1))
 
 
 def _setting(metrics, name, default):
