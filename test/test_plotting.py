@@ -246,7 +246,7 @@ def test_time_marks_apart_keep_their_own_labels():
 
 
 def _error_peak_recording(peak_s):
-    """A go_to_pose run whose simulated robot strays 0.1 m from the exact one at ``peak_s``."""
+    """Return a go_to_pose run whose robot strays 0.1 m from the exact one at ``peak_s``."""
     recording = RunRecording('go_to_pose')
     for t in np.linspace(0.0, 10.0, 201):
         offset = 0.1 * math.exp(-(t - peak_s) ** 2)
