@@ -9,14 +9,14 @@ from p3dx_kinematics.handin.report_blocks import (BulletList, Equation, Figure, 
 from pypdf import PdfReader
 import pytest
 
-REPORT_YAML = '''\
+REPORT_YAML = """\
 title: Cinemática del P3-DX
 course: Robótica (IELE 3338)
 authors: [Ana Pérez, Luis Gómez]
 group: 7
 date: 2019-03-12
 notes: notes
-'''
+"""
 
 
 def pdf_text(path):
@@ -25,7 +25,7 @@ def pdf_text(path):
 
 @pytest.fixture
 def results(tmp_path):
-    """A results folder with a profile run and the student's report.yaml and one note."""
+    """Return a results folder with a profile run, the student's report.yaml and a note."""
     folder = tmp_path / 'results'
     profile_run(folder / 'profile' / '20261215-100000')
     (folder / 'report.yaml').write_text(REPORT_YAML)
