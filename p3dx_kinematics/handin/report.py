@@ -57,7 +57,8 @@ def report_title(config):
 def runs_table(groups, context):
     """Return the table of page 1: every run shown, its folder, name, date and outcome."""
     rows = tuple((str(TASKS[s].point) if s in TASKS else '–', s, run_label(run),
-                  context.shown_path(run.folder), run_date(run), outcome_text(run.metrics))
+                  context.shown_path(run.folder), run_date(run),
+                  outcome_text(run.metrics, detail=False))
                  for s, group in groups.items() for run in group)
     return Table((_('point'), _('scenario'), _('run name'),
                   _('run folder (relative to this report)'), _('saved'), _('outcome')), rows)

@@ -13,6 +13,7 @@ to the report's folder. No hand-written PDF syntax.
 """
 
 import io
+import math
 from pathlib import Path
 import re
 
@@ -46,6 +47,7 @@ PLACEHOLDER_FILL = (255, 248, 222)
 PLACEHOLDER_TEXT = (120, 84, 0)
 COVER_TITLE_SIZE_PT = 20
 COVER_FIELD_SIZE_PT = 11
+TABLE_PADDING_MM = 4.0
 MIN_FIGURE_SCALE = 0.6
 """A figure may be drawn down to this share of its size to fill the rest of a page."""
 MARKUP = re.compile(r'(\*\*|__)(.+?)\1|(?<![\w*])[*_](?!\s)(.+?)(?<!\s)[*_](?![\w*])')
@@ -146,6 +148,7 @@ def _placeholder(pdf, block):
                    new_x=XPos.LMARGIN, new_y=YPos.NEXT, padding=2)
     pdf.set_text_color(0)
     pdf.set_draw_color(0)
+    pdf.set_fill_color(255)
     pdf.ln(2.5)
 
 
@@ -205,14 +208,63 @@ def _equation(pdf, block):
     pdf.set_y(pdf.get_y() + height_mm + 3)
 
 
+def _text_width(pdf, text, factor=1.0):
+    """Return the width [mm] of the widest line of ``text`` in the current font."""
+    return max(factor * pdf.get_string_width(line) for line in str(text).split('\n'))
+
+
+def _word_width(pdf, text, factor=1.0):
+    """Return the width [mm] of the longest word of ``text``: no column is narrower."""
+    return max([factor * pdf.get_string_width(word) for word in str(text).split()] or [0.0])
+
+
+def table_widths(pdf, block):
+    """
+    Return the column widths [mm] of ``block``: as wide as their text, within the column.
+
+    A column is as wide as its widest body cell or its header's longest word (headers
+    wrap between words; they are bold, 15 % wider than measured in the regular face).
+    When the table is wider than the text column, the columns with text that can wrap
+    between words give up the excess, none narrower than its longest word; only a table
+    whose words alone are too wide is scaled down as a whole.
+    """
+    columns = list(zip(block.header, *block.rows))
+    natural = [max([_text_width(pdf, cell) for cell in column[1:]]
+                   + [_word_width(pdf, column[0], 1.15)]) + TABLE_PADDING_MM
+               for column in columns]
+    minimum = [max([_word_width(pdf, cell) for cell in column[1:]]
+                   + [_word_width(pdf, column[0], 1.15)]) + TABLE_PADDING_MM
+               for column in columns]
+    excess = sum(natural) - pdf.epw
+    if excess <= 0.0:
+        return natural
+    slack = [n - m for n, m in zip(natural, minimum)]
+    if sum(slack) >= excess:
+        return [n - s * excess / sum(slack) for n, s in zip(natural, slack)]
+    return [m * pdf.epw / sum(minimum) for m in minimum]
+
+
+def _table_height_mm(pdf, block, widths):
+    """Return about how tall [mm] the table is: its rows' wrapped lines."""
+    line = TABLE_SIZE_PT * 0.5
+    height = 0.0
+    for row in (block.header,) + tuple(block.rows):
+        lines = 1
+        for cell, width in zip(row, widths):
+            room = max(width - TABLE_PADDING_MM, 1.0)
+            lines = max(lines, sum(max(1, math.ceil(pdf.get_string_width(part) / room))
+                                   for part in str(cell).split('\n')))
+        height += lines * line + 1.0
+    return height
+
+
 def _table(pdf, block):
     pdf.set_font('DejaVu', '', TABLE_SIZE_PT)
-    # A column is as wide as its widest body cell or its header's longest word, so that
-    # headers wrap between words; the table is scaled down to the column if wider.
-    # (Headers are bold: 15 % wider than measured in the regular face.)
-    widths = [max([pdf.get_string_width(str(cell)) for cell in column[1:]]
-                  + [1.15 * pdf.get_string_width(word) for word in str(column[0]).split()])
-              + 4.0 for column in zip(block.header, *block.rows)]
+    widths = table_widths(pdf, block)
+    # A table that fits on a page is not split: it starts on the next one if need be.
+    height_mm = _table_height_mm(pdf, block, widths)
+    if height_mm < pdf.eph - 20 and pdf.will_page_break(height_mm):
+        pdf.add_page()
     with pdf.table(col_widths=widths, width=min(pdf.epw, sum(widths)), text_align='LEFT',
                    align='LEFT', line_height=TABLE_SIZE_PT * 0.5,
                    headings_style=HEADINGS_STYLE, first_row_as_headings=True) as table:
@@ -228,6 +280,7 @@ def _preformatted(pdf, block):
     pdf.set_fill_color(244, 244, 244)
     pdf.multi_cell(0, MONO_SIZE_PT * 0.45, block.text.rstrip('\n'), fill=True,
                    new_x=XPos.LMARGIN, new_y=YPos.NEXT)
+    pdf.set_fill_color(255)
     pdf.ln(2.5)
 
 

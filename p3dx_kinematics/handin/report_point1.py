@@ -39,7 +39,9 @@ def saved_motions(metrics, where):
 
 def vector(values, digits=4):
     """Return numbers as ``[a, b, c]`` with ``digits`` decimals and true minus signs."""
-    return '[' + ', '.join(f'{float(v):.{digits}f}'.replace('-', '−') for v in values) + ']'
+    # round() first, + 0.0 after: sin(-pi) = -1.2e-16 reads 0.000, not -0.000
+    return '[' + ', '.join(f'{round(float(v), digits) + 0.0:.{digits}f}'.replace('-', '−')
+                           for v in values) + ']'
 
 
 def _matrix(rows):

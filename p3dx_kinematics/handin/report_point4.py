@@ -68,6 +68,9 @@ SWEEP_COLUMNS = {
     'physics overshoot [m]': N_('overshoot, physics [m]'),
     'qualifies': N_('qualifies'),
 }
+EXACT_MODELS = (N_('ideal twin: the same controller on the exact model'),
+                N_('open-loop replay of the commands, ideal kinematics'))
+"""The exact models go_to_pose records (its IDEAL_MODEL_LABELS), as messages."""
 TRUE_CELLS = ('yes', 'true')
 FALSE_CELLS = ('no', 'false')
 
@@ -484,6 +487,6 @@ def go_to_pose_blocks(run, context):
         blocks += wheel_kinematics_blocks(r_m, separation_m)
     blocks.append(Paragraph(_('The exact model: {model}; each command is held along its exact '
                               'arc (se2.py) to the next control instant.').format(
-                                  model=metrics.get('exact_model', _('not recorded')))))
+                                  model=_(str(metrics.get('exact_model', 'not recorded'))))))
     blocks += gains_justification_blocks(run, gains, context)
     return blocks

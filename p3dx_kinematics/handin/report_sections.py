@@ -67,6 +67,11 @@ FIGURE_CAPTIONS = {
     'controller': N_('Controller state: ρ, α, β, heading error, v and ω'),
 }
 
+SHORT_OUTCOMES = {
+    'completed': N_('completed'), 'interrupted': N_('interrupted'), 'aborted': N_('aborted'),
+    'ended_by_user': N_('ended by the user'), 'unfinished': N_('unfinished'),
+}
+"""The outcomes in a word or two, for the list of runs on page 1."""
 OUTCOMES = {
     'completed': N_('completed'),
     'interrupted': N_('interrupted by a signal ({detail})'),
@@ -146,15 +151,17 @@ def scenario_sort_key(scenario):
     return (len(SCENARIO_ORDER), scenario)
 
 
-def outcome_text(metrics):
-    """Return how the run ended, in words: its outcome and the reason it records."""
+def outcome_text(metrics, detail=True):
+    """Return how the run ended, in words: its outcome and (``detail``) the reason."""
     outcome = str(metrics.get('outcome', 'unfinished'))
-    detail = metrics.get(outcome) if outcome in ('interrupted', 'aborted', 'ended_by_user') \
+    if not detail:
+        return _(SHORT_OUTCOMES[outcome]) if outcome in SHORT_OUTCOMES else outcome
+    reason = metrics.get(outcome) if outcome in ('interrupted', 'aborted', 'ended_by_user') \
         else None
     template = OUTCOMES.get(outcome)
     if template is None:
         return outcome
-    return _(template).format(detail=_(str(detail)) if detail else '–')
+    return _(template).format(detail=_(str(reason)) if reason else '–')
 
 
 def run_date(run):
