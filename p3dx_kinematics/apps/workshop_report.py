@@ -13,7 +13,8 @@
    all three again, the student's runs staying on disk; teleop is driven by hand, never
    run here;
 3. a video (``run.mp4``) for every run shown that has none, by ``p3dx_replay``, as many
-   at a time as there are cores (two at most): rendering is most of the time it takes;
+   at a time as there are cores (two at most), those of the runs already there while
+   p3dx_demo runs: rendering is most of the time it takes;
 4. the report, ``p3dx_report`` on those runs into ``--out`` (its cover and notes from
    ``report.yaml`` in the results folder when there is one).
 
@@ -75,8 +76,56 @@ def choose_runs(results, fresh):
     return runs, missing
 
 
-def make_runs(results, missing):
-    """Make the missing runs: point 1 here, the simulated ones with p3dx_demo; return rc."""
+class VideoRenders:
+    """
+    ``p3dx_replay`` processes for the run folders without a video, ``jobs`` at a time.
+
+    ``add`` starts what it can at once and queues the rest, so that videos of runs that
+    exist render while p3dx_demo makes the missing ones; ``wait`` renders what is left.
+    """
+
+    def __init__(self, jobs=VIDEO_JOBS):
+        """Render ``jobs`` videos at a time."""
+        self.jobs = jobs
+        self.waiting, self.running, self.queued = [], [], set()
+
+    def add(self, folders):
+        """Queue every folder of ``folders`` that has no video yet and start what can be."""
+        for folder in folders:
+            if str(folder) not in self.queued and not (Path(folder) / VIDEO_NAME).is_file():
+                self.queued.add(str(folder))
+                self.waiting.append(str(folder))
+        self._start()
+
+    def _start(self):
+        while self.waiting and len(self.running) < self.jobs:
+            folder = self.waiting.pop(0)
+            self.running.append((folder, subprocess.Popen(
+                [sys.executable, '-m', 'p3dx_kinematics.apps.p3dx_replay', folder])))
+
+    def wait(self):
+        """Render every queued video; say which could not be made."""
+        while self.running:
+            folder, process = self.running.pop(0)
+            if process.wait():
+                say(f'no video for {folder} (p3dx_replay exit code {process.returncode})')
+            self._start()
+
+    def stop(self):
+        """End the renderings under way (p3dx_replay ends as on Ctrl-C: no half file)."""
+        self.waiting = []
+        for _folder, process in self.running:
+            process.terminate()
+            process.wait()
+        self.running = []
+
+
+def make_runs(results, missing, videos):
+    """
+    Make the missing runs: point 1 here, the simulated ones with p3dx_demo; return rc.
+
+    The video of point 1 (``videos``, a VideoRenders) renders while p3dx_demo runs.
+    """
     from p3dx_kinematics.apps import pose_calculator
 
     if 'pose_calculator' in missing:
@@ -84,6 +133,7 @@ def make_runs(results, missing):
         code = pose_calculator.main(['--method', 'both', '--results-dir', str(results)])
         if code:
             return code
+        videos.add([newest_run_folder(results, 'pose_calculator')])
     simulated = [scenario for scenario in SIMULATED if scenario in missing]
     if simulated:
         arguments = [*simulated, *DEMO_OPTIONS, f'results_dir:={results}']
@@ -96,25 +146,6 @@ def make_runs(results, missing):
     return 0
 
 
-def render_missing_videos(folders, jobs=VIDEO_JOBS):
-    """Render ``run.mp4`` into every run folder of ``folders`` that has none (p3dx_replay)."""
-    waiting = [folder for folder in folders if not (Path(folder) / VIDEO_NAME).is_file()]
-    running = []
-    try:
-        while waiting or running:
-            while waiting and len(running) < jobs:
-                folder = waiting.pop(0)
-                running.append((folder, subprocess.Popen(
-                    [sys.executable, '-m', 'p3dx_kinematics.apps.p3dx_replay', folder])))
-            folder, process = running.pop(0)
-            if process.wait():
-                say(f'no video for {folder} (p3dx_replay exit code {process.returncode})')
-    finally:
-        for _folder, process in running:
-            process.terminate()  # p3dx_replay ends as on Ctrl-C: no half-written video
-            process.wait()
-
-
 def main(argv=None):
     """Run make report's steps; return the exit code."""
     from p3dx_kinematics.apps import p3dx_report
@@ -122,26 +153,33 @@ def main(argv=None):
     arguments = build_argument_parser().parse_args(sys.argv[1:] if argv is None else argv)
     results = Path(arguments.results)
     out = arguments.out or str(results / 'report')
+    videos = VideoRenders()
     try:
         if arguments.runs.split():
             folders = arguments.runs.split()
             say('the runs given: ' + ' '.join(folders))
         else:
-            _runs, missing = choose_runs(results, arguments.fresh)
+            runs, missing = choose_runs(results, arguments.fresh)
+            load_runs(runs.values())  # the runs kept are runs, before anything is made
+            videos.add(str(runs[s]) for s in SCENARIOS if s in runs and s not in missing)
             if missing:
-                code = make_runs(results, missing)
+                code = make_runs(results, missing, videos)
                 if code:
+                    videos.stop()
                     return code
             runs, _missing = choose_runs(results, fresh=False)
             folders = [str(runs[s]) for s in SCENARIOS if s in runs]
             say('the newest run of each scenario: ' + ', '.join(
                 f'{Path(folder).parent.name}/{Path(folder).name}' for folder in folders))
         load_runs(folders)  # every folder a run, before any video is rendered
-        render_missing_videos(folders)
+        videos.add(folders)
+        videos.wait()
     except InputError as error:
+        videos.stop()
         print(f'{PROG}: error: {error}', file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
+        videos.stop()
         print(f'{PROG}: interrupted', file=sys.stderr)
         return 130
     report_arguments = [*folders, '--out', out]
