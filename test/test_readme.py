@@ -286,9 +286,9 @@ def test_make_report_writes_the_pdf_the_markdown_and_three_videos(tmp_path):
     report = tmp_path / 'report'
     markdown = (report / 'report.md').read_text()
     text = ''.join(page.extract_text() for page in pypdf.PdfReader(report / 'report.pdf').pages)
-    for heading in ('Point 1', 'Point 3', 'Point 4'):
+    for heading in ('Punto 1', 'Punto 3', 'Punto 4'):  # in the course's language
         assert heading in markdown and heading in text, heading
-    assert '10.1453' in text and 'k_rho=2' in text  # point 1's answer, point 4's gains
+    assert '10.1453' in text and 'k_ρ = 2' in text  # point 1's answer, point 4's gains
     for scenario in ('pose_calculator', 'profile', 'go_to_pose'):
         folder = latest_run(tmp_path, scenario)
         metrics = json.loads((folder / f'{scenario}_metrics.json').read_text())
