@@ -245,7 +245,7 @@ def motions_figure(initial_pose, motions, results, times_s, poses):
     euler = np.vstack([np.asarray(initial_pose, float)]
                       + [step.end_pose for step in results['euler']])
     axes.plot(euler[:, 0], euler[:, 1], color='tab:red', linestyle='--', marker='o',
-              markersize=4, label="Euler, one step per motion (the seed's method)")
+              markersize=4, label='Euler, one step per motion (as the 2019 solution)')
     axes.plot(*initial_pose[:2], marker='s', color='black', linestyle='none', label='start')
     for step in results['exact']:
         x, y, theta = step.end_pose
