@@ -12,13 +12,14 @@ page is left half empty by a figure's size. Page 1 is the cover. Paths are shown
 to the report's folder. No hand-written PDF syntax.
 """
 
+import functools
 import io
 import math
 from pathlib import Path
 import re
 
 from fpdf import FPDF
-from fpdf.enums import XPos, YPos
+from fpdf.enums import MethodReturnValue, XPos, YPos
 from fpdf.fonts import FontFace
 import matplotlib
 from matplotlib import mathtext
@@ -53,6 +54,7 @@ MIN_FIGURE_SCALE = 0.6
 MARKUP = re.compile(r'(\*\*|__)(.+?)\1|(?<![\w*])[*_](?!\s)(.+?)(?<!\s)[*_](?![\w*])')
 
 
+@functools.lru_cache(maxsize=256)
 def render_equation(latex):
     """Return ``(png bytes, width mm, height mm)`` of ``latex`` drawn by mathtext."""
     buffer = io.BytesIO()
@@ -284,9 +286,20 @@ def _preformatted(pdf, block):
     pdf.ln(2.5)
 
 
+def _figure_room_mm(pdf):
+    """Return the height [mm] a figure may take in the rest of the page (its caption apart)."""
+    return pdf.page_break_trigger - pdf.get_y() - 8
+
+
+def _figure_fits(pdf, block):
+    """Return whether ``block`` fits in the rest of the page, drawn smaller if need be."""
+    height_mm = _figure_size_mm(pdf, block.path, block.width)[1]
+    return _figure_room_mm(pdf) >= MIN_FIGURE_SCALE * height_mm
+
+
 def _figure(pdf, block):
     width_mm, height_mm = _figure_size_mm(pdf, block.path, block.width)
-    room_mm = pdf.page_break_trigger - pdf.get_y() - 8
+    room_mm = _figure_room_mm(pdf)
     if height_mm > room_mm:
         if room_mm >= MIN_FIGURE_SCALE * height_mm:
             width_mm, height_mm = width_mm * room_mm / height_mm, room_mm
@@ -307,6 +320,38 @@ def _text(pdf, block):
     _paragraph(pdf, plain_text(block.text) if block.markup else block.text)
 
 
+def _equation_height_mm(pdf, block):
+    try:
+        _data, width_mm, height_mm = render_equation(block.latex)
+    except ValueError:
+        return 0.0  # drawing it will say what is wrong
+    return (height_mm * min(1.0, pdf.epw / width_mm)) + 3.0
+
+
+def _keep_with_equations(pdf, blocks, index):
+    """
+    Keep the paragraph ``blocks[index]`` on one page with the equations that follow it.
+
+    A new page starts before it when the page's end would split them and they take less
+    than half a page together.
+    """
+    paragraph = blocks[index]
+    following = []
+    for block in blocks[index + 1:]:
+        if not isinstance(block, Equation):
+            break
+        following.append(block)
+    if not following:
+        return
+    pdf.set_font('DejaVu', '', BODY_SIZE_PT)
+    text = plain_text(paragraph.text) if paragraph.markup else paragraph.text
+    height = pdf.multi_cell(0, BODY_SIZE_PT * 0.48, text, dry_run=True,
+                            output=MethodReturnValue.HEIGHT) + 1.5
+    height += sum(_equation_height_mm(pdf, block) for block in following)
+    if height < pdf.eph / 2 and pdf.will_page_break(height):
+        pdf.add_page()
+
+
 RENDERERS = {Equation: _equation, Table: _table, Preformatted: _preformatted,
              Figure: _figure, Paragraph: _text, Placeholder: _placeholder,
              BulletList: _bullets, Cover: _cover}
@@ -323,12 +368,20 @@ def to_pdf(blocks, title, footer_text, out_dir):
     pdf.set_title(title)
     pdf.set_creator('p3dx_kinematics')
     pdf.add_page()
+    blocks = list(blocks)
     for index, block in enumerate(blocks):
+        following = blocks[index + 1] if index + 1 < len(blocks) else None
+        if isinstance(block, Figure) and isinstance(following, Figure) \
+                and not _figure_fits(pdf, block) and _figure_fits(pdf, following):
+            # The next figure fills the rest of this page; this one starts the next.
+            blocks[index], blocks[index + 1] = following, block
+            block, following = following, block
         if isinstance(block, Heading):
-            following = blocks[index + 1] if index + 1 < len(blocks) else None
             _heading(pdf, block, following)
         elif isinstance(block, Link):
             _link(pdf, block, out_dir)
         else:
+            if isinstance(block, Paragraph):
+                _keep_with_equations(pdf, blocks, index)
             RENDERERS[type(block)](pdf, block)
     return bytes(pdf.output())

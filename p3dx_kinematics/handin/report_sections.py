@@ -66,6 +66,7 @@ FIGURE_CAPTIONS = {
     'error': N_('Position error over simulation time'),
     'controller': N_('Controller state: ρ, α, β, heading error, v and ω'),
 }
+"""The figures of a run folder, in the order shown (the PDF may float one: report_pdf)."""
 
 SHORT_OUTCOMES = {
     'completed': N_('completed'), 'interrupted': N_('interrupted'), 'aborted': N_('aborted'),
@@ -222,7 +223,7 @@ def figure_blocks(run):
         kind = path.stem[len(run.scenario) + 1:] if path.stem.startswith(run.scenario) \
             else path.stem
         figures.append((kinds.index(kind) if kind in kinds else len(kinds), kind, path))
-    for _order, kind, path in sorted(figures):  # paths first, then errors, then the rest
+    for _order, kind, path in sorted(figures):  # in the order of FIGURE_CAPTIONS
         caption = _(FIGURE_CAPTIONS[kind]) if kind in FIGURE_CAPTIONS \
             else kind.replace('_', ' ')
         blocks.append(Figure(path, f'{caption} ({run.name}/{path.name})'))
