@@ -328,26 +328,34 @@ def _equation_height_mm(pdf, block):
     return (height_mm * min(1.0, pdf.epw / width_mm)) + 3.0
 
 
-def _keep_with_equations(pdf, blocks, index):
+def _keep_with_next(pdf, blocks, index):
     """
-    Keep the paragraph ``blocks[index]`` on one page with the equations that follow it.
+    Keep the paragraph ``blocks[index]`` on one page with what it introduces.
 
-    A new page starts before it when the page's end would split them and they take less
-    than half a page together.
+    That is the equations that follow it, or the table that does. A new page starts before
+    it when the page's end would split them and they take less than half a page together.
     """
     paragraph = blocks[index]
     following = []
     for block in blocks[index + 1:]:
-        if not isinstance(block, Equation):
+        if isinstance(block, Equation) or (isinstance(block, Table) and not following):
+            following.append(block)
+            if isinstance(block, Table):
+                break
+        else:
             break
-        following.append(block)
     if not following:
         return
     pdf.set_font('DejaVu', '', BODY_SIZE_PT)
     text = plain_text(paragraph.text) if paragraph.markup else paragraph.text
     height = pdf.multi_cell(0, BODY_SIZE_PT * 0.48, text, dry_run=True,
                             output=MethodReturnValue.HEIGHT) + 1.5
-    height += sum(_equation_height_mm(pdf, block) for block in following)
+    for block in following:
+        if isinstance(block, Table):
+            pdf.set_font('DejaVu', '', TABLE_SIZE_PT)
+            height += _table_height_mm(pdf, block, table_widths(pdf, block))
+        else:
+            height += _equation_height_mm(pdf, block)
     if height < pdf.eph / 2 and pdf.will_page_break(height):
         pdf.add_page()
 
@@ -382,6 +390,6 @@ def to_pdf(blocks, title, footer_text, out_dir):
             _link(pdf, block, out_dir)
         else:
             if isinstance(block, Paragraph):
-                _keep_with_equations(pdf, blocks, index)
+                _keep_with_next(pdf, blocks, index)
             RENDERERS[type(block)](pdf, block)
     return bytes(pdf.output())
