@@ -134,7 +134,7 @@ def test_stopped_saves_files_whose_figures_equal_an_independent_computation(rig,
     results = latest_run(tmp_path / 'results', 'go_to_pose')
     assert plotter.saved_runs[0].folder == results
     assert sorted(p.name for p in results.iterdir()) == [
-        'go_to_pose_controller.png', 'go_to_pose_error.png', 'go_to_pose_metrics.json',
+        'bag', 'go_to_pose_controller.png', 'go_to_pose_error.png', 'go_to_pose_metrics.json',
         'go_to_pose_trajectory.csv', 'go_to_pose_trajectory.png']
     for name in ('go_to_pose_error.png', 'go_to_pose_trajectory.png'):
         assert matplotlib.image.imread(results / name).shape[:2] == (780, 1040)
@@ -264,7 +264,7 @@ def test_shutdown_saves_unsaved_teleop_data_without_error_plot(rig, tmp_path):
     plotter.shutdown()
     assert [run.reason for run in plotter.saved_runs] == ['shutdown']
     assert sorted(p.name for p in latest_run(tmp_path / 'results', 'teleop').iterdir()) == [
-        'teleop_metrics.json', 'teleop_trajectory.csv', 'teleop_trajectory.png']
+        'bag', 'teleop_metrics.json', 'teleop_trajectory.csv', 'teleop_trajectory.png']
     assert plotter.saved_runs[0].metrics['final_position_error_m'] is None
 
 

@@ -62,6 +62,7 @@ DEMO_ARGUMENT_HINT = {
     'motor_model': 'write motor_model:={value} before --ros-args',
     'run_name': 'write run_name:={value} before --ros-args',
     'video': 'write video:={value} before --ros-args',
+    'bag': 'write bag:={value} before --ros-args',
     'goal': 'write the goal as x:=... y:=... theta:=... before --ros-args',
 }
 
@@ -101,6 +102,9 @@ def build_argument_parser():
     parser.add_argument('--video', type=str.lower, choices=('true', 'false'), default='false',
                         help='also write run.mp4 into each run folder (p3dx_replay), after '
                              'the data files and figures')
+    parser.add_argument('--bag', type=str.lower, choices=('true', 'false'), default='true',
+                        help='record each run as a rosbag2 bag (MCAP) in its folder, bag/ '
+                             '(docs/bags.md); false: no bag')
     parser.add_argument('--timeout', type=float, default=600.0,
                         help='wall-clock safety limit per scenario [s]')
     return parser
@@ -220,7 +224,8 @@ class Scenario:
             self.plotter = self._add(PathPlotterNode(
                 context=context, parameter_overrides=self._parameters(
                     scenario=name, results_dir=options.results_dir, use_sim_time=True,
-                    run_name=options.run_name, video=options.video == 'true', **shown)))
+                    run_name=options.run_name, video=options.video == 'true',
+                    bag=options.bag == 'true', **shown)))
             initial_pose = options.start or (
                 GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0))
             # The simulator starts once its lockstep clients are there: path_plotter, and

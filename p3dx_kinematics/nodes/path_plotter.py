@@ -33,11 +33,12 @@ import json
 import math
 import threading
 
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_kinematics.ros.bag_recorder import BagRecorder
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
@@ -50,8 +51,9 @@ from p3dx_kinematics.runs.recording import RunRecording
 from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Float64MultiArray, String
 
 SCENARIOS = ('teleop', 'profile', 'go_to_pose')
 # Longest wall-clock wait [s] after ``stopped`` for the last ideal_odom sample and the final
@@ -62,11 +64,15 @@ COMPLETE_WAIT_LIMIT_S = 5.0
 COMPLETE_CHECK_PERIOD_S = 0.05
 # ideal_odom samples older than the run's last one, held for the run after a reset.
 MAX_PENDING_EXACT = 10000
+# The saves that end a run, and so complete its bag.
+RUN_ENDING_SAVES = ('stopped', 'reset', 'shutdown')
 
 # Reliable, with a deep queue that keeps every sample when the executor is briefly busy
 # (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
 ODOM_QOS = reliable_qos(5000)
 IDEAL_QOS = reliable_qos(5000, latched=True)
+# The streams only the bag reads (clock, TF, commands): reliable, as they are published.
+BAG_STREAM_QOS = reliable_qos(100)
 
 
 @dataclass
@@ -130,6 +136,10 @@ class PathPlotterNode(Node):
         if self.scenario not in SCENARIOS:
             raise InputError(f'parameter scenario: {self.scenario!r} is not a scenario; '
                              f'expected one of {", ".join(SCENARIOS)}')
+        bag = declare_parameter(
+            self, 'bag', True,
+            'Also record the run as a rosbag2 bag (MCAP) in its folder, bag/, as it goes; '
+            'false: no bag', read_only=True)
         run_name = declare_parameter(
             self, 'run_name', '',
             'Suffix of the run folders (results_dir/<scenario>/<YYYYmmdd-HHMMSS>_<run_name>): '
@@ -156,18 +166,22 @@ class PathPlotterNode(Node):
         self._shut_down = False
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
 
-        self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
-        self.create_subscription(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
-        self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
-        self.create_subscription(String, 'scenario_info', self._on_scenario_info, LATCHED_QOS)
-        self.create_subscription(String, 'p3dx_sim/config', self._on_simulator_config,
-                                 LATCHED_QOS)
-        self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_states, ODOM_QOS)
+        # Every topic read here goes into the run's bag too (one subscription each); the
+        # bag also has the robot model, TF, the clock and the commands.
+        self._bag = BagRecorder(self, self.run_folders.folder, enabled=bag)
+        subscribe = self._bag.subscribe
+        subscribe(Odometry, 'odom', self._on_odom, ODOM_QOS, run_sample=True)
+        subscribe(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
+        subscribe(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS, latched=True)
+        subscribe(String, 'scenario_info', self._on_scenario_info, LATCHED_QOS, latched=True)
+        subscribe(String, 'p3dx_sim/config', self._on_simulator_config, LATCHED_QOS,
+                  latched=True)
+        subscribe(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS, latched=True)
+        subscribe(JointState, 'joint_states', self._on_joint_states, ODOM_QOS)
         # The scenario node's lockstep answers carry its wheel command for each sample;
         # the writers keep them, so a late discovery loses none.
-        self.create_subscription(JointState, ANSWER_TOPIC, self._on_lockstep_answer,
-                                 ANSWER_HISTORY_QOS)
+        subscribe(JointState, ANSWER_TOPIC, self._on_lockstep_answer, ANSWER_HISTORY_QOS)
+        _record_bag_only_topics(self._bag)
         self.lockstep = LockstepClient(self, enabled=lockstep)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
@@ -207,6 +221,10 @@ class PathPlotterNode(Node):
 
     def _on_odom(self, msg):
         self._record_odom(msg)
+        with self._lock:
+            run_index, samples = self._run_index, len(self._recording.sim)
+        # In the bag of the run that holds it, before the answer lets the simulator go on.
+        self._bag.write_sample('odom', msg, run_index, samples)
         self.lockstep.answer(msg.header.stamp)
         self._save_if_complete()
 
@@ -408,6 +426,7 @@ class PathPlotterNode(Node):
                 folder = self.run_folders.folder(run_index)
                 writer = ResultsWriter(folder)
                 paths = writer.write_data(recording, metrics)
+                paths.update(self._complete_bag(run_index, reason))
                 self.run_folders.point_latest(folder)
                 # The data are on disk: a shutdown after a third signal, which ends the
                 # figures or the video below, must not save the run all over again.
@@ -435,6 +454,22 @@ class PathPlotterNode(Node):
             + ('' if error_m is None else f', final position error {error_m:.4f} m')
             + f', into {folder}')
         return saved
+
+    def _complete_bag(self, run_index, reason):
+        """
+        Complete the bag of run ``run_index`` when a save ends the run; return ``{'bag': path}``.
+
+        A failed bag is a failed save (``failed_saves``), but the other files are written.
+        """
+        if reason not in RUN_ENDING_SAVES:
+            return {}
+        try:
+            folder = self._bag.close_run(run_index)
+        except InputError as error:
+            message = f'results of run {run_index} not (all) saved: {error}'
+            self.failed_saves.append(message)
+            return {}
+        return {} if folder is None else {'bag': folder}
 
     def _write_video(self, folder):
         """Render ``folder/run.mp4`` from the files just written; return ``{'video': path}``."""
@@ -492,6 +527,33 @@ class PathPlotterNode(Node):
         if self.context.ok():
             self.lockstep.leave()
         self.save_current_run(reason='shutdown')
+        try:
+            self._bag.close()
+        except InputError as error:
+            self.failed_saves.append(str(error))
+
+
+def _record_bag_only_topics(recorder):
+    """
+    Record the topics that a bag of the run holds and path_plotter does not read.
+
+    The clock, the robot model and its TF (what Foxglove's 3D panel and rviz2 draw) and the
+    unsynchronised commands (teleop's ``cmd_vel``, ``wheel_cmd``; lockstep commands are in
+    the answers). Not ``goal_markers``: go_to_pose builds them for every sample while anyone
+    subscribes (about 160 us each, in the lockstep loop), and the goal and the ideal twin
+    are in the bag anyway, as ``goal_pose`` and ``ideal_odom``. Without tf2_msgs (the pip
+    route) there is no TF.
+    """
+    recorder.record_clock(ClockMsg, BAG_STREAM_QOS)
+    recorder.record(String, 'robot_description', LATCHED_QOS, latched=True)
+    recorder.record(Twist, 'cmd_vel', BAG_STREAM_QOS)
+    recorder.record(Float64MultiArray, 'wheel_cmd', BAG_STREAM_QOS)
+    try:
+        from tf2_msgs.msg import TFMessage
+    except ImportError:
+        return
+    recorder.record(TFMessage, '/tf', BAG_STREAM_QOS)
+    recorder.record(TFMessage, '/tf_static', reliable_qos(10, latched=True), latched=True)
 
 
 def run_live_window(node, should_quit, run_over=None):

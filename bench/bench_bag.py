@@ -1,0 +1,83 @@
+"""
+Benchmark the bag: what recording ``bag/`` costs a fast demo run, in wall-clock time.
+
+Run from the repository root::
+
+    .venv/bin/python bench/bench_bag.py [--pairs 5]
+
+Runs ``p3dx_demo profile go_to_pose real_time_factor:=0 show:=false`` with the bag (the
+default) and with ``bag:=false``, in pairs, alternating which goes first, each in a fresh
+process in its own network namespace (so no other DDS traffic meets it) and results folder.
+Prints each pair's wall times, the median of the pairs' overheads ``(with - without) /
+without`` (target <= 15 %), the machine's load average before and after, and the bag's
+size and message count. Needs ``unshare`` (root), as the test suite does.
+"""
+
+import argparse
+import os
+from pathlib import Path
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import yaml
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+DEMO = ('profile', 'go_to_pose', 'real_time_factor:=0', 'show:=false')
+TARGET_OVERHEAD = 0.15
+
+
+def run_demo(bag, results_dir):
+    """Run the demo once; return its wall time [s]."""
+    demo = Path(sys.executable).parent / 'p3dx_demo'
+    command = ' '.join([str(demo), *DEMO, f'results_dir:={results_dir}', f'bag:={bag}'])
+    environment = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                       ROS_DOMAIN_ID='7', MPLBACKEND='Agg', QT_QPA_PLATFORM='offscreen')
+    start = time.perf_counter()
+    subprocess.run(['unshare', '-n', 'bash', '-c', f'ip link set lo up; exec {command}'],
+                   check=True, env=environment, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL, cwd=REPOSITORY)
+    return time.perf_counter() - start
+
+
+def bag_figures(results_dir):
+    """Return ``(size [MB], messages)`` of the bags of the go_to_pose run in ``results_dir``."""
+    bag = Path(results_dir) / 'go_to_pose' / 'latest' / 'bag'
+    metadata = yaml.safe_load((bag / 'metadata.yaml').read_text())
+    size = sum(path.stat().st_size for path in bag.iterdir()) / 1e6
+    return size, metadata['rosbag2_bagfile_information']['message_count']
+
+
+def main():
+    """Print the paired wall times and the median overhead."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--pairs', type=int, default=5, help='pairs of runs')
+    options = parser.parse_args()
+    load_before = os.getloadavg()
+    overheads = []
+    print('| pair | with bag [s] | bag:=false [s] | overhead |')
+    print('|---|---|---|---|')
+    with tempfile.TemporaryDirectory() as scratch:
+        for pair in range(options.pairs):
+            times = {}
+            for bag in (('true', 'false') if pair % 2 == 0 else ('false', 'true')):
+                times[bag] = run_demo(bag, Path(scratch) / f'{pair}-{bag}')
+            overhead = (times['true'] - times['false']) / times['false']
+            overheads.append(overhead)
+            print(f'| {pair + 1} | {times["true"]:.2f} | {times["false"]:.2f} '
+                  f'| {100 * overhead:+.1f} % |')
+        size_mb, messages = bag_figures(Path(scratch) / '0-true')
+    median = statistics.median(overheads)
+    load_after = os.getloadavg()
+    print(f'\nmedian overhead {100 * median:+.1f} % (target <= {100 * TARGET_OVERHEAD:.0f} %); '
+          f'go_to_pose bag: {size_mb:.1f} MB, {messages} messages')
+    print(f'load average (1, 5, 15 min) before {load_before[0]:.2f} {load_before[1]:.2f} '
+          f'{load_before[2]:.2f}, after {load_after[0]:.2f} {load_after[1]:.2f} '
+          f'{load_after[2]:.2f} on {os.cpu_count()} cores')
+    return 0 if median <= TARGET_OVERHEAD else 1
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
