@@ -12,8 +12,9 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.ros.launch_support import end_launch_with, PLOTTER_SIGTERM_TIMEOUT, \
-    rviz_actions, start_pose_argument, start_pose_parameter, video_argument
+from p3dx_kinematics.ros.launch_support import bag_argument, end_launch_with, \
+    PLOTTER_SIGTERM_TIMEOUT, rviz_actions, start_pose_argument, start_pose_parameter, \
+    video_argument
 
 
 def _argument(name, value_type):
@@ -55,6 +56,7 @@ def generate_launch_description():
             'run_name', default_value='',
             description='suffix of the run folder (letters, digits, ".", "_", "-")'),
         video_argument(),
+        bag_argument(),
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
@@ -77,6 +79,7 @@ def generate_launch_description():
                 'run_name': _argument('run_name', str),
                 'show': _argument('show', bool),
                 'video': _argument('video', bool),
+                'bag': _argument('bag', bool),
             }],
             sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
         *rviz_actions(),

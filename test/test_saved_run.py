@@ -53,6 +53,23 @@ def test_a_header_without_poses_is_refused(tmp_path):
         load_run(run)
 
 
+def test_the_bag_folder_of_a_run_stands_for_its_run_folder(tmp_path):
+    run = write_run(tmp_path / 'profile' / '20261215-120000', ['0.0,0,0,0,0,0,0\n'])
+    (run / 'bag').mkdir()
+    (run / 'bag' / 'metadata.yaml').write_text('rosbag2_bagfile_information: {}\n')
+    saved = load_run(run / 'bag')
+    assert saved.folder == run.resolve()
+    assert saved.times_s.tolist() == [0.0]
+
+
+def test_a_bag_without_its_run_folder_is_refused_saying_why(tmp_path):
+    (tmp_path / 'bag').mkdir()
+    (tmp_path / 'bag' / 'metadata.yaml').write_text('rosbag2_bagfile_information: {}\n')
+    with pytest.raises(InputError, match=r'a bag without its run folder .* a bag does not '
+                                         r'hold them\)$'):
+        load_run(tmp_path / 'bag')
+
+
 def test_a_missing_folder_is_named(tmp_path):
     with pytest.raises(InputError, match='no such run folder'):
         load_run(tmp_path / 'nowhere')

@@ -168,8 +168,8 @@ class PathPlotterNode(Node):
 
         # Every topic read here goes into the run's bag too (one subscription each); the
         # bag also has the robot model, TF, the clock and the commands.
-        self._bag = BagRecorder(self, self.run_folders.folder, enabled=bag)
-        subscribe = self._bag.subscribe
+        self.bag_recorder = BagRecorder(self, self.run_folders.folder, enabled=bag)
+        subscribe = self.bag_recorder.subscribe
         subscribe(Odometry, 'odom', self._on_odom, ODOM_QOS, run_sample=True)
         subscribe(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
         subscribe(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS, latched=True)
@@ -181,7 +181,7 @@ class PathPlotterNode(Node):
         # The scenario node's lockstep answers carry its wheel command for each sample;
         # the writers keep them, so a late discovery loses none.
         subscribe(JointState, ANSWER_TOPIC, self._on_lockstep_answer, ANSWER_HISTORY_QOS)
-        _record_bag_only_topics(self._bag)
+        _record_bag_only_topics(self.bag_recorder)
         self.lockstep = LockstepClient(self, enabled=lockstep)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
@@ -224,7 +224,7 @@ class PathPlotterNode(Node):
         with self._lock:
             run_index, samples = self._run_index, len(self._recording.sim)
         # In the bag of the run that holds it, before the answer lets the simulator go on.
-        self._bag.write_sample('odom', msg, run_index, samples)
+        self.bag_recorder.write_sample('odom', msg, run_index, samples)
         self.lockstep.answer(msg.header.stamp)
         self._save_if_complete()
 
@@ -464,7 +464,7 @@ class PathPlotterNode(Node):
         if reason not in RUN_ENDING_SAVES:
             return {}
         try:
-            folder = self._bag.close_run(run_index)
+            folder = self.bag_recorder.close_run(run_index)
         except InputError as error:
             message = f'results of run {run_index} not (all) saved: {error}'
             self.failed_saves.append(message)
@@ -528,7 +528,7 @@ class PathPlotterNode(Node):
             self.lockstep.leave()
         self.save_current_run(reason='shutdown')
         try:
-            self._bag.close()
+            self.bag_recorder.close()
         except InputError as error:
             self.failed_saves.append(str(error))
 

@@ -179,6 +179,11 @@ class BagRecorder:
                                                             raw=True)
         self._topics[entry.name] = entry
 
+    @property
+    def clock_ns(self):
+        """Return the sim time [ns] of the last ``/clock`` recorded (0 before the first)."""
+        return self._clock_ns
+
     def topic_name(self, topic):
         """Return the resolved name of ``topic`` (relative names take the node's namespace)."""
         return self._node.resolve_topic_name(topic)

@@ -88,6 +88,14 @@ def video_argument():
                     'the PNG/CSV/JSON results')
 
 
+def bag_argument():
+    """Return the ``bag`` launch argument (path_plotter's parameter ``bag``)."""
+    return DeclareLaunchArgument(
+        'bag', default_value='true',
+        description='record the run as a rosbag2 bag (MCAP) in its folder, bag/, as it goes '
+                    '(docs/bags.md); false: no bag')
+
+
 def rviz_actions():
     """
     Return the ``rviz`` launch argument and the action that starts rviz2 when asked.

@@ -6,8 +6,11 @@ A run folder (``results/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` or a scenar
 path_plotter writes them (see ``p3dx_kinematics.runs.recording.CSV_COLUMNS``): one row per
 odom sample, poses in the global frame I [m, rad], simulation time [s], NaN where a value
 is missing. A run of the exact model alone (point 1's motions, no simulator) has the
-``exact_*`` pose columns and no ``sim_*`` ones. Anything that is not such a folder is
-refused with an InputError that names the path and what was expected. No rclpy.
+``exact_*`` pose columns and no ``sim_*`` ones. A run folder's bag (``<run folder>/bag``,
+see ``runs.bag_writer``) stands for its run folder, so p3dx_replay and p3dx_report take
+either; a bag without its run folder around it is refused (the figures of a run, its
+metrics, are in the run folder's JSON, not in the bag). Anything that is not such a folder
+is refused with an InputError that names the path and what was expected. No rclpy.
 """
 
 import csv
@@ -17,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 from p3dx_kinematics.errors import InputError, quote_input
+from p3dx_kinematics.runs.bag_writer import is_bag_folder
 
 TRAJECTORY_SUFFIX = '_trajectory.csv'
 METRICS_SUFFIX = '_metrics.json'
@@ -83,7 +87,7 @@ class SavedRun:
 
 def load_run(path):
     """
-    Read the run folder at ``path`` and return a SavedRun.
+    Read the run folder at ``path`` (or its bag folder) and return a SavedRun.
 
     Raises InputError naming the path when it is not a run folder, a file is missing,
     unreadable or malformed (the CSV line and column), or the samples are not in time order.
@@ -93,12 +97,25 @@ def load_run(path):
         raise InputError(f'{quote_input(path)}: no such run folder (expected a folder such '
                          'as results/go_to_pose/latest)')
     folder = folder.resolve()
+    if is_bag_folder(folder):
+        folder = _run_folder_of_bag(path, folder)
     csv_path = _single_file(folder, TRAJECTORY_SUFFIX)
     metrics_path = _single_file(folder, METRICS_SUFFIX)
     scenario = csv_path.name[:-len(TRAJECTORY_SUFFIX)]
     metrics = _read_metrics(metrics_path)
     columns = _read_trajectory(csv_path)
     return SavedRun(folder, metrics.get('scenario', scenario), columns, metrics)
+
+
+def _run_folder_of_bag(path, bag):
+    """Return the run folder that holds the bag folder ``bag``, or raise InputError."""
+    run_folder = bag.parent
+    if not any(run_folder.glob('*' + TRAJECTORY_SUFFIX)):
+        raise InputError(
+            f'{quote_input(path)}: a bag without its run folder (expected the bag/ of a run '
+            f'folder, next to its *{TRAJECTORY_SUFFIX} and *{METRICS_SUFFIX}: the video and '
+            "the report take the run's metrics from those, and a bag does not hold them)")
+    return run_folder
 
 
 def _single_file(folder, suffix):
