@@ -2,6 +2,8 @@
 Assignment point 4: the simulator (start:=, default 0,0,-pi), go_to_pose and path_plotter.
 
 ros2 launch p3dx_kinematics go_to_pose.launch.py x:=40 y:=40 theta:=pi/2 start:=0,0,-pi
+ros2 launch p3dx_kinematics go_to_pose.launch.py k_rho:=3 k_alpha:=8 k_beta:=-1.5
+(go_to_pose refuses gains that are not stable, naming the condition, and the launch ends).
 """
 
 import math
@@ -12,6 +14,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BETA, \
+    DEFAULT_K_RHO
 from p3dx_kinematics.ros.launch_support import bag_argument, end_launch_with, \
     PLOTTER_SIGTERM_TIMEOUT, rviz_actions, start_pose_argument, start_pose_parameter, \
     video_argument
@@ -34,12 +38,24 @@ def generate_launch_description():
         package='p3dx_kinematics', executable='go_to_pose', output='screen',
         arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
                    LaunchConfiguration('theta')],
-        parameters=[{'use_sim_time': True}])
+        parameters=[{'use_sim_time': True, 'k_rho': _argument('k_rho', float),
+                     'k_alpha': _argument('k_alpha', float),
+                     'k_beta': _argument('k_beta', float)}])
     return LaunchDescription([
         DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
         DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
         DeclareLaunchArgument('theta', default_value=repr(math.pi / 2),
                               description='goal heading [rad]'),
+        DeclareLaunchArgument('k_rho', default_value=repr(DEFAULT_K_RHO),
+                              description='go_to_pose gain of v = k_rho rho [1/s]; > 0'),
+        DeclareLaunchArgument(
+            'k_alpha', default_value=repr(DEFAULT_K_ALPHA),
+            description='go_to_pose gain of omega = k_alpha alpha + k_beta beta [1/s]; '
+                        'k_alpha - k_rho > 0'),
+        DeclareLaunchArgument(
+            'k_beta', default_value=repr(DEFAULT_K_BETA),
+            description='go_to_pose gain of omega = k_alpha alpha + k_beta beta [1/s]; < 0 '
+                        '(Siegwart sign)'),
         start_pose_argument('0,0,-pi'),
         DeclareLaunchArgument(
             'real_time_factor', default_value='1.0',

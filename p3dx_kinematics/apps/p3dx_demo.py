@@ -24,6 +24,8 @@ import sys
 import threading
 import time
 
+from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BETA, \
+    DEFAULT_K_RHO, PolarGains
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import qt_window_problem
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
@@ -33,7 +35,7 @@ from p3dx_kinematics.nodes.speed_gui import open_speed_window, SpeedGuiNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
-from p3dx_kinematics.ros.parameter_names import undeclared_names
+from p3dx_kinematics.ros.parameter_names import closest_name, undeclared_names
 from p3dx_kinematics.ros.parameters import declared_parameter_names, ros_argument_parameters
 from p3dx_kinematics.ros.process import abort_deferred, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, \
     EXIT_USAGE, init_rclpy, interrupt_node, make_executor, SignalLatch, SPIN_SLICE_S
@@ -63,6 +65,9 @@ DEMO_ARGUMENT_HINT = {
     'run_name': 'write run_name:={value} before --ros-args',
     'video': 'write video:={value} before --ros-args',
     'bag': 'write bag:={value} before --ros-args',
+    'k_rho': 'write k_rho:={value} before --ros-args',
+    'k_alpha': 'write k_alpha:={value} before --ros-args',
+    'k_beta': 'write k_beta:={value} before --ros-args',
     'goal': 'write the goal as x:=... y:=... theta:=... before --ros-args',
 }
 
@@ -72,8 +77,9 @@ def build_argument_parser():
     parser = argparse.ArgumentParser(
         prog='p3dx_demo',
         description='Run p3dx_kinematics scenarios in one process (no ros2 launch needed).',
-        epilog='Arguments as in the launch files, e.g. p3dx_demo go_to_pose x:=10 y:=5 '
-               'theta:=1.57 real_time_factor:=0')
+        epilog='Arguments as in the launch files, name:=value, e.g. p3dx_demo go_to_pose '
+               'x:=10 y:=5 theta:=1.57 k_rho:=3 real_time_factor:=0; any other parameter of a '
+               'node: --ros-args -p name:=value')
     parser.add_argument('scenarios', nargs='+', choices=SCENARIOS, metavar='SCENARIO',
                         help='one or more of: ' + ', '.join(SCENARIOS))
     parser.add_argument('--profile', default='taller2_profile.txt',
@@ -82,6 +88,12 @@ def build_argument_parser():
     parser.add_argument('--y', default='40', help='go_to_pose goal y [m]')
     parser.add_argument('--theta', default='pi/2',
                         help='go_to_pose goal heading [rad]; pi/2, -3*pi/4 work too')
+    for name, default, law in (('k_rho', DEFAULT_K_RHO, 'v = k_rho rho'),
+                               ('k_alpha', DEFAULT_K_ALPHA, 'omega = k_alpha alpha + ...'),
+                               ('k_beta', DEFAULT_K_BETA, 'omega = ... + k_beta beta')):
+        parser.add_argument(f'--{name}', default=None,
+                            help=f'go_to_pose gain of {law} [1/s] (default {default:g}; '
+                                 'unstable gains are refused: docs/go_to_pose.md)')
     parser.add_argument('--start', default='',
                         help='start pose x,y,theta [m, m, rad] (default: 0,0,-pi for '
                              'go_to_pose, 0,0,0 otherwise)')
@@ -126,6 +138,9 @@ def split_ros_arguments(argv):
     return tokens[:start] + tokens[end:], tokens[start:end]
 
 
+GAIN_NAMES = ('k_rho', 'k_alpha', 'k_beta')
+
+
 def launch_style_to_options(argv):
     """
     Turn ``name:=value`` tokens into ``--name=value`` for argparse.
@@ -153,6 +168,7 @@ def check_options(options):
     for name in ('x', 'y', 'theta'):
         text = getattr(options, name)
         setattr(options, name, parse_number(text, f'{name}:={text}'))
+    check_gains(options)
     if options.start:
         parts = options.start.split(',')
         if len(parts) != 3:
@@ -171,6 +187,45 @@ def check_options(options):
     if not (math.isfinite(options.timeout) and options.timeout > 0.0):
         raise InputError(f'timeout:={options.timeout:g}: expected a wall-clock limit > 0 s '
                          'per scenario, e.g. timeout:=600')
+
+
+def check_gains(options):
+    """
+    Turn the gain arguments given into numbers in ``options.gains``; refuse unstable gains.
+
+    Raises InputError with the stability conditions (``PolarGains.check``) before any node
+    exists, and when gains are given without the go_to_pose scenario.
+    """
+    given = {name: getattr(options, name) for name in GAIN_NAMES
+             if getattr(options, name) is not None}
+    options.gains = {name: parse_number(text, f'{name}:={text}') for name, text in given.items()}
+    if not options.gains:
+        return
+    if 'go_to_pose' not in options.scenarios:
+        typed = ' '.join(f'{name}:={text}' for name, text in given.items())
+        raise InputError(f'{typed}: the gains are those of the go_to_pose scenario; run '
+                         f'p3dx_demo go_to_pose {typed}')
+    defaults = {'k_rho': DEFAULT_K_RHO, 'k_alpha': DEFAULT_K_ALPHA, 'k_beta': DEFAULT_K_BETA}
+    PolarGains(**{**defaults, **options.gains}).check()
+
+
+def unknown_argument_problem(parser, tokens):
+    """
+    Return the error line about the first ``name:=value`` that p3dx_demo does not take, or None.
+
+    The line names the closest argument it has, and says how a node's parameter is given.
+    """
+    # argparse keeps its options in _actions; --help lists the same names.
+    known = {option[2:] for action in parser._actions for option in action.option_strings
+             if option.startswith('--')} - {'help'}
+    for token in tokens:
+        name, separator, value = token.partition(':=')
+        if separator and not token.startswith('-') and name not in known:
+            closest = closest_name(name, known)
+            hint = f'did you mean {closest}:=?' if closest else 'see p3dx_demo --help'
+            return (f'{token}: p3dx_demo has no argument {name} ({hint}); a parameter of a '
+                    f'node is given as --ros-args -p {name}:={value}')
+    return None
 
 
 def ros_argument_problems(nodes, set_by_demo):
@@ -315,8 +370,9 @@ def _task_node(name, options, context, key_source, screen, parameters):
         return ProfileFollowerNode(context=context, parameter_overrides=parameters(
             profile=options.profile, use_sim_time=True))
     if name == 'go_to_pose':
+        # Only the gains given: the others stay go_to_pose's own, and --ros-args may set them.
         return GoToPoseNode(context=context, parameter_overrides=parameters(
-            goal=[options.x, options.y, options.theta], use_sim_time=True))
+            goal=[options.x, options.y, options.theta], use_sim_time=True, **options.gains))
     return TeleopKeyboardNode(
         key_source=key_source, screen=screen, context=context,
         parameter_overrides=parameters(speed=options.speed, use_sim_time=True))
@@ -497,7 +553,12 @@ def main(args=None, key_source=None):
     """
     argv = sys.argv if args is None else list(args)
     own_arguments, ros_arguments = split_ros_arguments(argv)
-    options = build_argument_parser().parse_args(launch_style_to_options(own_arguments))
+    parser = build_argument_parser()
+    problem = unknown_argument_problem(parser, own_arguments)
+    if problem is not None:
+        print(f'p3dx_demo: error: {problem}', file=sys.stderr)
+        return EXIT_USAGE
+    options = parser.parse_args(launch_style_to_options(own_arguments))
     try:
         check_options(options)
     except InputError as error:
