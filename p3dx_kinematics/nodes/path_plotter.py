@@ -33,7 +33,7 @@ import json
 import math
 import threading
 
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
@@ -333,6 +333,10 @@ class PathPlotterNode(Node):
         with self._lock:
             self._recording.set_simulator(config)
             self._version += 1
+        # The commands of the type the simulator takes (DDS keeps one type per topic in a
+        # process: a Twist subscription here would keep p3dx_demo's stamped simulator out).
+        self.bag_recorder.record(TwistStamped if config.get('cmd_vel_stamped') else Twist,
+                                 'cmd_vel', BAG_STREAM_QOS)
 
     def _on_goal(self, msg):
         position = msg.pose.position
@@ -538,15 +542,14 @@ def _record_bag_only_topics(recorder):
     Record the topics that a bag of the run holds and path_plotter does not read.
 
     The clock, the robot model and its TF (what Foxglove's 3D panel and rviz2 draw) and the
-    unsynchronised commands (teleop's ``cmd_vel``, ``wheel_cmd``; lockstep commands are in
-    the answers). Not ``goal_markers``: go_to_pose builds them for every sample while anyone
-    subscribes (about 160 us each, in the lockstep loop), and the goal and the ideal twin
-    are in the bag anyway, as ``goal_pose`` and ``ideal_odom``. Without tf2_msgs (the pip
-    route) there is no TF.
+    unsynchronised wheel commands ``wheel_cmd`` (``cmd_vel`` follows once the simulator's
+    config says its type; lockstep commands are in the answers). Not ``goal_markers``:
+    go_to_pose builds them for every sample while anyone subscribes (about 160 us each, in
+    the lockstep loop), and the goal and the ideal twin are in the bag anyway, as
+    ``goal_pose`` and ``ideal_odom``. Without tf2_msgs (the pip route) there is no TF.
     """
     recorder.record_clock(ClockMsg, BAG_STREAM_QOS)
     recorder.record(String, 'robot_description', LATCHED_QOS, latched=True)
-    recorder.record(Twist, 'cmd_vel', BAG_STREAM_QOS)
     recorder.record(Float64MultiArray, 'wheel_cmd', BAG_STREAM_QOS)
     try:
         from tf2_msgs.msg import TFMessage

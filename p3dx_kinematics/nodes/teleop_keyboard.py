@@ -20,7 +20,7 @@ import sys
 import termios
 import time
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.ros.messages import LATCHED_QOS
@@ -112,7 +112,8 @@ class TeleopKeyboardNode(Node):
     """
     Turn key presses from ``key_source`` into ``cmd_vel`` twists.
 
-    Publishes ``cmd_vel`` (geometry_msgs/Twist) at ``publish_rate`` while a motion is in
+    Publishes ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with ``stamped``) at
+    ``publish_rate`` while a motion is in
     force and one zero twist when it ends, and ``scenario_info`` (JSON, transient-local)
     with the current speed. Serves ``~/stop`` (std_srvs/Trigger): stop now, as Space does.
     Follows ``p3dx_sim/state`` (paused/stopped: motion keys ignored) and ``p3dx_sim/config``
@@ -148,7 +149,16 @@ class TeleopKeyboardNode(Node):
         self.add_on_set_parameters_callback(self._check_new_parameters)
         self.add_post_set_parameters_callback(self._apply_new_parameters)
 
-        self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
+        # As teleop_twist_keyboard: stamped for a diff_drive_controller (or a simulator with
+        # cmd_vel_stamped), stamped with the node clock (sim time) and frame_id.
+        self._stamped = declare_parameter(
+            self, 'stamped', False, 'publish cmd_vel as geometry_msgs/TwistStamped (stamped '
+            'with the node clock and frame_id) instead of Twist', read_only=True)
+        self._frame_id = declare_parameter(
+            self, 'frame_id', '', 'header.frame_id of the TwistStamped commands (stamped '
+            'true); empty by default, as teleop_twist_keyboard', read_only=True)
+        self._cmd_vel_publisher = self.create_publisher(
+            TwistStamped if self._stamped else Twist, 'cmd_vel', 10)
         self._scenario_publisher = self.create_publisher(String, 'scenario_info',
                                                          LATCHED_QOS)
         self._publish_scenario_info()
@@ -377,6 +387,10 @@ class TeleopKeyboardNode(Node):
         msg = Twist()
         msg.linear.x = float(linear_m_s)
         msg.angular.z = float(angular_rad_s)
+        if self._stamped:
+            msg = TwistStamped(twist=msg)
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = self._frame_id
         self._cmd_vel_publisher.publish(msg)
 
     def _publish_scenario_info(self):

@@ -3,7 +3,8 @@ The ``p3dx_sim`` node: runs ``P3dxPhysics`` and speaks ROS 2 (the V-REP stand-in
 
 Publishes ``/clock`` at every physics step and ``odom``, ``joint_states`` (and, with
 ``vrep_compat``, ``/pioneerPosition`` and ``/simulationTime``) at ``publish_rate`` in
-simulation time; subscribes ``cmd_vel``, ``wheel_cmd`` [left, right] (and ``/motorsVel``).
+simulation time; subscribes ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with
+``cmd_vel_stamped``), ``wheel_cmd`` [left, right] (and ``/motorsVel``).
 The transient-local ``p3dx_sim/config`` (std_msgs/String, JSON) says once what the run
 simulates: ``motor_model`` (``p3dx_sim.physics.motor_models``), step, rates and every physical
 parameter. ``p3dx_sim.ros.robot_state`` adds ``/tf`` with each odom sample, ``/tf_static`` and
@@ -37,7 +38,7 @@ import math
 import time
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
@@ -54,6 +55,7 @@ from p3dx_sim.ros.clock_guard import ClockGuard
 from p3dx_sim.ros.robot_state import declare_frame_parameters, RobotStatePublisher
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -132,7 +134,7 @@ class SimulatorNode(Node):
         self._config_pub.publish(String(data=json.dumps(self.config())))
         self._robot_state = RobotStatePublisher(self, self.frames, p3dx_model(
             self.geometry, self.physical_parameters, self.frames.base_frame))
-        self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
+        self._subscribe_cmd_vel()
         self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
         self._vrep_pose_pub = self._vrep_time_pub = None
         if self.vrep_compat:
@@ -189,8 +191,24 @@ class SimulatorNode(Node):
             'wheel_radius_m': self.geometry.wheel_radius_m,
             'wheel_separation_m': self.geometry.wheel_separation_m,
             'max_wheel_speed_rad_s': self.geometry.max_wheel_speed_rad_s,
+            'cmd_vel_stamped': self.cmd_vel_stamped,
             'physical_parameters': parameters,
         }
+
+    def _subscribe_cmd_vel(self):
+        """Subscribe ``cmd_vel``: Twist, or TwistStamped (``cmd_vel_stamped``) as diff_drive."""
+        command_type = TwistStamped if self.cmd_vel_stamped else Twist
+        try:
+            self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, 10)
+        except rclpy_implementation.RCLError as error:
+            # DDS keeps one type per topic in a process: p3dx_demo's own teleop_keyboard or
+            # go_to_pose publish Twist there.
+            other = 'Twist' if self.cmd_vel_stamped else 'TwistStamped'
+            raise InputError(
+                f'parameter cmd_vel_stamped {str(self.cmd_vel_stamped).lower()}: this process '
+                f'already has cmd_vel as geometry_msgs/{other} ({str(error).splitlines()[0]}); '
+                'run the simulator in a process of its own, or give teleop_keyboard the same '
+                'stamped') from None
 
     def _declare_parameters(self):
         defaults = DifferentialDriveGeometry()
@@ -228,6 +246,11 @@ class SimulatorNode(Node):
             self, 'lockstep_timeout', DEFAULT_LOCKSTEP_TIMEOUT_S,
             'Wall-clock wait [s] for the answer of a lockstep client before it is dropped',
             value_range=(0.01, 3600.0))
+        self.cmd_vel_stamped = declare_parameter(
+            self, 'cmd_vel_stamped', False,
+            'Take cmd_vel as geometry_msgs/TwistStamped (as diff_drive_controller in Jazzy; '
+            'teleop_keyboard and teleop_twist_keyboard: stamped:=true) instead of Twist',
+            read_only=True)
         self.vrep_compat = declare_parameter(
             self, 'vrep_compat', False,
             'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
@@ -471,7 +494,8 @@ class SimulatorNode(Node):
         self._last_command_time_s = self.sim_time_s
 
     def _on_cmd_vel(self, msg):
-        linear, angular = msg.linear.x, msg.angular.z
+        twist = msg.twist if self.cmd_vel_stamped else msg
+        linear, angular = twist.linear.x, twist.angular.z
         if not (math.isfinite(linear) and math.isfinite(angular)):
             self.get_logger().warning(
                 f'dropped a cmd_vel with non-finite values: linear.x={linear!r}, '
