@@ -30,7 +30,7 @@ REPORT_RUNS = $(foreach s,pose_calculator profile go_to_pose,$(REPORT_RESULTS)/$
 
 venv: $(STAMP)
 
-$(STAMP): requirements.txt setup.py package.xml
+$(STAMP): requirements.txt setup.py pyproject.toml package.xml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
