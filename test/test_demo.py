@@ -3,8 +3,8 @@
 import json
 import math
 
-import imageio_ffmpeg
 import numpy as np
+from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.apps import p3dx_demo as demo
 from p3dx_kinematics.teleop.keys import KEY_CTRL_C, KEY_UP
 import pytest
@@ -250,7 +250,7 @@ def test_video_true_writes_run_mp4_after_the_data_files_and_figures(tmp_path):
     data = [folder / f'go_to_pose_{kind}' for kind in
             ('trajectory.csv', 'metrics.json', 'trajectory.png', 'error.png')]
     assert all(path.stat().st_mtime_ns <= video_path.stat().st_mtime_ns for path in data)
-    meta = next(imageio_ffmpeg.read_frames(str(video_path)))
+    meta = next(imageio_ffmpeg().read_frames(str(video_path)))
     assert meta['codec'] == 'h264' and meta['size'] == (1280, 720)
     # 20 fps, real speed: the sim duration plus at most two frames.
     # the run, then its last frame held for 2 s

@@ -22,8 +22,7 @@ import subprocess
 import sys
 import time
 
-import imageio_ffmpeg
-import pypdf
+from optional_imports import imageio_ffmpeg, pypdf
 import pytest
 from ros_harness import latest_run
 
@@ -276,6 +275,7 @@ def test_the_launch_commands_end_by_themselves_or_on_ctrl_c(ros2_env, tmp_path):
 @pytest.mark.e2e
 def test_make_report_writes_the_pdf_the_markdown_and_three_videos(tmp_path):
     """The hand-in of issue 14: ``make report``, into a folder of the test's own."""
+    pdf_reader, video_reader = pypdf().PdfReader, imageio_ffmpeg().read_frames
     assert commands_of('report') == ['make report']
     if not (Path(sys.prefix) / '.installed').exists():
         pytest.skip("make report needs the Makefile's venv (make venv)")
@@ -285,14 +285,14 @@ def test_make_report_writes_the_pdf_the_markdown_and_three_videos(tmp_path):
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     report = tmp_path / 'report'
     markdown = (report / 'report.md').read_text()
-    text = ''.join(page.extract_text() for page in pypdf.PdfReader(report / 'report.pdf').pages)
+    text = ''.join(page.extract_text() for page in pdf_reader(report / 'report.pdf').pages)
     for heading in ('Point 1', 'Point 3', 'Point 4'):
         assert heading in markdown and heading in text, heading
     assert '10.1453' in text and 'k_rho=2' in text  # point 1's answer, point 4's gains
     for scenario in ('pose_calculator', 'profile', 'go_to_pose'):
         folder = latest_run(tmp_path, scenario)
         metrics = json.loads((folder / f'{scenario}_metrics.json').read_text())
-        meta = next(imageio_ffmpeg.read_frames(str(folder / 'run.mp4')))
+        meta = next(video_reader(str(folder / 'run.mp4')))
         assert meta['size'] == (1280, 720) and meta['codec'] == 'h264', scenario
         duration_s = metrics['sim_duration_s']
         # the run, then its last frame held for 2 s

@@ -3,8 +3,8 @@
 import json
 import math
 
-import imageio_ffmpeg
 import numpy as np
+from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.apps import p3dx_replay
 from p3dx_kinematics.handin import video
 from p3dx_kinematics.runs.saved_run import load_run
@@ -43,7 +43,7 @@ def straight_run(folder, duration_s=3.0, exact_only=False):
 
 def decoded_frames(path):
     """Return the frames of ``path`` as (H, W, 3) uint8 arrays, and the stream's meta."""
-    reader = imageio_ffmpeg.read_frames(str(path))
+    reader = imageio_ffmpeg().read_frames(str(path))
     meta = next(reader)
     width, height = meta['size']
     frames = [np.frombuffer(data, np.uint8).reshape(height, width, 3) for data in reader]

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 from handin_runs import go_to_pose_run, profile_run
+from optional_imports import pypdf
 from p3dx_kinematics.apps import pose_calculator
 from p3dx_kinematics.apps.p3dx_report import main
 from p3dx_kinematics.errors import InputError
@@ -14,7 +15,6 @@ from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Lin
                                                   Preformatted, Table, to_markdown)
 from p3dx_kinematics.handin.report_pdf import render_equation
 from p3dx_kinematics.handin.report_sections import read_sweep, stability_rows
-from pypdf import PdfReader
 import pytest
 
 REPOSITORY = Path(__file__).resolve().parent.parent
@@ -22,12 +22,12 @@ REPOSITORY = Path(__file__).resolve().parent.parent
 
 def pdf_text(path):
     """Return the text of every page of the PDF at ``path``."""
-    return [page.extract_text() for page in PdfReader(path).pages]
+    return [page.extract_text() for page in pypdf().PdfReader(path).pages]
 
 
 def outline_pages(path):
     """Return ``{title: page index}`` of the PDF's bookmarks (scenario sections)."""
-    reader = PdfReader(path)
+    reader = pypdf().PdfReader(path)
 
     def walk(items):
         for item in items:
@@ -191,7 +191,7 @@ def test_the_pdf_has_one_section_per_point_in_the_workshops_order(tmp_path, poin
         assert text[start].startswith(point)
     assert len(text) > starts[-1]
     # every run figure is embedded at its own pixel size
-    sizes = {image.image.size for page in PdfReader(pdf).pages for image in page.images}
+    sizes = {image.image.size for page in pypdf().PdfReader(pdf).pages for image in page.images}
     assert {(320, 200), (300, 150)} <= sizes
 
 

@@ -15,8 +15,8 @@ import subprocess
 import sys
 import time
 
-import imageio_ffmpeg
 import numpy as np
+from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.runs.folders import latest_run_folder
 import pytest
 from ros_harness import latest_run
@@ -214,6 +214,6 @@ def test_video_true_under_ros2_launch_writes_the_whole_video_before_the_launch_e
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     folder = latest_run(tmp_path, 'go_to_pose')
     metrics = json.loads((folder / 'go_to_pose_metrics.json').read_text())
-    meta = next(imageio_ffmpeg.read_frames(str(folder / 'run.mp4')))
+    meta = next(imageio_ffmpeg().read_frames(str(folder / 'run.mp4')))
     # the run, then its last frame held for 2 s
     assert metrics['sim_duration_s'] + 2.0 < meta['duration'] <= metrics['sim_duration_s'] + 2.1
