@@ -2,14 +2,35 @@
 Reading a bag in the tests with an independent reader: the mcap + mcap-ros2-support packages.
 
 They decode each message from the schema text stored in the file, so the tests share no
-code with the writer (rosbags) or with rclpy's message classes. The tests that use this
-module skip, with the reason, where those pip-only packages are missing.
+code with the writer (rosbags) or with rclpy's message classes. A test module of bags marks
+itself ``requires_bag_tools``: it skips, naming what is missing, where those pip packages
+are (never with a module-level ``pytest.importorskip``: launch_testing's pytest plugin
+imports every test module to look for a launch test, and a skip raised there ends the
+whole collection).
 """
 
+import importlib
 import math
 
 import pytest
 import yaml
+
+
+def _missing(*modules):
+    missing = []
+    for module in modules:
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            missing.append(module)
+    return missing
+
+
+MISSING_BAG_TOOLS = _missing('rosbags', 'mcap', 'mcap_ros2')
+requires_bag_tools = pytest.mark.skipif(
+    bool(MISSING_BAG_TOOLS),
+    reason=f'no {", ".join(MISSING_BAG_TOOLS)}: the bag writer and its test reader are pip '
+           'packages (pip install rosbags mcap mcap-ros2-support, see requirements.txt)')
 
 
 def readers():

@@ -32,10 +32,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from bag_reading import bag_metadata, counts, distinct_odom_poses, metadata_counts, \
-    read_bag, readers  # noqa: I100 - the test helpers after the package's imports
+    read_bag, requires_bag_tools  # noqa: I100 - the test helpers after the package's imports
 
-pytest.importorskip('rosbags', reason='the bag writer: pip install rosbags (requirements.txt)')
-readers()
+pytestmark = requires_bag_tools
 
 STEP_NS = 20_000_000
 GOAL = (2.0, 1.5, math.pi / 2)

@@ -18,10 +18,9 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 import yaml
 
-from bag_reading import bag_metadata as metadata, read_bag, readers  # noqa: I100
+from bag_reading import bag_metadata as metadata, read_bag, requires_bag_tools  # noqa: I100
 
-pytest.importorskip('rosbags', reason='the bag writer: pip install rosbags (requirements.txt)')
-readers()
+pytestmark = requires_bag_tools
 
 ODOM = 'nav_msgs/msg/Odometry'
 LATCHED = OfferedQos(history='unknown', depth=0, durability='transient_local')

@@ -101,8 +101,9 @@ def test_teleop_keyboard_publishes_plain_twist_by_default(ros_context):
 
 
 def test_the_bag_of_a_stamped_run_holds_the_twist_stamped_commands(ros_context, tmp_path):
-    pytest.importorskip('rosbags', reason='the bag writer: pip install rosbags')
-    from bag_reading import metadata_counts, read_bag
+    from bag_reading import metadata_counts, MISSING_BAG_TOOLS, read_bag
+    if MISSING_BAG_TOOLS:
+        pytest.skip(f'no {", ".join(MISSING_BAG_TOOLS)} (pip packages, requirements.txt)')
     from p3dx_kinematics.nodes.path_plotter import PathPlotterNode
 
     simulator = SimulatorNode(context=ros_context, parameter_overrides=[
