@@ -2,8 +2,9 @@
 One folder per run: ``<results_dir>/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/``.
 
 No run ever overwrites another: every run gets a folder of its own, named by the local
-wall-clock time of its first save (with ``-2``, ``-3`` ... when two runs start saving in the
-same second) and the optional ``run_name``. ``<results_dir>/<scenario>/latest`` is a
+wall-clock time at which it is first asked for (path_plotter: when the run's bag opens, or
+at its first save without a bag; with ``-2``, ``-3`` ... when two runs start in the same
+second) and the optional ``run_name``. ``<results_dir>/<scenario>/latest`` is a
 symbolic link to the newest run folder of the scenario, replaced atomically. The files
 inside keep their names (``<scenario>_trajectory.png`` ...), so a folder copied elsewhere
 still says what it holds. No rclpy.
