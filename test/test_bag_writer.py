@@ -12,7 +12,8 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.ros.messages import make_odometry
-from p3dx_kinematics.runs.bag_writer import BagWriter, INFINITE_NS, is_bag_folder, OfferedQos
+from p3dx_kinematics.runs.bag_writer import BagWriter, BagWriterThread, INFINITE_NS, \
+    is_bag_folder, OfferedQos
 import pytest
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
@@ -159,3 +160,37 @@ def test_an_odometry_bag_decodes_to_the_same_values_as_rclpy_sent(tmp_path):
     assert list(decoded.pose.covariance) == list(sent.pose.covariance)
     assert list(decoded.twist.covariance) == list(sent.twist.covariance)
     assert decoded.twist.twist.linear.x == sent.twist.twist.linear.x
+
+
+def test_the_bag_thread_writes_in_order_and_drain_waits_for_it(tmp_path):
+    errors = []
+    thread = BagWriterThread(errors.append)
+    data = serialize_message(odometry(0.5))
+    thread.start_bag(tmp_path / 'first', 0)
+    for index in range(1200):  # more than a batch: the thread wakes for it
+        thread.write('/odom', ODOM, [OfferedQos()] if index == 0 else None, data, index)
+    thread.close()
+    thread.start_bag(tmp_path / 'second', 1)
+    thread.write('/odom', ODOM, [], data, 7)
+    thread.drain()
+    assert thread.completed[0] == (tmp_path / 'first', {'/odom': 1200})
+    assert 1 not in thread.completed  # still open
+    thread.stop()
+    assert thread.completed[1] == (tmp_path / 'second', {'/odom': 1})
+    assert metadata(tmp_path / 'first')['message_count'] == 1200
+    assert [m.log_time_ns for m in read_bag(tmp_path / 'first')[2]] == list(range(1200))
+    assert errors == []
+
+
+def test_a_bag_the_thread_cannot_write_is_reported_once_and_the_next_one_works(tmp_path):
+    errors = []
+    thread = BagWriterThread(errors.append)
+    (tmp_path / 'taken').mkdir()
+    thread.start_bag(tmp_path / 'taken', 0)
+    thread.write('/odom', ODOM, [], serialize_message(odometry(0.0)), 0)
+    thread.start_bag(tmp_path / 'free', 1)
+    thread.write('/odom', ODOM, [], serialize_message(odometry(0.0)), 0)
+    thread.stop()
+    assert list(thread.failures) == [0] and 'exists' in thread.failures[0]
+    assert len(errors) == 1 and errors[0] == thread.failures[0]
+    assert thread.completed == {1: (tmp_path / 'free', {'/odom': 1})}

@@ -219,12 +219,12 @@ class PathPlotterNode(Node):
 
     # ---- subscriptions ------------------------------------------------------------------
 
-    def _on_odom(self, msg):
+    def _on_odom(self, msg, data):
         self._record_odom(msg)
         with self._lock:
             run_index, samples = self._run_index, len(self._recording.sim)
         # In the bag of the run that holds it, before the answer lets the simulator go on.
-        self.bag_recorder.write_sample('odom', msg, run_index, samples)
+        self.bag_recorder.write_sample('odom', data, run_index, samples)
         self.lockstep.answer(msg.header.stamp)
         self._save_if_complete()
 

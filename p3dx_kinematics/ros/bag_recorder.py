@@ -1,14 +1,13 @@
 """
 path_plotter's bag of each run: the CDR bytes of its topics, into the run folder's ``bag/``.
 
-Each topic has one subscription. A topic that only the bag reads is a ``raw=True``
-subscription, whose callback gets the CDR bytes as received, for the bag
-(``p3dx_kinematics.runs.bag_writer``) without any (de)serialisation; a topic that path_plotter
-also reads is an ordinary one, whose message is serialised again for the bag (cheaper than
-deserialising raw bytes in Python, and the same bytes). Topic names in the bag are the
-resolved ones, as in the ROS graph (``/robot1/odom`` in a namespace). A message's receive
-stamp is the node clock's time when it arrives: with ``use_sim_time`` (path_plotter) the
-last ``/clock``, as ``ros2 bag record --use-sim-time`` stamps.
+Each topic has one subscription, ``raw=True``: its callback gets the CDR bytes as they
+were received, which go into the bag (``p3dx_kinematics.runs.bag_writer``) as they are; a
+topic that path_plotter also reads is deserialised once from them for its callback. Topic
+names in the bag are the resolved ones, as in the ROS graph (``/robot1/odom`` in a
+namespace). A message's receive stamp is the node clock's time when it arrives: with
+``use_sim_time`` (path_plotter) the last ``/clock``, as ``ros2 bag record --use-sim-time``
+stamps.
 
 Which bag a message goes into: a run's bag opens at the run's second odom sample (a run of
 fewer than two samples is never saved) in the run's folder, and gets first the last message
@@ -28,7 +27,7 @@ import time
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.runs.bag_writer import BAG_FOLDER, BagWriterThread, OfferedQos
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message
 
 PENDING_LIMIT = 10000
 """Messages held at most between two bags (the oldest go first)."""
@@ -113,7 +112,7 @@ class BagRecorder:
         self._worker = None
         self._worker_completed = self._worker_failures = {}
         if self.enabled:
-            self._worker = BagWriterThread(serialize_message, self._on_worker_error)
+            self._worker = BagWriterThread(self._on_worker_error)
             self._worker_completed = self._worker.completed
             self._worker_failures = self._worker.failures
 
@@ -125,24 +124,28 @@ class BagRecorder:
 
         ``latched``: the topic is state (transient local) that each bag starts with. The
         message is in the bag before the callback runs, unless ``run_sample`` (odom): the
-        callback then records it with ``write_sample``, once it knows the message's run.
+        callback is then ``callback(msg, data)``, ``data`` the CDR bytes (None when not
+        recording), and it records them with ``write_sample`` once it knows their run.
         """
-        if not self.enabled or run_sample:
-            subscription = self._node.create_subscription(msg_type, topic, callback, qos)
-            if self.enabled:
-                self._topics[subscription.topic_name] = _Topic(
-                    subscription.topic_name, message_type_name(msg_type), latched)
-            return subscription
+        if not self.enabled:
+            if run_sample:
+                return self._node.create_subscription(
+                    msg_type, topic, lambda message: callback(message, None), qos)
+            return self._node.create_subscription(msg_type, topic, callback, qos)
         entry = _Topic(self._node.resolve_topic_name(topic), message_type_name(msg_type),
                        latched)
 
-        def on_message(message):
-            # Serialised again (in the bag thread), not taken raw and deserialised here: a
-            # raw take and deserialize_message cost more than a typed take (rclpy 7.1), and
-            # serialisation gives the same CDR bytes.
-            self._receive(entry, message)
+        def on_message(data):
+            # A raw take and deserialize_message cost about what a typed take does (rclpy
+            # 7.1), and the bag gets the bytes as they came.
+            message = deserialize_message(data, msg_type)
+            if run_sample:
+                callback(message, data)
+                return
+            self._receive(entry, data)
             callback(message)
-        entry.subscription = self._node.create_subscription(msg_type, topic, on_message, qos)
+        entry.subscription = self._node.create_subscription(msg_type, topic, on_message, qos,
+                                                            raw=True)
         self._topics[entry.name] = entry
         return entry.subscription
 
@@ -190,19 +193,19 @@ class BagRecorder:
 
     # ---- messages -----------------------------------------------------------------------
 
-    def write_sample(self, topic, message, run_index, run_samples):
+    def write_sample(self, topic, data, run_index, run_samples):
         """
-        Record an odom ``message`` of ``topic`` that run ``run_index`` holds as sample N.
+        Record the CDR bytes ``data`` of an odom message of ``topic``, sample N of a run.
 
-        ``run_samples`` is N: the run's bag opens at its second sample; a message of another
-        run than the open bag's closes that bag first. Does nothing when not recording.
+        ``run_index`` is the run that holds the sample, ``run_samples`` is N: the run's bag
+        opens at its second sample; a message of another run than the open bag's closes
+        that bag first. Does nothing when ``data`` is None (not recording).
         """
-        if self.enabled:
-            self._receive(self._topics[self.topic_name(topic)], message,
-                          (run_index, run_samples))
+        if data is not None:
+            self._receive(self._topics[self.topic_name(topic)], data, (run_index, run_samples))
 
-    def _receive(self, topic, message, run=None):
-        """Route ``message`` (CDR bytes or a message object) to the open bag, or hold it."""
+    def _receive(self, topic, data, run=None):
+        """Route the CDR bytes ``data`` of a message of ``topic`` to the open bag, or hold it."""
         receive_ns = self._clock_ns if self._sim_time else time.time_ns()
         with self._lock:
             if self._worker is None:
@@ -213,7 +216,7 @@ class BagRecorder:
                 self._pending.clear()
             self._last_receive_ns = receive_ns
             self._sequence += 1
-            entry = (self._sequence, topic, message, receive_ns)
+            entry = (self._sequence, topic, data, receive_ns)
             if topic.latched:
                 self._latched[topic.name] = entry
             if run is not None:
@@ -242,20 +245,20 @@ class BagRecorder:
         first_pending = self._pending[0][0] if self._pending else self._sequence + 1
         start_ns = self._pending[0][3] if self._pending else self._last_receive_ns
         # The latched state from before what is held (a previous run's), at this bag's start.
-        for sequence, topic, message, _ in sorted(self._latched.values(), key=lambda e: e[0]):
+        for sequence, topic, data, _ in sorted(self._latched.values(), key=lambda e: e[0]):
             if sequence < first_pending:
-                self._write((sequence, topic, message, start_ns))
+                self._write((sequence, topic, data, start_ns))
         while self._pending:
             self._write(self._pending.popleft())
 
     def _write(self, entry):
-        _, topic, message, receive_ns = entry
+        _, topic, data, receive_ns = entry
         offered = None
         if (topic.name, topic.type_name) not in self._announced:
             # The publishers' QoS, as ros2 bag record keeps it for ros2 bag play.
             self._announced.add((topic.name, topic.type_name))
             offered = offered_qos(self._node.get_publishers_info_by_topic(topic.name))
-        self._worker.write(topic.name, topic.type_name, offered, message, receive_ns)
+        self._worker.write(topic.name, topic.type_name, offered, data, receive_ns)
 
     def _fail(self, run_index, detail):
         message = f'the bag of run {run_index} is not complete: {detail}'

@@ -127,6 +127,7 @@ class BagWriter:
         from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 
         self.folder = Path(folder)
+        self._writer_error = WriterError
         self._connections = {}
         self.message_counts = {}
         self._closed = False
@@ -178,13 +179,14 @@ class BagWriter:
 
         The topic must have been announced with ``type_name``.
         """
-        from rosbags.rosbag2 import WriterError
-
         if receive_time_ns < 0:
             raise ValueError(f'receive time {receive_time_ns} ns: expected >= 0')
         connection = self._connections[(topic, type_name)]
-        with self._failing_as_input_error('cannot write to the bag', WriterError):
+        try:
             self._writer.write(connection, int(receive_time_ns), data)
+        except Exception:  # noqa: B902 - named below; the usual case pays no context manager
+            with self._failing_as_input_error('cannot write to the bag', self._writer_error):
+                raise
         self.message_counts[topic] += 1
 
     @property
@@ -214,7 +216,11 @@ class BagWriter:
 
 
 QUEUE_LIMIT = 20000
-"""Messages queued at most for the bag thread; a caller then waits (bounded memory)."""
+"""Items queued at most for the bag thread; a caller then waits (bounded memory)."""
+BATCH = 500
+"""Items that wake the bag thread at once; fewer wait at most FLUSH_PERIOD_S."""
+FLUSH_PERIOD_S = 0.2
+"""Longest wait [s, wall clock] of a queued item before the bag thread writes it."""
 
 
 class BagWriterThread:
@@ -223,10 +229,10 @@ class BagWriterThread:
 
     ``start_bag``, ``write`` and ``close`` only queue their work and return, so that encoding
     MCAP records and a slow disk never hold up the caller (a lockstep simulation): as
-    rosbag2's own recorder writes from a cache in a thread of its own. The queue holds at
-    most QUEUE_LIMIT items (the caller then waits: memory stays bounded). ``drain`` waits
-    until everything queued is done. A message is CDR bytes, or an object that
-    ``serialize(message)`` turns into CDR bytes in the thread.
+    rosbag2's own recorder writes from a cache in a thread of its own. The thread wakes for
+    BATCH items or after FLUSH_PERIOD_S, not for each message (every wake-up would be a
+    handover of Python's lock). At most QUEUE_LIMIT items wait (the caller then waits:
+    memory stays bounded); ``drain`` waits until everything queued so far is done.
 
     Each bag has a key (path_plotter: the run index): ``completed[key]`` is the folder and
     the message counts per topic of a completed bag, ``failures[key]`` the error line of a
@@ -234,13 +240,15 @@ class BagWriterThread:
     rest of that bag's messages are dropped.
     """
 
-    def __init__(self, serialize, on_error):
+    def __init__(self, on_error):
         """Start the thread (a daemon: a process that dies leaves its bag cut short)."""
-        import queue
+        import collections
 
-        self._serialize = serialize
         self._on_error = on_error
-        self._queue = queue.Queue(maxsize=QUEUE_LIMIT)
+        self._items = collections.deque()
+        self._wake = threading.Event()
+        self._progress = threading.Condition()
+        self._queued = self._done = 0
         self._bag = None
         self._key = None
         self.completed = {}
@@ -253,14 +261,14 @@ class BagWriterThread:
         """Queue: create the bag ``folder`` (closing the open one first)."""
         self._put(self._open, folder, key)
 
-    def write(self, topic, type_name, offered_qos, message, receive_time_ns):
+    def write(self, topic, type_name, offered_qos, data, receive_time_ns):
         """
-        Queue: append ``message`` (CDR bytes or a message object) of ``topic`` to the bag.
+        Queue: append the CDR bytes ``data`` of a message of ``topic`` to the bag.
 
         ``offered_qos`` (a list of OfferedQos) announces the topic if the bag has not got
         it yet; None when the caller knows the bag has it.
         """
-        self._put(self._write, topic, type_name, offered_qos, message, receive_time_ns)
+        self._put(self._write, topic, type_name, offered_qos, data, receive_time_ns)
 
     def close(self):
         """Queue: complete the open bag (summary, ``metadata.yaml``)."""
@@ -268,8 +276,12 @@ class BagWriterThread:
 
     def drain(self):
         """Wait until everything queued so far is done."""
-        if not self._stopped:
-            self._queue.join()
+        if self._stopped:
+            return
+        target = self._queued
+        self._wake.set()
+        with self._progress:
+            self._progress.wait_for(lambda: self._done >= target)
 
     def stop(self):
         """Complete the open bag, wait for it, and end the thread (idempotent)."""
@@ -278,24 +290,43 @@ class BagWriterThread:
         self.close()
         self._put(None)
         self._stopped = True
+        self._wake.set()
         self._thread.join()
 
     def _put(self, function, *arguments):
-        if not self._stopped:
-            self._queue.put((function, arguments))
+        if self._stopped:
+            return
+        if len(self._items) >= QUEUE_LIMIT:
+            self._wake.set()
+            with self._progress:
+                self._progress.wait_for(lambda: len(self._items) < QUEUE_LIMIT // 2)
+        self._items.append((function, arguments))
+        self._queued += 1
+        if len(self._items) == BATCH:
+            self._wake.set()
 
     def _run(self):
         preload_message_definitions()
         while True:
-            function, arguments = self._queue.get()
-            try:
+            self._wake.wait(FLUSH_PERIOD_S)
+            self._wake.clear()
+            done = 0
+            while self._items:
+                function, arguments = self._items.popleft()
+                done += 1
                 if function is None:
+                    self._finished(done)
                     return
-                function(*arguments)
-            except Exception as error:  # noqa: B902 - a failed bag must not end the thread
-                self._fail(f'{error!r}')
-            finally:
-                self._queue.task_done()
+                try:
+                    function(*arguments)
+                except Exception as error:  # noqa: B902 - a failed bag must not end the thread
+                    self._fail(f'{error!r}')
+            self._finished(done)
+
+    def _finished(self, count):
+        with self._progress:
+            self._done += count
+            self._progress.notify_all()
 
     def _open(self, folder, key):
         self._close()
@@ -305,11 +336,9 @@ class BagWriterThread:
         except InputError as error:
             self._fail(str(error))
 
-    def _write(self, topic, type_name, offered_qos, message, receive_time_ns):
+    def _write(self, topic, type_name, offered_qos, data, receive_time_ns):
         if self._bag is None:
             return
-        data = message if isinstance(message, (bytes, bytearray, memoryview)) \
-            else self._serialize(message)
         try:
             if not self._bag.has_topic(topic, type_name):
                 self._bag.add_topic(topic, type_name, offered_qos or ())
