@@ -163,7 +163,7 @@ def test_path_plotter_saves_the_run_when_the_simulator_is_stopped(
         assert 'Traceback' not in errors
     run = latest_run(results, 'teleop')
     assert {path.name for path in run.iterdir()} == {
-        'teleop_trajectory.png', 'teleop_trajectory.csv', 'teleop_metrics.json'}
+        'teleop_trajectory.png', 'teleop_trajectory.csv', 'teleop_metrics.json', 'bag'}
     metrics = json.loads((run / 'teleop_metrics.json').read_text())
     samples = np.genfromtxt(run / 'teleop_trajectory.csv', delimiter=',', skip_header=1)
     # Lockstep from time 0, 50 Hz odom, up to the stop.

@@ -31,28 +31,32 @@ def run(command, **kwargs):
 
 
 def test_python_311s_own_pip_installs_the_scripts_into_the_venv_bin(tmp_path):
-    # The base interpreter's ensurepip pip (23.2.1 for Python 3.11), not upgraded, with
-    # setuptools and wheel installed first: the combination that runs the legacy
-    # `setup.py develop` when a project has no pyproject.toml.
+    # The base interpreter's ensurepip pip (23.2.1 for Python 3.11), not upgraded, beside
+    # setuptools and wheel (this suite's pinned ones, seen through a .pth file: no network
+    # needed): the combination that runs the legacy `setup.py develop` when a project has
+    # no pyproject.toml.
     base_python = Path(sys.base_prefix) / 'bin' / f'python{sys.version_info[0]}'
     venv = tmp_path / 'venv'
     run([str(base_python), '-m', 'venv', str(venv)])
-    pip = [str(venv / 'bin' / 'python'), '-m', 'pip']
-    print(run(pip + ['--version']).stdout)
+    python = str(venv / 'bin' / 'python')
+    new_site = run([python, '-c', 'import sysconfig; print(sysconfig.get_paths()["purelib"])'])
+    (Path(new_site.stdout.strip()) / 'suite_packages.pth').write_text(
+        sysconfig.get_paths()['purelib'] + '\n')
+    print(run([python, '-m', 'pip', '--version']).stdout)
+    # The venv's own setuptools (ensurepip's) would come first: the pinned one instead.
+    run([python, '-m', 'pip', 'uninstall', '--quiet', '--yes', 'setuptools'])
+    versions = run([python, '-c', 'import setuptools, wheel; '
+                    'print(setuptools.__version__, wheel.__version__)']).stdout.split()
     pins = dict(line.split('==') for line in (ROOT / 'requirements.txt').read_text()
                 .splitlines() if line.startswith(('setuptools==', 'wheel==')))
-    run(pip + ['install', '--quiet', f'setuptools=={pins["setuptools"]}',
-               f'wheel=={pins["wheel"]}'])
-    run(pip + ['install', '--quiet', '--no-deps', '--no-build-isolation', '-e', str(ROOT)],
-        cwd=tmp_path)
+    assert versions == [pins['setuptools'], pins['wheel']]
+    run([python, '-m', 'pip', 'install', '--quiet', '--no-deps', '--no-build-isolation',
+         '--no-index', '-e', str(ROOT)], cwd=tmp_path)
     for name in console_scripts():
         assert os.access(venv / 'bin' / name, os.X_OK), name
     assert not (venv / 'lib' / 'p3dx_kinematics').exists()
-    # The script runs, with this suite's packages for the imports (--no-deps above).
-    site = sysconfig.get_paths()['purelib']
-    done = run([str(venv / 'bin' / 'pose_calculator'), '--help'],
-               env=dict(os.environ, PYTHONPATH=site))
-    assert 'pose_calculator' in done.stdout
+    # The script runs (the imports come from this suite's packages, through the .pth).
+    assert 'pose_calculator' in run([str(venv / 'bin' / 'pose_calculator'), '--help']).stdout
 
 
 @pytest.mark.parametrize('symlink', [False, True], ids=['install', 'symlink-install'])

@@ -324,4 +324,4 @@ def test_a_third_signal_to_path_plotter_stops_its_video_between_frames(tmp_path)
     run = latest_run(tmp_path, 'go_to_pose')
     assert {path.name for path in run.iterdir()} == {
         'go_to_pose_trajectory.csv', 'go_to_pose_metrics.json', 'go_to_pose_trajectory.png',
-        'go_to_pose_error.png', 'go_to_pose_controller.png'}
+        'go_to_pose_error.png', 'go_to_pose_controller.png', 'bag'}

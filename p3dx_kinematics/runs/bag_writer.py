@@ -231,8 +231,9 @@ class BagWriterThread:
     MCAP records and a slow disk never hold up the caller (a lockstep simulation): as
     rosbag2's own recorder writes from a cache in a thread of its own. The thread wakes for
     BATCH items or after FLUSH_PERIOD_S, not for each message (every wake-up would be a
-    handover of Python's lock). At most QUEUE_LIMIT items wait (the caller then waits:
-    memory stays bounded); ``drain`` waits until everything queued so far is done.
+    handover of Python's lock), and sleeps while nothing comes; it starts with the first
+    bag. At most QUEUE_LIMIT items wait (the caller then waits: memory stays bounded);
+    ``drain`` waits until everything queued so far is done.
 
     Each bag has a key (path_plotter: the run index): ``completed[key]`` is the folder and
     the message counts per topic of a completed bag, ``failures[key]`` the error line of a
@@ -241,12 +242,13 @@ class BagWriterThread:
     """
 
     def __init__(self, on_error):
-        """Start the thread (a daemon: a process that dies leaves its bag cut short)."""
+        """Get ready; the thread starts with the first bag (a daemon: see ``stop``)."""
         import collections
 
         self._on_error = on_error
         self._items = collections.deque()
         self._wake = threading.Event()
+        self._sleeping = False
         self._progress = threading.Condition()
         self._queued = self._done = 0
         self._bag = None
@@ -254,11 +256,13 @@ class BagWriterThread:
         self.completed = {}
         self.failures = {}
         self._stopped = False
-        self._thread = threading.Thread(target=self._run, name='bag_writer', daemon=True)
-        self._thread.start()
+        self._thread = None
 
     def start_bag(self, folder, key):
         """Queue: create the bag ``folder`` (closing the open one first)."""
+        if self._thread is None and not self._stopped:
+            self._thread = threading.Thread(target=self._run, name='bag_writer', daemon=True)
+            self._thread.start()
         self._put(self._open, folder, key)
 
     def write(self, topic, type_name, offered_qos, data, receive_time_ns):
@@ -276,7 +280,7 @@ class BagWriterThread:
 
     def drain(self):
         """Wait until everything queued so far is done."""
-        if self._stopped:
+        if self._stopped or self._thread is None:
             return
         target = self._queued
         self._wake.set()
@@ -284,17 +288,23 @@ class BagWriterThread:
             self._progress.wait_for(lambda: self._done >= target)
 
     def stop(self):
-        """Complete the open bag, wait for it, and end the thread (idempotent)."""
+        """
+        Complete the open bag, wait for it, and end the thread (idempotent).
+
+        A process that ends without it (killed) leaves its bag cut short: the thread is a
+        daemon, which does not keep the process alive.
+        """
         if self._stopped:
             return
-        self.close()
-        self._put(None)
+        if self._thread is not None:
+            self.close()
+            self._put(None)
+            self._wake.set()
+            self._thread.join()
         self._stopped = True
-        self._wake.set()
-        self._thread.join()
 
     def _put(self, function, *arguments):
-        if self._stopped:
+        if self._stopped or self._thread is None:
             return
         if len(self._items) >= QUEUE_LIMIT:
             self._wake.set()
@@ -302,12 +312,19 @@ class BagWriterThread:
                 self._progress.wait_for(lambda: len(self._items) < QUEUE_LIMIT // 2)
         self._items.append((function, arguments))
         self._queued += 1
-        if len(self._items) == BATCH:
+        if self._sleeping or len(self._items) == BATCH:
             self._wake.set()
 
     def _run(self):
         preload_message_definitions()
         while True:
+            if not self._items:
+                # Nothing to do: sleep until something comes (an idle node costs nothing).
+                self._sleeping = True
+                self._wake.wait()
+                self._sleeping = False
+                self._wake.clear()
+            # Then gather a batch: BATCH items, FLUSH_PERIOD_S, or a drain, whichever first.
             self._wake.wait(FLUSH_PERIOD_S)
             self._wake.clear()
             done = 0

@@ -37,7 +37,7 @@ from std_msgs.msg import String
 NAMESPACE = 'teleop_launch'
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-RESULTS = {'teleop_trajectory.png', 'teleop_trajectory.csv', 'teleop_metrics.json'}
+RESULTS = {'teleop_trajectory.png', 'teleop_trajectory.csv', 'teleop_metrics.json', 'bag'}
 
 
 def generate_test_description():
