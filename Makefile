@@ -86,6 +86,7 @@ bench: $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(BIN)/python bench/bench_live_window.py
 	$(BIN)/python bench/bench_replay.py
 	$(BIN)/python bench/bench_teleop_release.py
+	$(BIN)/python bench/bench_bag.py
 
 # Mutation testing of the core modules against their unit tests (about 7 min on 2 idle cores);
 # not part of `make test`. Kill rates: docs/testing.md.
