@@ -32,7 +32,7 @@ REPORT_OPTIONS = --results $(REPORT_RESULTS) --out $(REPORT_DIR) $(if $(FRESH),-
 
 venv: $(STAMP)
 
-$(STAMP): requirements.txt setup.py package.xml
+$(STAMP): requirements.txt setup.py pyproject.toml package.xml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
@@ -84,6 +84,7 @@ bench: $(STAMP)
 	QT_QPA_PLATFORM=offscreen $(BIN)/python bench/bench_live_window.py
 	$(BIN)/python bench/bench_replay.py
 	$(BIN)/python bench/bench_teleop_release.py
+	$(BIN)/python bench/bench_bag.py
 
 # Mutation testing of the core modules against their unit tests (about 7 min on 2 idle cores);
 # not part of `make test`. Kill rates: docs/testing.md.

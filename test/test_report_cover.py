@@ -1,12 +1,12 @@
 """The student's part of the report: the cover from report.yaml or options, their notes."""
 
 from handin_runs import profile_run, teleop_run, write_png
+from optional_imports import pypdf
 from p3dx_kinematics.apps.p3dx_report import main
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.cover import markdown_blocks, read_config
 from p3dx_kinematics.handin.report_blocks import (BulletList, Equation, Figure, Heading,
                                                   Paragraph, Preformatted)
-from pypdf import PdfReader
 import pytest
 
 REPORT_YAML = """\
@@ -20,7 +20,7 @@ notes: notes
 
 
 def pdf_text(path):
-    return '\n'.join(page.extract_text() for page in PdfReader(path).pages)
+    return '\n'.join(page.extract_text() for page in pypdf().PdfReader(path).pages)
 
 
 @pytest.fixture
@@ -39,7 +39,7 @@ def results(tmp_path):
 def test_the_cover_comes_from_the_report_yaml_beside_the_runs(results):
     out = results / 'report'
     assert main([str(results / 'profile' / '20261215-100000'), '--out', str(out)]) == 0
-    first = PdfReader(out / 'report.pdf').pages[0].extract_text()
+    first = pypdf().PdfReader(out / 'report.pdf').pages[0].extract_text()
     for field in ('Cinemática del P3-DX', 'Curso: Robótica (IELE 3338)',
                   'Autores: Ana Pérez, Luis Gómez', 'Grupo: 7', 'Fecha: 12 de marzo de 2019'):
         assert field in first
@@ -56,7 +56,7 @@ def test_options_win_over_the_report_yaml(results):
     out = results / 'report'
     assert main([str(results / 'profile' / '20261215-100000'), '--out', str(out),
                  '--author', 'Eva Ruiz', '--author', 'Juan Díaz', '--group', '3']) == 0
-    first = PdfReader(out / 'report.pdf').pages[0].extract_text()
+    first = pypdf().PdfReader(out / 'report.pdf').pages[0].extract_text()
     assert 'Autores: Eva Ruiz, Juan Díaz' in first and 'Grupo: 3' in first
     assert 'Curso: Robótica (IELE 3338)' in first  # not given: from the file
 
@@ -126,5 +126,5 @@ def test_a_config_named_on_the_command_line_is_used(tmp_path):
     config.write_text('title: Otro título\nlang: en\n')
     out = tmp_path / 'report'
     assert main([str(run), '--out', str(out), '--config', str(config)]) == 0
-    first = PdfReader(out / 'report.pdf').pages[0].extract_text()
+    first = pypdf().PdfReader(out / 'report.pdf').pages[0].extract_text()
     assert 'Otro título' in first and 'Course:' in first  # lang: en from the file

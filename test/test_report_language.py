@@ -6,6 +6,7 @@ import re
 from babel.messages.extract import extract_from_dir
 from babel.messages.pofile import read_po
 from handin_runs import go_to_pose_run, profile_run, teleop_run
+from optional_imports import pypdf
 from p3dx_kinematics.apps import pose_calculator
 from p3dx_kinematics.apps.p3dx_report import main
 from p3dx_kinematics.handin import language
@@ -15,7 +16,6 @@ from p3dx_kinematics.handin.report_blocks import Heading
 from p3dx_kinematics.handin.report_sections import ReportContext, USER_ENDINGS
 from p3dx_kinematics.runs.recording import ENDED_BY_USER_REASONS
 from p3dx_kinematics.runs.saved_run import load_run
-from pypdf import PdfReader
 import pytest
 
 PACKAGE = Path(language.__file__).resolve().parent.parent
@@ -104,7 +104,7 @@ def english_headings(folders, out_dir):
 
 
 def pdf_lines(path):
-    return [line.strip() for page in PdfReader(path).pages
+    return [line.strip() for page in pypdf().PdfReader(path).pages
             for line in page.extract_text().splitlines()]
 
 

@@ -3,8 +3,8 @@
 import re
 
 from handin_runs import go_to_pose_run, profile_run, teleop_run
+from optional_imports import pypdf
 from p3dx_kinematics.apps import workshop_report
-from pypdf import PdfReader
 import pytest
 
 
@@ -28,7 +28,7 @@ def test_runs_named_are_the_ones_reported(tmp_path, capsys):
     assert workshop_report.main(['--results', str(tmp_path), '--out', str(out),
                                  '--runs', f'{one} {other}', '--lang', 'en']) == 0
     assert 'make report: the runs given' in capsys.readouterr().out
-    text = PdfReader(out / 'report.pdf').pages[0].extract_text()
+    text = pypdf().PdfReader(out / 'report.pdf').pages[0].extract_text()
     assert '../go_to_pose/a' in text and '../profile/b' in text
 
 
@@ -85,7 +85,7 @@ def test_make_report_after_a_students_own_runs_is_their_spanish_report(tmp_path)
     pdf = results / 'report' / 'report.pdf'
     lines = pdf_lines(pdf)
     text = '\n'.join(lines)
-    first = PdfReader(pdf).pages[0].extract_text()
+    first = pypdf().PdfReader(pdf).pages[0].extract_text()
     for field in ('Taller 2 del grupo 4', 'Curso: Robótica móvil 2026-1',
                   'Autores: Ana Pérez, Luis Gómez', 'Grupo: 4'):
         assert field in first
