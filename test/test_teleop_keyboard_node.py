@@ -252,10 +252,12 @@ def test_invalid_launch_speed_is_an_input_error(ros_context, speed):
 
 def test_scenario_info_names_the_scenario_and_speed(rig):
     _, _, driver, _, _ = rig(speed=0.5)
-    assert driver.infos[-1] == {
-        'scenario': 'teleop', 'title': 'speed 0.50 m/s',
-        'metrics': {'speed_m_s': 0.5, 'min_speed_m_s': 0.5, 'max_speed_m_s': 0.5,
-                    'key_timeout_s': 0.6}}
+    info = driver.infos[-1]
+    assert (info['scenario'], info['title']) == ('teleop', 'speed 0.50 m/s')
+    assert info['metrics'] == {'speed_m_s': 0.5, 'min_speed_m_s': 0.5, 'max_speed_m_s': 0.5,
+                               'key_timeout_s': 0.6}
+    # teleop never ends a run itself: it gives no final word, and no events yet.
+    assert 'final' not in info and info['events'] == []
 
 
 def test_ctrl_c_stops_the_robot_and_finishes(rig):

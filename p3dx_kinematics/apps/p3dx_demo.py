@@ -283,8 +283,15 @@ class Scenario:
             return (len(self.plotter.saved_runs) > self._saves_at_quit
                     or bool(self.plotter.failed_saves) or not self.plotter.has_unsaved_data
                     or time.monotonic() - self._quit_at > SAVE_WAIT_AFTER_QUIT_S)
-        # A failed task (e.g. the sim was reset) does not stop the sim: save on destroy.
-        return task_done and (self.results_written() or self.task.exit_code != EXIT_OK)
+        if not task_done or self.results_written():
+            return task_done
+        if self.task.exit_code == EXIT_OK:
+            return False
+        # A failed task (the sim stopped or reset by the user, a timeout without a stop):
+        # its final word, which says why (``aborted``), must reach path_plotter before the
+        # run is saved, as in separate processes; the simulation then ends with it.
+        self.simulator.stop_run()
+        return self.plotter.final_infos > 0 and not self.plotter.holding_run
 
     def exit_code(self):
         """Return 0 when the task succeeded and the results were written."""

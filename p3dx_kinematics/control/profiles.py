@@ -109,10 +109,7 @@ class WheelSpeedProfile:
 
         Times are absolute [s]; the profile starts at ``start_time_s``.
         """
-        switches = self.switch_times(start_time_s)
-        if time_s < switches[0] or time_s >= switches[-1]:
-            return None
-        return bisect.bisect_right(switches, time_s) - 1
+        return segment_index_in(self.switch_times(start_time_s), time_s)
 
     def segment_at(self, time_s, start_time_s=0.0):
         """Return the ProfileSegment in force at ``time_s`` [s], or None outside the profile."""
@@ -136,6 +133,18 @@ class WheelSpeedProfile:
             history.set_wheel_speeds(switch_s, segment.right_rad_s, segment.left_rad_s)
         history.set_wheel_speeds(switches[-1], 0.0, 0.0)
         return history
+
+
+def segment_index_in(switch_times_s, time_s):
+    """
+    Return the index of the segment in force at ``time_s``, or None before or after.
+
+    ``switch_times_s`` are ``WheelSpeedProfile.switch_times()``: the segments' absolute start
+    times [s], then the profile's end. A binary search: a call costs O(log n) for n segments.
+    """
+    if time_s < switch_times_s[0] or time_s >= switch_times_s[-1]:
+        return None
+    return bisect.bisect_right(switch_times_s, time_s) - 1
 
 
 def parse_profile(text, source='<string>', max_wheel_speed_rad_s=P3DX_MAX_WHEEL_SPEED_RAD_S):

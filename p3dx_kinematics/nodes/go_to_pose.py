@@ -25,7 +25,6 @@ Usage: ``go_to_pose [x y theta] [--ros-args -p k_rho:=1.0 ...]``; three position
 override the ``goal`` parameter.
 """
 
-import json
 import math
 import sys
 
@@ -50,6 +49,7 @@ from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odome
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
+from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -116,7 +116,8 @@ class GoToPoseNode(Node):
         self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
-        self._info_pub = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
+        self._info = ScenarioInfoPublisher(self, SCENARIO,
+                                           exact_label=IDEAL_MODEL_LABELS[self._ideal_model])
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self._odom_sub = self.create_subscription(
             Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
@@ -132,7 +133,6 @@ class GoToPoseNode(Node):
 
         self.history = None
         self.twin = None
-        self._events = []
         self.start_time_s = None
         self.start_pose = None
         self.last_command = None
@@ -291,10 +291,9 @@ class GoToPoseNode(Node):
                 f'max speed {self._max_linear_speed:g} m/s')
 
     def _publish_scenario_info(self, metrics, final=False):
-        info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics,
-                'final': final, 'exact_label': IDEAL_MODEL_LABELS[self._ideal_model],
-                'events': list(self._events)}
-        self._info_pub.publish(String(data=json.dumps(info)))
+        # It speaks at the last sample handled: a word that crosses a sim reset still goes
+        # to the run it is about.
+        self._info.publish(self._title(), metrics, final=final, t_s=self._last_stamp_s)
 
     def _publish_goal_pose(self):
         msg = PoseStamped()
@@ -334,7 +333,8 @@ class GoToPoseNode(Node):
         elif stamp_s < self._last_stamp_s:
             if self.result is None:
                 self._abort(f'the simulation was reset (sim time went back from '
-                            f'{self._last_stamp_s:.3f} s to {stamp_s:.3f} s)', stamp_s)
+                            f'{self._last_stamp_s:.3f} s to {stamp_s:.3f} s)',
+                            self._last_stamp_s)
             return
         repeated = stamp_s == self._last_stamp_s
         self._last_stamp_s = stamp_s
@@ -463,8 +463,7 @@ class GoToPoseNode(Node):
                 label = 'approach, driving ' + ('backwards' if command.reverse else 'forwards')
             else:
                 label = 'at the goal position: turn in place to the goal heading'
-            self._events.append({'t_s': stamp_s, 'label': label})
-            self._publish_scenario_info({})
+            self._info.add_event(stamp_s, label)
 
     def _finish(self, stamp, stamp_s, pose, reached):
         """

@@ -17,12 +17,21 @@ and the scenario node's final ``scenario_info`` is in, it writes
 ``run.mp4``: ``p3dx_kinematics.handin.video``),
 ``results_dir/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (``p3dx_kinematics.runs.folders``;
 ``results_dir/<scenario>/latest`` points at the newest); on shutdown (Ctrl-C, SIGTERM) it
-saves what it has. A run of fewer than two samples is never saved.
+saves what it has. A run of a single sample is saved only when the scenario's final word
+came with it (a goal reached where the robot stands): it is then the whole run.
 
 An odom stamp older than the run's last one (a sim reset) starts a new run; the old run,
-if it has unsaved data, is saved first; the new run gets a folder of its own.
-ideal_odom samples that go back in time before that first odom of the new run are held
-and handed to the new run; stamps repeated within a stream are ignored.
+if it has unsaved data, is saved first (once the final word of its scenario node, which
+says how the reset ended it, is in: at most ``COMPLETE_WAIT_LIMIT_S`` later); the new run
+gets a folder of its own. ideal_odom samples that go back in time before that first odom
+of the new run are held and handed to the new run; stamps repeated within a stream are
+ignored. Each ``scenario_info`` (``p3dx_kinematics.ros.scenario_info``) goes to the run it
+speaks of (its ``t_s``), and brings only the events since the one before.
+
+The odom stamps come at the simulator's fixed period: a step of more than 1.5 periods
+between two of them is a gap in the record (samples lost on the way, e.g. while this node
+was stopped by SIGSTOP). Each gap is logged as a warning when it is seen and listed in the
+metrics (``gaps``: ``from_s``, ``to_s``, ``missing_samples``; ``missing_samples`` in all).
 
 With ``show`` true, the main thread runs the Qt event loop of the live windows and rclpy
 spins in a background thread; data cross over under a lock, as a copied snapshot.
@@ -45,8 +54,10 @@ from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quater
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, run_node, spin_in_slices, with_sim_time_default
+from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
+    SCENARIO_INFO_QOS
 from p3dx_kinematics.runs.folders import RunFolders
-from p3dx_kinematics.runs.recording import RunRecording
+from p3dx_kinematics.runs.recording import RunRecording, sample_gap
 from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -62,6 +73,12 @@ COMPLETE_WAIT_LIMIT_S = 5.0
 COMPLETE_CHECK_PERIOD_S = 0.05
 # ideal_odom samples older than the run's last one, held for the run after a reset.
 MAX_PENDING_EXACT = 10000
+# A scenario_info that speaks of a sim time this much [s] before the run's last sample is
+# about the run after a reset that this node has not seen yet (a node's clock lags the odom
+# stamps by a sample or two, never by a second).
+NEXT_RUN_MARGIN_S = 1.0
+# Same-stamp tolerance [s]: sim-time stamps are whole nanoseconds.
+STAMP_TOLERANCE_S = 1e-9
 
 # Reliable, with a deep queue that keeps every sample when the executor is briefly busy
 # (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
@@ -146,6 +163,14 @@ class PathPlotterNode(Node):
         self.sim_state = None
         self._lock = threading.Lock()
         self._recording = RunRecording(self.scenario)
+        # A run ended by a sim reset before its scenario's final word: (index, recording,
+        # version), saved when the word comes (or COMPLETE_WAIT_LIMIT_S later).
+        self._held = None
+        self._held_at = None
+        self._pending_info = []
+        self._events_of = None
+        self._events_expected = 0
+        self.final_infos = 0
         self._pending_exact = []
         self._run_index = 0
         self._version = 0
@@ -159,7 +184,8 @@ class PathPlotterNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         self.create_subscription(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
-        self.create_subscription(String, 'scenario_info', self._on_scenario_info, LATCHED_QOS)
+        self.create_subscription(String, 'scenario_info', self._on_scenario_info,
+                                 SCENARIO_INFO_QOS)
         self.create_subscription(String, 'p3dx_sim/config', self._on_simulator_config,
                                  LATCHED_QOS)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS)
@@ -217,29 +243,74 @@ class PathPlotterNode(Node):
             self.get_logger().warning(f'odom at {time_s:.3f} s: non-finite pose, ignored',
                                       throttle_duration_sec=5.0)
             return
-        previous_run = None
+        ended_run = gap = None
         with self._lock:
             last = self._recording.sim.last_time_s
             if last is not None and time_s < last:
-                if self._dirty_locked():
-                    previous_run = (self._run_index, self._recording, self._version)
-                self._recording = self._recording.new_run()
-                self._run_index += 1
-                self._version = self._saved_version = 0
-                for pending_time_s, pending_pose in self._pending_exact:
-                    self._recording.add_exact_pose(pending_time_s, pending_pose)
-                self._pending_exact = []
-                self._cancel_save_timer()
-                self._stopped_at = None
-                self.get_logger().info(
-                    f'odom time went back from {last:.3f} s to {time_s:.3f} s (sim reset): '
-                    f'run {self._run_index} starts')
+                ended_run = self._start_next_run_locked(last, time_s)
+            elif last is not None and self._odom_period_s() is not None:
+                gap = sample_gap(last, time_s, self._odom_period_s())
             if self._recording.add_sim_pose(time_s, pose):
                 twist = msg.twist.twist
                 self._recording.sim_twists.add(time_s, twist.linear.x, twist.angular.z)
                 self._version += 1
-        if previous_run is not None:
-            self._save(*previous_run, reason='reset')
+        if gap is not None:
+            self.get_logger().warning(
+                f'odom samples lost: none between t={gap["from_s"]:.3f} s and '
+                f't={gap["to_s"]:.3f} s ({gap["missing_samples"]} missing): the record of '
+                f'run {self._run_index} has a gap (metrics "gaps")')
+        if ended_run is not None:
+            self._end_run(ended_run)
+
+    def _odom_period_s(self):
+        """Return the simulator's odom period [s] (its p3dx_sim/config), or None."""
+        rate = (self._recording.simulator or {}).get('publish_rate_hz')
+        return 1.0 / rate if isinstance(rate, (int, float)) and rate > 0 else None
+
+    def _start_next_run_locked(self, last_s, time_s):
+        """Begin the run after a sim reset; return the run that ended, if it has unsaved data."""
+        ended = (self._run_index, self._recording, self._version) if self._dirty_locked() \
+            else None
+        self._recording = self._recording.new_run()
+        self._run_index += 1
+        self._version = self._saved_version = 0
+        for pending_time_s, pending_pose in self._pending_exact:
+            self._recording.add_exact_pose(pending_time_s, pending_pose)
+        self._pending_exact = []
+        for info, events, missing in self._pending_info:
+            self._apply_info_locked(self._recording, info, events, missing)
+            self._version += 1
+        self._pending_info = []
+        self._cancel_save_timer()
+        self._stopped_at = None
+        self.get_logger().info(
+            f'odom time went back from {last_s:.3f} s to {time_s:.3f} s (sim reset): '
+            f'run {self._run_index} starts')
+        return ended
+
+    def _end_run(self, ended):
+        """
+        Save a run that a sim reset ended, or hold it until its scenario's final word.
+
+        A scenario node that gives a final word (``final`` false until then) sees the
+        reset too and says how its run ended; that word may come just after the reset.
+        """
+        if ended[1].final is not False:
+            self._save_if_worth(*ended, reason='reset')
+            if self._held is not None:
+                self._schedule_save()
+            return
+        with self._lock:
+            older, self._held = self._held, ended
+            self._held_at = self._steady_clock.now()
+        if older is not None:
+            self._save_if_worth(*older, reason='reset')
+        self._schedule_save()
+
+    @property
+    def holding_run(self):
+        """Return whether a run ended by a sim reset waits for its scenario's final word."""
+        return self._held is not None
 
     def _on_joint_states(self, msg):
         speeds = dict(zip(msg.name, msg.velocity))
@@ -280,29 +351,82 @@ class PathPlotterNode(Node):
 
     def _on_scenario_info(self, msg):
         try:
-            info = json.loads(msg.data)
-            if not isinstance(info, dict):
-                raise ValueError('not a JSON object')
-            metrics = info.get('metrics', {})
-            if not isinstance(metrics, dict):
-                raise ValueError('"metrics" is not a JSON object')
-            events = info.get('events')
-            if events is not None:
-                events = [(float(event['t_s']), str(event['label'])) for event in events]
-        except (ValueError, TypeError, KeyError) as error:
+            info = decode_scenario_info(msg.data)
+        except ValueError as error:
             self.get_logger().warning(f'scenario_info ignored ({error}): {msg.data[:200]!r}')
             return
-        scenario = info.get('scenario')
-        if scenario is not None and scenario != self.scenario:
+        if info.scenario is not None and info.scenario != self.scenario:
             self.get_logger().warning(
-                f'scenario_info is about {scenario!r} but parameter scenario is '
+                f'scenario_info is about {info.scenario!r} but parameter scenario is '
                 f'{self.scenario!r}; files keep the prefix {self.scenario!r}')
+        held_complete = None
         with self._lock:
-            self._recording.set_info(title=info.get('title'), metrics=metrics,
-                                     final=info.get('final'),
-                                     exact_label=info.get('exact_label'), events=events)
-            self._version += 1
+            events, missing = self._fresh_events_locked(info)
+            target = self._info_target_locked(info)
+            if target == 'next':
+                self._pending_info.append((info, events, missing))
+            elif target == 'held':
+                self._apply_info_locked(self._held[1], info, events, missing)
+                if self._held[1].final:
+                    held_complete, self._held = self._held, None
+            else:
+                self._apply_info_locked(self._recording, info, events, missing)
+                self._version += 1
+            if info.final:
+                self.final_infos += 1
+        if missing:
+            self.get_logger().warning(
+                f'{missing} scenario event(s) lost before this scenario_info (metrics '
+                '"missing_events")')
+        if held_complete is not None:
+            self._save_if_worth(*held_complete, reason='reset')
         self._save_if_complete()
+
+    def _fresh_events_locked(self, info):
+        """
+        Return ``(events not seen before, how many were lost before them)`` of ``info``.
+
+        Each publisher (``events_of``) numbers its events (``events_from``): a repeated
+        message adds nothing, one after a lost message says how many were lost. A message
+        of the whole list (no ``events_from``) replaces the list; it is returned as is.
+        """
+        if info.events_from is None:
+            return info.events, 0
+        if info.events_of != self._events_of:
+            self._events_of, self._events_expected = info.events_of, 0
+        missing = max(0, info.events_from - self._events_expected)
+        seen = max(0, self._events_expected - info.events_from)
+        self._events_expected = max(self._events_expected, info.events_from + len(info.events))
+        return info.events[seen:], missing
+
+    def _info_target_locked(self, info):
+        """
+        Return which run ``info`` is about, by its ``t_s``: ``current``, ``held`` or ``next``.
+
+        A word later than the current run's last sample and near the end of a held run
+        (one that a reset ended) is the held run's final word; one that speaks of a time
+        well before the current run's last sample comes from after a reset not seen yet.
+        """
+        last_s = self._recording.sim.last_time_s
+        if info.t_s is None or last_s is None:
+            return 'current'
+        if self._held is not None and info.t_s > last_s + STAMP_TOLERANCE_S \
+                and info.t_s >= self._held[1].sim.last_time_s - NEXT_RUN_MARGIN_S:
+            return 'held'
+        if info.t_s < last_s - NEXT_RUN_MARGIN_S:
+            return 'next'
+        return 'current'
+
+    @staticmethod
+    def _apply_info_locked(recording, info, events, missing):
+        """Put what ``info`` says (and its fresh ``events``) into ``recording``."""
+        whole_list = info.events_from is None
+        recording.set_info(title=info.title, metrics=info.metrics, final=info.final,
+                           exact_label=info.exact_label,
+                           events=events if whole_list else None)
+        if not whole_list:
+            recording.add_events(events)
+        recording.missing_events += missing
 
     def _on_simulator_config(self, msg):
         try:
@@ -313,8 +437,9 @@ class PathPlotterNode(Node):
             self.get_logger().warning(f'p3dx_sim/config ignored ({error}): {msg.data[:200]!r}')
             return
         with self._lock:
-            self._recording.set_simulator(config)
-            self._version += 1
+            if config != self._recording.simulator:
+                self._recording.set_simulator(config)
+                self._version += 1
 
     def _on_goal(self, msg):
         position = msg.pose.position
@@ -322,8 +447,9 @@ class PathPlotterNode(Node):
         if not all(math.isfinite(v) for v in goal):
             return
         with self._lock:
-            self._recording.set_goal(goal)
-            self._version += 1
+            if self._recording.goal != list(goal):
+                self._recording.set_goal(goal)
+                self._version += 1
 
     # ---- saving -------------------------------------------------------------------------
 
@@ -347,7 +473,8 @@ class PathPlotterNode(Node):
             return
         self._stopped_at = None
         with self._lock:
-            self._cancel_save_timer()
+            if self._held is None:
+                self._cancel_save_timer()
         self.save_current_run(reason='stopped')
 
     def _schedule_save(self):
@@ -364,41 +491,59 @@ class PathPlotterNode(Node):
             self._save_timer = None
 
     def _on_save_timer(self):
-        if self._stopped_at is None:
-            with self._lock:
+        held = None
+        with self._lock:
+            if self._held is not None and self._waited_s(self._held_at) >= COMPLETE_WAIT_LIMIT_S:
+                held, self._held = self._held, None
+            if self._stopped_at is None and self._held is None:
                 self._cancel_save_timer()
+        if held is not None:
+            self.get_logger().warning(
+                f'run {held[0]} was ended by a sim reset and its scenario gave no final word '
+                f'within {COMPLETE_WAIT_LIMIT_S:g} s: saving it as it is')
+            self._save_if_worth(*held, reason='reset')
+        if self._stopped_at is None:
             return
-        waited_s = (self._steady_clock.now() - self._stopped_at).nanoseconds * 1e-9
-        if waited_s < COMPLETE_WAIT_LIMIT_S:
+        if self._waited_s(self._stopped_at) < COMPLETE_WAIT_LIMIT_S:
             self._save_if_complete()
             return
         with self._lock:
             missing = self._missing_for_save()
-            self._cancel_save_timer()
+            if self._held is None:
+                self._cancel_save_timer()
         self._stopped_at = None
         self.get_logger().warning(
             f'simulation stopped {COMPLETE_WAIT_LIMIT_S:g} s ago, still no '
             f'{" and no ".join(missing)}: saving the run as it is')
         self.save_current_run(reason='stopped')
 
+    def _waited_s(self, since):
+        """Return the wall-clock time [s] since ``since`` (a steady-clock Time)."""
+        return (self._steady_clock.now() - since).nanoseconds * 1e-9
+
     def save_current_run(self, reason='request'):
         """
         Save the current run if it has unsaved data; return the SavedRun or None.
 
-        A run after a reset that holds a single sample is not saved: it would replace the
-        files of the run before it with an empty plot.
+        A run of a single sample is saved only when its scenario's final word says it is
+        the whole run (a goal reached where the robot starts); otherwise it is a sample
+        after a reset, and its files would replace those of the run before it.
         """
         with self._lock:
             if not self._dirty_locked():
                 return None
-            if len(self._recording.sim) < 2:
-                kept = (f' (the files keep run {self._run_index - 1})' if self._run_index
-                        else '')
-                self.get_logger().info(
-                    f'run {self._run_index} has a single sample: not saved{kept}')
-                return None
             run = (self._run_index, self._recording.copy(), self._version)
-        return self._save(*run, reason=reason)
+        return self._save_if_worth(*run, reason=reason)
+
+    def _save_if_worth(self, run_index, recording, version, reason):
+        """Save a run (``_save``) unless it is a lone sample without a final word."""
+        if len(recording.sim) < 2 and not recording.final:
+            kept = f' (the files keep run {run_index - 1})' if run_index else ''
+            self.get_logger().info(
+                f'run {run_index} has a single sample and no final word of its scenario: '
+                f'not saved{kept}')
+            return None
+        return self._save(run_index, recording, version, reason)
 
     def _save(self, run_index, recording, version, reason):
         try:
@@ -489,8 +634,11 @@ class PathPlotterNode(Node):
         self._shut_down = True
         with self._lock:
             self._cancel_save_timer()
+            held, self._held = self._held, None
         if self.context.ok():
             self.lockstep.leave()
+        if held is not None:
+            self._save_if_worth(*held, reason='reset')
         self.save_current_run(reason='shutdown')
 
 

@@ -25,11 +25,10 @@ Usage: ``profile_follower [profile] [--ros-args -p command_rate:=50.0 ...]``; a 
 file name (as the seed passed it) overrides the ``profile`` parameter.
 """
 
-import json
 import sys
 
 from nav_msgs.msg import Odometry
-from p3dx_kinematics.control.profiles import load_profile
+from p3dx_kinematics.control.profiles import load_profile, segment_index_in
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
@@ -40,6 +39,7 @@ from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odome
     pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
+from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -63,6 +63,10 @@ ODOM_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 WAITING, RUNNING, SETTLING, STOPPING, DONE = 'waiting', 'running', 'settling', 'stopping', 'done'
+MAX_LOGGED_SEGMENTS = 20
+"""Segment starts logged one per line; a longer profile's others are in the run's events."""
+PROFILE_TABLE_LIMIT = 1000
+"""Longest profile [segments] whose table the final metrics hold (``profile_segments``)."""
 
 
 class ProfileFollowerNode(Node):
@@ -128,7 +132,6 @@ class ProfileFollowerNode(Node):
         self.start_time_s = None
         self.history = None
         self.segment_starts = []
-        self._events = []
         self.finished = Future()
         self.exit_code = EXIT_OK
         self._switch_times = []
@@ -136,16 +139,11 @@ class ProfileFollowerNode(Node):
         self._now_s = 0.0
         self._metrics = {'profile_file': self.profile.name, 'profile_path': self.profile.source,
                          'segments': len(self.profile),
-                         'profile_duration_s': self.profile.total_duration_s,
-                         # The table itself, so that a saved run says what was driven.
-                         'profile_segments': [
-                             {'line': s.line_number, 'right_rad_s': s.right_rad_s,
-                              'left_rad_s': s.left_rad_s, 'duration_s': s.duration_s}
-                             for s in self.profile]}
+                         'profile_duration_s': self.profile.total_duration_s}
 
         self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
         self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
-        self._info_publisher = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
+        self._info = ScenarioInfoPublisher(self, SCENARIO)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
@@ -179,9 +177,11 @@ class ProfileFollowerNode(Node):
             # The profile is over; only the settling time was left.
             self._finish_profile(stop_sim=False)
         elif msg.data == 'stopped' and self.phase == RUNNING:
-            self.get_logger().error(
-                f'the simulation stopped at t={self._now_s:.3f} s, before the profile ended')
+            reason = (f'the simulation was stopped at t={self._now_s:.3f} s, before the '
+                      'profile ended')
+            self.get_logger().error(f'{reason}; wheels stopped')
             self._metrics['profile_completed'] = False
+            self._metrics['aborted'] = reason
             self._publish_scenario_info(final=True)
             self._complete(EXIT_FAILURE)
 
@@ -276,7 +276,9 @@ class ProfileFollowerNode(Node):
             time_s = self._now_s
         self._now_s = time_s
         if self.phase == RUNNING:
-            index = self.profile.segment_index_at(time_s + CLOCK_RESOLUTION_S, self.start_time_s)
+            # On the switch times computed once: a constant cost per sample, however long
+            # the profile.
+            index = segment_index_in(self._switch_times, time_s + CLOCK_RESOLUTION_S)
             last = len(self.profile) - 1 if index is None else index
             if self._segment_index is None or last > self._segment_index:
                 first = 0 if self._segment_index is None else self._segment_index + 1
@@ -295,10 +297,16 @@ class ProfileFollowerNode(Node):
         segment = self.profile[index]
         nominal_s = self._switch_times[index]
         self.segment_starts.append((index, nominal_s, time_s))
-        self._events.append({'t_s': time_s, 'label': (
+        self._info.add_event(time_s, (
             f'line {segment.line_number}: R {segment.right_rad_s:g}, L {segment.left_rad_s:g} '
-            f'rad/s for {segment.duration_s:g} s')})
-        self._publish_scenario_info()
+            f'rad/s for {segment.duration_s:g} s'))
+        if index > MAX_LOGGED_SEGMENTS:
+            return
+        if index == MAX_LOGGED_SEGMENTS:
+            self.get_logger().info(
+                f'segments after the {MAX_LOGGED_SEGMENTS}th are not logged (the profile has '
+                f'{len(self.profile)}); the events of the run list every one')
+            return
         linear, angular = self.kinematics.twist_from_wheel_speeds(
             segment.right_rad_s, segment.left_rad_s)
         self.get_logger().info(
@@ -309,7 +317,7 @@ class ProfileFollowerNode(Node):
 
     def _end_profile(self, time_s):
         self.phase = SETTLING
-        self._events.append({'t_s': time_s, 'label': 'profile over: wheels at 0'})
+        self._info.add_event(time_s, 'profile over: wheels at 0')
         delays = [actual - nominal for _, nominal, actual in self.segment_starts]
         self._metrics['max_switch_delay_s'] = max(delays + [time_s - self._switch_times[-1]])
         self._publish_command()
@@ -377,9 +385,17 @@ class ProfileFollowerNode(Node):
             self._wheel_publisher.publish(Float64MultiArray(data=list(self._wheel_command())))
 
     def _publish_scenario_info(self, final=False):
-        info = {'scenario': SCENARIO, 'title': f'profile {self.profile.name}',
-                'metrics': dict(self._metrics), 'final': final, 'events': list(self._events)}
-        self._info_publisher.publish(String(data=json.dumps(info)))
+        metrics = dict(self._metrics)
+        if final and len(self.profile) <= PROFILE_TABLE_LIMIT:
+            # The table itself, so that a saved run says what was driven: in the final word
+            # only (the events name every segment as it starts, and a long profile's table
+            # would make each message as long as the profile).
+            metrics['profile_segments'] = [
+                {'line': s.line_number, 'right_rad_s': s.right_rad_s,
+                 'left_rad_s': s.left_rad_s, 'duration_s': s.duration_s} for s in self.profile]
+        started = self.start_time_s is not None
+        self._info.publish(f'profile {self.profile.name}', metrics, final=final,
+                           t_s=self._now_s if started else None)
 
 
 def positional_profile(argv):

@@ -26,6 +26,7 @@ from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from p3dx_kinematics.teleop import keys as teleop_keys
 from p3dx_kinematics.teleop.commands import (
     binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HoldToDrive, key_map_lines, Motion,
@@ -142,6 +143,7 @@ class TeleopKeyboardNode(Node):
         self._sim_config = None
         self._ignored_note_shown = False
         self._speeds_used = [self._speed_m_s]
+        self._clock_s = None  # the newest sim time seen (None: no /clock yet)
         self.finished = Future()
         self.exit_code = EXIT_OK
         self._shut_down = False
@@ -149,8 +151,7 @@ class TeleopKeyboardNode(Node):
         self.add_post_set_parameters_callback(self._apply_new_parameters)
 
         self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
-        self._scenario_publisher = self.create_publisher(String, 'scenario_info',
-                                                         LATCHED_QOS)
+        self._info = ScenarioInfoPublisher(self, 'teleop')
         self._publish_scenario_info()
         # The speed GUI's emergency stop calls this, so a held or latched key cannot
         # override its zero twist a moment later.
@@ -345,6 +346,7 @@ class TeleopKeyboardNode(Node):
     # ---- timers -----------------------------------------------------------------------
 
     def _poll_keys(self):
+        self._follow_the_run()
         keys = self._key_source.poll() if self._key_source is not None else []
         for key in keys:
             self.handle_key(key)
@@ -379,16 +381,29 @@ class TeleopKeyboardNode(Node):
         msg.angular.z = float(angular_rad_s)
         self._cmd_vel_publisher.publish(msg)
 
+    def _follow_the_run(self):
+        """
+        Start the speed range again when sim time goes back: a new run (Stop, Start; reset).
+
+        That run's title and metrics name the speeds used in it, not in the one before.
+        """
+        now_s = self._now_s()
+        if self._clock_s is not None and now_s < self._clock_s:
+            self._speeds_used = [self._speed_m_s]
+            self._clock_s = now_s
+            self._publish_scenario_info()
+        elif now_s > 0.0 or self._clock_s is not None:
+            self._clock_s = now_s
+
     def _publish_scenario_info(self):
         low, high = min(self._speeds_used), max(self._speeds_used)
         speeds = f'{high:.2f}' if high - low < 0.005 else f'{low:.2f}-{high:.2f}'
-        info = {
-            'scenario': 'teleop',
-            'title': f'speed {speeds} m/s',
-            'metrics': {'speed_m_s': self._speed_m_s, 'min_speed_m_s': low,
-                        'max_speed_m_s': high, 'key_timeout_s': self._hold.key_timeout_s},
-        }
-        self._scenario_publisher.publish(String(data=json.dumps(info)))
+        # It speaks at the sim time seen last, so that a recorder gives a word that comes
+        # around a reset to the run it is about.
+        self._info.publish(
+            f'speed {speeds} m/s',
+            {'speed_m_s': self._speed_m_s, 'min_speed_m_s': low, 'max_speed_m_s': high,
+             'key_timeout_s': self._hold.key_timeout_s}, t_s=self._clock_s)
 
     def status_text(self):
         """Return the status line: simulator state, speeds, motion, twist (<= 79 chars)."""

@@ -12,8 +12,14 @@ the error figures.
 
 Sign conventions: ``heading_error = wrap(theta_sim - theta_exact)`` and
 ``heading_error_to_goal = wrap(theta_sim - theta_goal)``, both in (-pi, pi].
+
+The simulator publishes odom at a fixed period of sim time (its ``publish_rate``), so two
+neighbouring stamps further apart than ``GAP_FACTOR`` periods mean that samples were lost on
+the way (a recorder that was stopped, a transport that dropped them): a gap of the record,
+which the metrics list (``gaps``).
 """
 
+import bisect
 import math
 
 import numpy as np
@@ -30,6 +36,8 @@ CSV_COLUMNS = (
     'left_wheel_cmd_rad_s', 'right_wheel_cmd_rad_s', 'v_cmd_m_s', 'omega_cmd_rad_s',
     'phase',
 )
+GAP_FACTOR = 1.5
+"""Two odom stamps more than this many sample periods apart have samples missing between."""
 
 
 class PoseSeries:
@@ -165,6 +173,20 @@ def path_length_m(poses):
     return float(np.hypot(*np.diff(xy, axis=0).T).sum())
 
 
+def sample_gap(previous_s, time_s, period_s):
+    """
+    Return the gap between two neighbouring odom stamps [s], or None when there is none.
+
+    A gap is ``{'from_s', 'to_s', 'missing_samples'}``: the last stamp before it, the first
+    after it, and how many samples of period ``period_s`` [s] should have come between.
+    """
+    step_s = time_s - previous_s
+    if not step_s > GAP_FACTOR * period_s:
+        return None
+    return {'from_s': float(previous_s), 'to_s': float(time_s),
+            'missing_samples': int(round(step_s / period_s)) - 1}
+
+
 class RunRecording:
     """
     The simulated and exact pose streams of one run, the goal, and the scenario's info.
@@ -177,7 +199,8 @@ class RunRecording:
     step, physical parameters), a dict, or None; ``exact_label`` says what the exact pose
     stream is (the scenario node's ``exact_label``: an ideal twin, an open-loop replay);
     ``events`` are the scenario's moments worth marking, ``(sim time [s], label)`` in time
-    order (a profile segment starts, the controller turns in place).
+    order (a profile segment starts, the controller turns in place); ``missing_events``
+    counts the scenario's events that never reached the recorder.
     """
 
     def __init__(self, scenario, title='', goal=None, simulator=None,
@@ -191,6 +214,7 @@ class RunRecording:
         self.scenario_metrics = {}
         self.final = None
         self.events = []
+        self.missing_events = 0
         self.sim = PoseSeries()
         self.exact = PoseSeries()
         self.sim_twists = StampedPairs()
@@ -232,6 +256,20 @@ class RunRecording:
         if final is not None:
             self.final = bool(final)
 
+    def add_events(self, events):
+        """
+        Add ``events`` ((sim time [s], label) pairs) to the run's, kept in time order.
+
+        They come in time order, so each is appended at the end (a constant cost per event);
+        one that is earlier than the last is put in its place.
+        """
+        for time_s, label in events:
+            event = (float(time_s), str(label))
+            if self.events and event < self.events[-1]:
+                bisect.insort(self.events, event)
+            else:
+                self.events.append(event)
+
     def set_simulator(self, config):
         """Set what the simulator said of itself (a dict), or None."""
         self.simulator = None if config is None else dict(config)
@@ -248,6 +286,7 @@ class RunRecording:
         duplicate.scenario_metrics = dict(self.scenario_metrics)
         duplicate.final = self.final
         duplicate.events = list(self.events)
+        duplicate.missing_events = self.missing_events
         duplicate.sim = self.sim.copy()
         duplicate.exact = self.exact.copy()
         duplicate.sim_twists = self.sim_twists.copy()
@@ -263,6 +302,28 @@ class RunRecording:
         """
         return RunRecording(self.scenario, self.title, self.goal, self.simulator,
                             self.exact_label)
+
+    def sample_period_s(self):
+        """
+        Return the odom period [s]: the simulator's ``1 / publish_rate_hz`` when it said it.
+
+        Else the median of the stamps' steps (None with fewer than two samples).
+        """
+        rate = (self.simulator or {}).get('publish_rate_hz')
+        if isinstance(rate, (int, float)) and not isinstance(rate, bool) and rate > 0:
+            return 1.0 / rate
+        steps = np.diff(self.sim.times_s)
+        return float(np.median(steps)) if len(steps) else None
+
+    def gaps(self):
+        """Return the gaps of the odom stamps (see ``sample_gap``), in time order."""
+        period_s = self.sample_period_s()
+        times = self.sim.times_s
+        if period_s is None or len(times) < 2:
+            return []
+        steps = np.diff(times)
+        return [sample_gap(times[i], times[i + 1], period_s)
+                for i in np.flatnonzero(steps > GAP_FACTOR * period_s)]
 
     def exact_at_sim_times(self):
         """Return the exact pose interpolated to every odom stamp, (N, 3), NaN outside."""
@@ -346,6 +407,7 @@ class RunRecording:
         sim = self.sim.poses
         position, heading = self.errors()
         valid = ~np.isnan(position)
+        gaps = self.gaps()
         figures = dict(self.scenario_metrics)
         figures.update({
             'scenario': self.scenario,
@@ -370,6 +432,9 @@ class RunRecording:
             'outcome': self.outcome(),
             'exact_model': self.exact_label,
             'events': [{'t_s': time_s, 'label': label} for time_s, label in self.events],
+            'missing_events': self.missing_events,
+            'gaps': gaps,
+            'missing_samples': sum(gap['missing_samples'] for gap in gaps),
             'simulator': self.simulator,
         })
         if valid.any():

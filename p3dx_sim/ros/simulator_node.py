@@ -531,6 +531,9 @@ class SimulatorNode(Node):
         points go to zero and the state to ``stopped``, which makes path_plotter save.
         """
         self.physics.set_wheel_targets(0.0, 0.0)
+        # Stopped before its clients were all there (a goal reached at the start): it does
+        # not start by itself when the last of them joins.
+        self._waiting_for_clients = False
         if self.state == STOPPED:
             return 'already stopped'
         self._set_state(STOPPED)

@@ -1,0 +1,147 @@
+"""
+``scenario_info``: what a scenario node says about its run, for path_plotter to record.
+
+One ``std_msgs/String`` holding a JSON object:
+
+- ``scenario``, ``title`` (strings) and ``metrics`` (an object): the node's figures so far;
+  a later message's replace an earlier one's. ``final`` (true/false, or absent for a node
+  that never ends the run itself, as teleop): true on the node's last word about the run.
+  ``exact_label`` (optional): what the node's ``ideal_odom`` is.
+- ``t_s`` (a number, or null before the node has handled any sample): the sim time [s] the
+  message speaks at, the stamp of the last odom sample the node had handled (or its clock).
+  A message may reach the recorder after a sim reset that it knows nothing of, and ``t_s``
+  says which run it is about (``path_plotter``).
+- ``events`` (``[{t_s, label}]``): the events since the node's previous message only;
+  ``events_from`` (an integer): how many events the node had sent before them, and
+  ``events_of`` (a string): who counts them (one token per publisher, so that a restarted
+  node counts from 0 again). Each event travels once, so a message costs the same at the
+  first segment of a profile and at the 100 000th. A message without ``events_from``
+  carries the whole list (the form of hand-written publishers and older nodes).
+
+The format lives here, both ways (``encode``, ``decode``), with the publisher the scenario
+nodes share (``ScenarioInfoPublisher``). The recorder puts the events together again into
+the run folder's ``events: [{t_s, label}]``.
+"""
+
+from dataclasses import dataclass, field
+import json
+import math
+import uuid
+
+from p3dx_kinematics.ros.messages import reliable_qos
+from std_msgs.msg import String
+
+TOPIC = 'scenario_info'
+SCENARIO_INFO_DEPTH = 1000
+"""Messages kept by writer and reader: a recorder busy for a while loses none of the events."""
+SCENARIO_INFO_QOS = reliable_qos(SCENARIO_INFO_DEPTH, latched=True)
+"""Reliable and transient local: a recorder matched late still gets the last messages."""
+
+
+@dataclass
+class ScenarioInfo:
+    """One ``scenario_info`` message, decoded; ``events`` are ``(t [s], label)`` pairs."""
+
+    scenario: str = None
+    title: str = None
+    metrics: dict = field(default_factory=dict)
+    final: bool = None
+    exact_label: str = None
+    t_s: float = None
+    events: list = field(default_factory=list)
+    events_from: int = None
+    events_of: str = None
+
+
+def encode(info):
+    """Return the JSON text of ``info`` (a ScenarioInfo); keys that are None are left out."""
+    data = {'scenario': info.scenario, 'title': info.title, 'metrics': info.metrics,
+            'final': info.final, 'exact_label': info.exact_label, 't_s': info.t_s,
+            'events': [{'t_s': time_s, 'label': label} for time_s, label in info.events],
+            'events_from': info.events_from, 'events_of': info.events_of}
+    return json.dumps({key: value for key, value in data.items()
+                       if value is not None or key == 't_s'})
+
+
+def decode(text):
+    """Return the ScenarioInfo in ``text``; raise ValueError saying what is wrong with it."""
+    try:
+        data = json.loads(text)
+        if not isinstance(data, dict):
+            raise ValueError('not a JSON object')
+        metrics = data.get('metrics', {})
+        if not isinstance(metrics, dict):
+            raise ValueError('"metrics" is not a JSON object')
+        events = [(_finite(event['t_s'], 'an event t_s'), str(event['label']))
+                  for event in data.get('events') or []]
+        t_s = data.get('t_s')
+        events_from = data.get('events_from')
+        if events_from is not None and (isinstance(events_from, bool)
+                                        or not isinstance(events_from, int)
+                                        or events_from < 0):
+            raise ValueError(f'"events_from" must be a count >= 0, got {events_from!r}')
+        final = data.get('final')
+        return ScenarioInfo(
+            scenario=data.get('scenario'), title=data.get('title'), metrics=metrics,
+            final=None if final is None else bool(final), exact_label=data.get('exact_label'),
+            t_s=None if t_s is None else _finite(t_s, '"t_s"'), events=events,
+            events_from=events_from,
+            events_of=None if data.get('events_of') is None else str(data['events_of']))
+    except (TypeError, KeyError) as error:
+        raise ValueError(f'malformed ({error!r})') from None
+
+
+def _finite(value, what):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value):
+        raise ValueError(f'{what} must be a finite number, got {value!r}')
+    return float(value)
+
+
+class ScenarioInfoPublisher:
+    """
+    A scenario node's ``scenario_info``: the title, metrics and final word, each event once.
+
+    ``publish()`` sends the node's current word; ``add_event(t_s, label)`` sends one event
+    (with the last title and metrics), the way a node marks a moment of its run: a segment
+    starts, the controller turns in place, a key is pressed.
+    """
+
+    def __init__(self, node, scenario, exact_label=None):
+        """Create the publisher on ``node`` (topic ``scenario_info``, relative)."""
+        self._publisher = node.create_publisher(String, TOPIC, SCENARIO_INFO_QOS)
+        self._info = ScenarioInfo(scenario=scenario, title='', exact_label=exact_label,
+                                  events_from=0, events_of=uuid.uuid4().hex[:12])
+
+    @property
+    def events_sent(self):
+        """Return how many events have been sent."""
+        return self._info.events_from
+
+    def publish(self, title=None, metrics=None, final=None, t_s=None):
+        """
+        Send the node's word: ``title`` and ``metrics`` (None: the last ones), ``final``.
+
+        ``final`` None keeps the last value (left out while it was never given); ``t_s``
+        is the sim time [s] the message speaks at (None: not known yet).
+        """
+        info = self._info
+        if title is not None:
+            info.title = str(title)
+        if metrics is not None:
+            info.metrics = dict(metrics)
+        if final is not None:
+            info.final = bool(final)
+        self._send(t_s, [])
+
+    def add_event(self, t_s, label):
+        """Send one event at sim time ``t_s`` [s], with the last title and metrics."""
+        self._send(t_s, [(float(t_s), str(label))])
+
+    def _send(self, t_s, events):
+        info = self._info
+        info.t_s = None if t_s is None else float(t_s)
+        info.events = events
+        self._publisher.publish(String(data=encode(info)))
+        info.events_from += len(events)
+        info.events = []
