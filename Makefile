@@ -80,6 +80,7 @@ docs: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/bench_simulator.py
 	$(BIN)/python bench/bench_lockstep.py
+	$(BIN)/python bench/bench_long_profile.py
 	$(BIN)/python bench/bench_motors.py
 	$(BIN)/python bench/bench_profile_error.py
 	$(BIN)/python bench/bench_go_to_pose.py

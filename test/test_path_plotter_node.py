@@ -285,6 +285,153 @@ def test_a_single_sample_after_a_reset_does_not_replace_the_saved_run(rig, tmp_p
     assert metrics['samples'] == len(first)
 
 
+def publish_word(executor, fake, plotter, check, **info):
+    """Publish one scenario_info (the keys of ``info``) and spin until ``check()``."""
+    info.setdefault('scenario', 'go_to_pose')
+    fake.info.publish(String(data=json.dumps(info)))
+    assert spin_until(executor, check, 5.0)
+
+
+def event_list(plotter):
+    return plotter.recording_snapshot().events
+
+
+def test_events_sent_once_each_are_put_together_repeats_ignored_losses_counted(rig):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter()
+    publish_run(executor, fake, [0.0, 0.1], [])
+    assert spin_until(executor, lambda: received(plotter, 2, 0))
+
+    words = []
+
+    def word(events_from, events, events_of='node-a'):
+        # Each word has a title of its own: its arrival is seen even when it adds nothing.
+        words.append(f'word {len(words)}')
+        publish_word(executor, fake, plotter,
+                     lambda: plotter.recording_snapshot().title == words[-1], title=words[-1],
+                     events_from=events_from, events_of=events_of, t_s=0.1,
+                     events=[{'t_s': t, 'label': label} for t, label in events])
+
+    word(0, [(0.0, 'a')])
+    word(1, [(0.02, 'b'), (0.04, 'c')])
+    word(1, [(0.02, 'b'), (0.04, 'c')])  # the same message again: nothing new
+    word(3, [])  # the title or metrics only
+    word(5, [(0.1, 'f')])  # two events were lost before this one
+    assert event_list(plotter) == [(0.0, 'a'), (0.02, 'b'), (0.04, 'c'), (0.1, 'f')]
+    assert plotter.recording_snapshot().missing_events == 2
+    # A restarted node counts from 0 again: its events are new, not repeats.
+    word(0, [(0.06, 'again')], events_of='node-b')
+    assert event_list(plotter)[3] == (0.06, 'again')
+    assert len(event_list(plotter)) == 5
+    plotter.shutdown()
+    metrics = plotter.saved_runs[0].metrics
+    assert metrics['missing_events'] == 2 and len(metrics['events']) == 5
+
+
+def test_the_final_word_after_a_reset_goes_to_the_run_it_speaks_of(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter()
+    fake.publish_state('running')
+    publish_word(executor, fake, plotter, lambda: plotter.recording_snapshot().final is False,
+                 title='goal A', metrics={}, final=False, t_s=None)
+    first = np.round(np.arange(0.0, 3.0, 0.05), 6)
+    publish_run(executor, fake, first, [])
+    assert spin_until(executor, lambda: received(plotter, len(first), 0))
+    # The reset's sample comes before the scenario node's word about it.
+    fake.odom.publish(make_odometry(stamp(0.0), sim_pose(0.0)))
+    assert spin_until(executor, lambda: plotter.run_index == 1 and plotter.holding_run)
+    assert plotter.saved_runs == []  # the run waits for its word
+    reason = 'the simulation was reset (sim time went back from 2.950 s to 0.000 s)'
+    publish_word(executor, fake, plotter, lambda: len(plotter.saved_runs) == 1,
+                 title='goal A', metrics={'aborted': reason}, final=True, t_s=2.95)
+    saved = plotter.saved_runs[0]
+    assert (saved.run_index, saved.reason) == (0, 'reset')
+    assert saved.metrics['outcome'] == 'aborted' and saved.metrics['aborted'] == reason
+    assert saved.metrics['samples'] == len(first)
+    # The new run has no word of its own: its one sample is not saved, nor marked aborted.
+    assert plotter.recording_snapshot().final is None
+    plotter.shutdown()
+    assert len(plotter.saved_runs) == 1
+
+
+def test_a_run_ended_by_a_reset_is_saved_as_it_is_when_its_word_never_comes(
+        rig, monkeypatch):
+    monkeypatch.setattr(path_plotter, 'COMPLETE_WAIT_LIMIT_S', 0.2)
+    executor, fake, add_plotter = rig
+    plotter = add_plotter()
+    publish_word(executor, fake, plotter, lambda: plotter.recording_snapshot().final is False,
+                 title='goal A', metrics={}, final=False)
+    first = np.round(np.arange(0.0, 1.0, 0.05), 6)
+    publish_run(executor, fake, first, [])
+    assert spin_until(executor, lambda: received(plotter, len(first), 0))
+    fake.odom.publish(make_odometry(stamp(0.0), sim_pose(0.0)))
+    # The scenario node died with the old run: the run is saved as it is, 'unfinished'.
+    assert spin_until(executor, lambda: len(plotter.saved_runs) == 1, 10.0)
+    assert plotter.saved_runs[0].metrics['outcome'] == 'unfinished'
+    assert not plotter.holding_run
+
+
+def test_a_word_from_after_a_reset_not_seen_yet_waits_for_that_run(rig):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter(scenario='teleop')
+    publish_word(executor, fake, plotter, lambda: plotter.recording_snapshot().title,
+                 scenario='teleop', title='speed 0.50-1.00 m/s', metrics={}, t_s=None)
+    first = np.round(np.arange(0.0, 5.0, 0.05), 6)
+    publish_run(executor, fake, first, [])
+    assert spin_until(executor, lambda: received(plotter, len(first), 0))
+    # teleop saw the clock go back (Stop, Start) before path_plotter saw the new run.
+    publish_word(executor, fake, plotter, lambda: plotter._pending_info, scenario='teleop',
+                 title='speed 1.00 m/s', metrics={'min_speed_m_s': 1.0}, t_s=0.0)
+    assert plotter.recording_snapshot().title == 'speed 0.50-1.00 m/s'
+    publish_run(executor, fake, [0.0, 0.05, 0.1], [])
+    assert spin_until(executor, lambda: plotter.run_index == 1 and received(plotter, 3, 0))
+    assert plotter.saved_runs[0].metrics['title'] == 'speed 0.50-1.00 m/s'
+    assert plotter.recording_snapshot().title == 'speed 1.00 m/s'
+    assert plotter.recording_snapshot().scenario_metrics == {'min_speed_m_s': 1.0}
+
+
+def test_a_single_sample_with_its_final_word_is_a_run_of_its_own(rig, tmp_path):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter()
+    fake.publish_goal()
+    publish_run(executor, fake, [0.0], [0.0])
+    assert spin_until(executor, lambda: received(plotter, 1, 1))
+    publish_word(executor, fake, plotter, lambda: plotter.recording_snapshot().final,
+                 title='goal at the start', metrics={'goal_reached': True}, final=True,
+                 t_s=0.0)
+    fake.publish_state('stopped')
+    assert spin_until(executor, lambda: len(plotter.saved_runs) == 1, 10.0)
+    run = latest_run(tmp_path / 'results', 'go_to_pose')
+    metrics = json.loads((run / 'go_to_pose_metrics.json').read_text())
+    assert metrics['samples'] == 1 and metrics['outcome'] == 'completed'
+    assert metrics['sim_duration_s'] == 0.0 and metrics['path_length_sim_m'] == 0.0
+    assert metrics['final_position_error_m'] == pytest.approx(
+        math.hypot(*np.subtract(sim_pose(0.0)[:2], exact_pose(0.0)[:2])))
+    assert len((run / 'go_to_pose_trajectory.csv').read_text().splitlines()) == 2
+    for name in ('trajectory', 'error', 'controller'):
+        assert matplotlib.image.imread(run / f'go_to_pose_{name}.png').shape[1] == 1040
+
+
+def test_odom_stamps_further_apart_than_the_period_are_a_gap_in_the_record(rig):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter(scenario='teleop')
+    config = fake.create_publisher(String, 'p3dx_sim/config', LATCHED_QOS)
+    assert spin_until(executor, lambda: config.get_subscription_count() > 0)
+    config.publish(String(data=json.dumps({'publish_rate_hz': 50.0})))
+    assert spin_until(executor, lambda: plotter.recording_snapshot().simulator)
+    # 50 Hz, with the samples of 1.0 < t < 1.5 s and of 2.0 < t < 2.1 s lost.
+    times = [t for t in np.round(np.arange(0.0, 3.0, 0.02), 6)
+             if not (1.0 < t < 1.5 or 2.0 < t < 2.1)]
+    publish_run(executor, fake, times, [])
+    assert spin_until(executor, lambda: received(plotter, len(times), 0))
+    plotter.shutdown()
+    metrics = plotter.saved_runs[0].metrics
+    assert metrics['gaps'] == [
+        {'from_s': 1.0, 'to_s': 1.5, 'missing_samples': 24},
+        {'from_s': 2.0, 'to_s': 2.1, 'missing_samples': 4}]
+    assert metrics['missing_samples'] == 28
+
+
 @pytest.mark.parametrize('name, value', [('show', 1), ('scenario', 1), ('results_dir', 5)])
 def test_a_parameter_of_the_wrong_type_is_an_input_error(ros_context, name, value):
     with pytest.raises(InputError, match=f'parameter {name}: wrong type'):

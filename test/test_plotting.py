@@ -243,3 +243,27 @@ def test_time_marks_apart_keep_their_own_labels():
     poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
     assert plotting.time_label_groups(np.array([1.0, 2.0, 3.0]), np.arange(3), poses) == [
         (1.0, 1.0, 0), (2.0, 2.0, 1), (3.0, 3.0, 2)]
+
+
+def numbered_marks(plot):
+    """Return the event numbers a trajectory plot draws on the path."""
+    return [label.get_text() for label in plot._labels if label.get_text().isdigit()]
+
+
+def test_up_to_twenty_events_are_numbered_on_the_figures_more_are_only_counted():
+    few, many = make_recording(), make_recording()
+    few.add_events([(1.0, 'first'), (4.0, 'second'), (7.0, 'third')])
+    many.add_events([(0.02 * k, f'segment {k}') for k in range(plotting.MAX_MARKED_EVENTS + 1)])
+    trajectory, errors = plotting.TrajectoryPlot(), plotting.ErrorPlot()
+    trajectory.update(few)
+    errors.update(few)
+    assert numbered_marks(trajectory) == ['1', '2', '3']
+    assert len(errors._event_artists) == 3 * len(errors.axes) + 3  # lines and numbers
+    key = plotting.event_key(few.events, 0.0)
+    assert key.splitlines() == ['1  first (t = 1 s)', '2  second (t = 4 s)',
+                                '3  third (t = 7 s)']
+    trajectory.update(many)
+    errors.update(many)
+    assert numbered_marks(trajectory) == [] and errors._event_artists == []
+    assert plotting.event_key(many.events, 0.0).startswith(
+        f'{plotting.MAX_MARKED_EVENTS + 1} events: too many to mark')

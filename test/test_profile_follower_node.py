@@ -19,6 +19,7 @@ from p3dx_kinematics.nodes.profile_follower import main, positional_profile, \
     ProfileFollowerNode
 from p3dx_kinematics.package_paths import resources_directory
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.scenario_info import decode, SCENARIO_INFO_QOS
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -269,6 +270,11 @@ def test_a_simulation_stopped_early_ends_with_failure(rig):
     assert spin_until(executor, lambda: fake.infos and fake.infos[-1]['metrics'].get(
         'profile_completed') is False, 5.0)
     assert fake.wheel_commands[-1][1:] == (0.0, 0.0)
+    # The record says why the profile did not end: the user stopped the simulation.
+    assert fake.infos[-1]['final'] is True
+    assert fake.infos[-1]['metrics']['aborted'] == (
+        'the simulation was stopped at t=0.300 s, before the profile ended')
+    assert fake.infos[-1]['t_s'] == pytest.approx(0.3)
 
 
 def test_a_stop_while_settling_completes_the_profile_without_a_second_stop(rig):
@@ -300,6 +306,52 @@ def test_a_sim_reset_during_the_profile_stops_the_wheels_and_fails(rig):
     # The exact model of the old time line is not continued on the new one.
     spin_until(executor, lambda: False, 0.1)
     assert len(fake.ideal) == ideal_before
+
+
+class InfoRecorder(Node):
+    """Keeps every scenario_info message as it came, text and decoded."""
+
+    def __init__(self, context, namespace):
+        super().__init__('info_recorder', context=context, namespace=namespace)
+        self.texts = []
+        self.create_subscription(String, 'scenario_info', lambda msg: self.texts.append(
+            msg.data), SCENARIO_INFO_QOS)
+
+
+def test_each_segment_costs_one_short_scenario_info_however_long_the_profile(
+        rig, ros_context):
+    segments = 300
+    text = f'{segments}\n' + ''.join(f'{1 + i % 5} {1 + i % 3} 0.05\n' for i in range(segments))
+    fake, follower, executor = rig(text=text, settle_time=0.0)
+    recorder = InfoRecorder(ros_context, fake.get_namespace())
+    executor.add_node(recorder)
+    try:
+        assert spin_until(executor, lambda: recorder.texts, 5.0)
+        start(executor, fake, follower)
+        run_steps(executor, fake, follower,
+                  [round(0.1 + 0.05 * k, 6) for k in range(1, segments + 2)])
+        assert spin_until(executor, follower.finished.done, 5.0)
+        assert spin_until(executor, lambda: decode(recorder.texts[-1]).final, 5.0)
+    finally:
+        executor.remove_node(recorder)
+        recorder.destroy_node()
+    infos = [decode(text) for text in recorder.texts]
+    # One message per event, each carrying that event alone, numbered one after the other:
+    # the last segments' messages are no longer than the first ones' (bar two digits more
+    # in the line number).
+    with_events = [(info, text) for info, text in zip(infos, recorder.texts) if info.events]
+    assert [info.events_from for info, _ in with_events] == list(range(segments + 1))
+    assert all(len(info.events) == 1 for info, _ in with_events)
+    lengths = [len(text) for _, text in with_events]
+    assert max(lengths[-50:]) <= max(lengths[:50]) + 2 and max(lengths) < 600
+    # Put together, they are the segment starts at t0 + 0.05 k, then the end.
+    times = [info.events[0][0] for info, _ in with_events]
+    assert times == pytest.approx([0.1 + 0.05 * k for k in range(segments + 1)], abs=1e-9)
+    assert with_events[0][0].events[0][1] == 'line 2: R 1, L 1 rad/s for 0.05 s'
+    assert with_events[-1][0].events[0][1] == 'profile over: wheels at 0'
+    # Only the final word carries the profile's table (300 segments: within the limit).
+    assert 'profile_segments' not in infos[-2].metrics
+    assert len(infos[-1].metrics['profile_segments']) == segments
 
 
 def test_shutdown_commands_zero_wheel_speeds(rig):

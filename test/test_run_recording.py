@@ -208,3 +208,40 @@ def test_metrics_say_how_the_run_ended(final, metrics, outcome):
     recording.add_sim_pose(0.0, [0.0, 0.0, 0.0])
     recording.set_info(metrics=metrics, final=final)
     assert recording.metrics()['outcome'] == outcome
+
+
+def recording_at(times_s, simulator=None):
+    recording = RunRecording('teleop', simulator=simulator)
+    for time_s in times_s:
+        recording.add_sim_pose(time_s, (time_s, 0.0, 0.0))
+    return recording
+
+
+def test_gaps_are_the_steps_longer_than_one_and_a_half_odom_periods():
+    # 20 Hz (the simulator said so), with 0.35 s and 0.6 s lost, and one step of 1.4 periods.
+    times = [0.0, 0.05, 0.1, 0.5, 0.55, 0.62, 1.3]
+    gaps = recording_at(times, {'publish_rate_hz': 20.0}).gaps()
+    assert gaps == [{'from_s': 0.1, 'to_s': 0.5, 'missing_samples': 7},
+                    {'from_s': 0.62, 'to_s': 1.3, 'missing_samples': 13}]
+    metrics = recording_at(times, {'publish_rate_hz': 20.0}).metrics()
+    assert metrics['gaps'] == gaps and metrics['missing_samples'] == 20
+
+
+def test_without_the_simulator_config_the_period_is_the_median_step():
+    times = [0.0, 0.1, 0.2, 0.3, 0.9, 1.0]
+    assert recording_at(times).sample_period_s() == pytest.approx(0.1)
+    assert recording_at(times).gaps() == [{'from_s': 0.3, 'to_s': 0.9, 'missing_samples': 5}]
+    assert recording_at([0.0]).gaps() == [] and recording_at([]).sample_period_s() is None
+
+
+def test_a_whole_record_has_no_gaps():
+    times = np.round(np.arange(0.0, 2.0, 0.02), 6)
+    metrics = recording_at(times, {'publish_rate_hz': 50.0}).metrics()
+    assert metrics['gaps'] == [] and metrics['missing_samples'] == 0
+
+
+def test_events_added_in_time_order_are_appended_and_a_late_one_is_put_in_its_place():
+    recording = RunRecording('profile')
+    recording.add_events([(0.0, 'a'), (1.0, 'b')])
+    recording.add_events([(2.0, 'c'), (0.5, 'late')])
+    assert recording.events == [(0.0, 'a'), (0.5, 'late'), (1.0, 'b'), (2.0, 'c')]

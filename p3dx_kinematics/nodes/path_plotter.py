@@ -579,6 +579,10 @@ class PathPlotterNode(Node):
             f'{metrics["sim_duration_s"]:.2f} s'
             + ('' if error_m is None else f', final position error {error_m:.4f} m')
             + f', into {folder}')
+        if metrics['gaps']:
+            self.get_logger().warning(
+                f'run {run_index} has {len(metrics["gaps"])} gap(s) in its record: '
+                f'{metrics["missing_samples"]} odom sample(s) missing (metrics "gaps")')
         return saved
 
     def _write_video(self, folder):

@@ -45,6 +45,8 @@ MIN_DISTANCE_SPAN_M = 0.1
 TIME_MARK_INTERVALS_S = (1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0, 600.0)
 MAX_TIME_MARKS = 12
 MAX_GHOSTS = 6
+MAX_MARKED_EVENTS = 20
+"""A run with more events than this (a long profile) marks none; its key says how many."""
 EVENT_COLOUR = '0.25'
 EVENT_CROWD_M = 0.05
 LABEL_CROWD_FRACTION = 0.04
@@ -88,13 +90,23 @@ def time_label_groups(marks_s, indices, poses, crowd_fraction=LABEL_CROWD_FRACTI
     return [tuple(group) for group in groups]
 
 
-def event_key(events, start_s, limit=MAX_TIME_MARKS):
-    """Return the numbered list of ``events`` ((time [s], label) pairs) for a figure."""
-    lines = [f'{number}  {label} (t = {time_s - start_s:g} s)'
-             for number, (time_s, label) in enumerate(events[:limit], start=1)]
-    if len(events) > limit:
-        lines.append(f'... and {len(events) - limit} more (metrics JSON)')
-    return '\n'.join(lines)
+def marked_events(events):
+    """
+    Return the events a figure numbers: all of them, or none when there are too many.
+
+    Numbers on the path and lines over time stay readable up to ``MAX_MARKED_EVENTS``;
+    a thousand would be a smear (and cost a thousand artists per redraw).
+    """
+    return events if len(events) <= MAX_MARKED_EVENTS else []
+
+
+def event_key(events, start_s):
+    """Return the key of ``events`` ((time [s], label) pairs) for a figure."""
+    if len(events) > MAX_MARKED_EVENTS:
+        return (f'{len(events)} events: too many to mark\n'
+                '(metrics JSON "events", CSV column phase)')
+    return '\n'.join(f'{number}  {label} (t = {time_s - start_s:g} s)'
+                     for number, (time_s, label) in enumerate(events, start=1))
 
 
 def new_figure():
@@ -241,7 +253,7 @@ class TrajectoryPlot:
                 text, (poses[i, 0], poses[i, 1]), xytext=(4, 4),
                 textcoords='offset points', fontsize=7, color='0.2', zorder=9))
         placed = []
-        for number, (event_s, _) in enumerate(recording.events, start=1):
+        for number, (event_s, _) in enumerate(marked_events(recording.events), start=1):
             i = min(int(np.searchsorted(times, event_s)), len(times) - 1)
             # Events at (nearly) one place, as at a pivot: side by side, not on top.
             here = poses[i, :2]
@@ -291,7 +303,7 @@ class TrajectoryPlot:
         if title != self._title:
             self.axes.set_title(title, fontsize=11)
             self._title = title
-        self._update_legend(recording.exact_label, len(recording.events))
+        self._update_legend(recording.exact_label, len(marked_events(recording.events)))
         if rescale:
             self.rescale()
 
@@ -413,14 +425,15 @@ class ErrorPlot:
 
     def _update_events(self, recording):
         """Draw a numbered vertical line at each event (the trajectory figure's numbers)."""
-        key = tuple(recording.events)
+        events = marked_events(recording.events)
+        key = tuple(events)
         if key == self._events_key:
             return
         self._events_key = key
         for artist in self._event_artists:
             artist.remove()
         self._event_artists = []
-        for number, (time_s, _) in enumerate(recording.events, start=1):
+        for number, (time_s, _) in enumerate(events, start=1):
             for ax in self.axes:
                 self._event_artists.append(ax.axvline(
                     time_s, color=EVENT_COLOUR, linewidth=0.9, linestyle=':', zorder=1))
