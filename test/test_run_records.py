@@ -303,3 +303,72 @@ def test_ctrl_c_of_a_long_profile_saves_the_events_so_far_in_a_small_json(start,
     # The segments started up to the last sample, one event each, none after.
     assert len(events) == round(rows[-1, 0] / 0.02) + 1 and events[-1]['t_s'] <= rows[-1, 0]
     assert (folder / 'profile_metrics.json').stat().st_size < 10_000 + 120 * len(events)
+
+
+# ---- case 8: numbers beyond what a pose or a motion can carry ---------------------------
+
+@pytest.mark.parametrize('command, fragment', [
+    (['pose_calculator', '--motion', 'R', '1e308', '1e308', '1e308', '1e308'],
+     'motion velocity x_dot_R = 1e+308 m/s is beyond ±1000 m/s'),
+    (['pose_calculator', '--motion', 'I', '1e308', '1e308', '0', '10'],
+     'motion velocity x_dot_I = 1e+308 m/s is beyond ±1000 m/s'),
+    (['pose_calculator', '--motion', 'R', '1', '0', '0', '1e7'],
+     'motion duration = 1e+07 s is beyond ±1e+06 s'),
+    (['pose_calculator', '--initial-pose', '0', '2e6', '0'],
+     '--initial-pose y = 2e+06 m is beyond ±1e+06 m'),
+    (['p3dx_demo', 'go_to_pose', 'x:=1e308', 'y:=1e308'],
+     'x:=1e308: x = 1e+308 m is beyond ±1e+06 m'),
+    (['p3dx_demo', 'go_to_pose', 'start:=0,0,1e9'], 'start:=0,0,1e9: theta = 1e+09 rad'),
+    (['go_to_pose', '1e308', '1e308', '0'],
+     'the goal on the command line x = 1e+308 m is beyond ±1e+06 m'),
+    (['go_to_pose', '--ros-args', '-p', 'goal:=[0.0, -1e7, 0.0]'],
+     'parameter goal y = -1e+07 m is beyond ±1e+06 m'),
+])
+def test_a_number_beyond_what_the_calculation_carries_is_one_error_line_and_exit_2(
+        command, fragment):
+    done = subprocess.run([str(BIN / command[0]), *command[1:]], capture_output=True,
+                          text=True, timeout=LIMIT_S)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count('\n') == 1 and fragment in done.stderr, done.stderr
+    assert ' inf ' not in done.stdout and 'Traceback' not in done.stderr
+
+
+def test_a_goal_pose_at_1e308_is_ignored_with_one_line_and_the_run_goes_on(
+        start, tmp_path, ros_context):
+    from geometry_msgs.msg import PoseStamped
+    from p3dx_kinematics.ros.messages import LATCHED_QOS
+    import rclpy
+    from ros_harness import make_executor, spin_until
+
+    results = tmp_path / 'R'
+    ros = ['--ros-args', '-r', '__ns:=/records_hostile_goal']
+    # Paused until told: the hostile goal comes before the run starts.
+    simulator = start('simulator', *ros, '-p', 'autostart:=false')
+    plotter = start('path_plotter', *ros, '-p', 'scenario:=go_to_pose',
+                    '-p', f'results_dir:={results}', '-p', 'show:=false')
+    controller = start('go_to_pose', '1.0', '0.0', '0.0', *ros)
+    controller.wait_for('start [')
+    node = rclpy.create_node('hostile', namespace='/records_hostile_goal', context=ros_context)
+    # Latched, so that both go_to_pose and path_plotter (a transient-local reader) get it.
+    publisher = node.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
+    executor = make_executor(ros_context, node)
+    assert spin_until(executor, lambda: publisher.get_subscription_count() >= 2, LIMIT_S)
+    goal = PoseStamped()
+    goal.header.frame_id = 'odom'
+    goal.pose.position.x = goal.pose.position.y = 1e308
+    goal.pose.orientation.w = 1.0
+    publisher.publish(goal)
+    controller.wait_for('goal_pose x = 1e+308 m is beyond ±1e+06 m')
+    plotter.wait_for('goal_pose x = 1e+308 m is beyond ±1e+06 m')
+    ctl('records_hostile_goal', 'start')
+    # The run goes to the goal it had, and path_plotter draws it.
+    assert controller.end() == 0
+    plotter.wait_for(' saved (stopped)')
+    for process in (plotter, simulator):
+        process.popen.send_signal(signal.SIGINT)
+        assert process.end() == 0
+    assert all('Traceback' not in process.stderr and 'Overflow' not in process.stderr
+               for process in (controller, plotter, simulator))
+    folder, metrics, _ = saved_run(results, 'go_to_pose')
+    assert metrics['goal'] == [1.0, 0.0, 0.0] and metrics['goal_reached'] is True
+    assert (folder / 'go_to_pose_trajectory.png').stat().st_size > 0

@@ -26,6 +26,8 @@ import time
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import qt_window_problem
+from p3dx_kinematics.kinematics.limits import check_pose, limit_problem, MAX_ANGLE_RAD, \
+    MAX_COORDINATE_M
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
@@ -146,15 +148,21 @@ def check_options(options):
     The goal and start take the number expressions of pose_calculator (``pi/2``); an error
     names the argument as it was typed (``theta:=pj``).
     """
-    for name in ('x', 'y', 'theta'):
+    for name, limit, unit in (('x', MAX_COORDINATE_M, 'm'), ('y', MAX_COORDINATE_M, 'm'),
+                              ('theta', MAX_ANGLE_RAD, 'rad')):
         text = getattr(options, name)
-        setattr(options, name, parse_number(text, f'{name}:={text}'))
+        value = parse_number(text, f'{name}:={text}')
+        problem = limit_problem(value, limit, f'{name}:={text}: {name}', unit)
+        if problem is not None:
+            raise InputError(problem)
+        setattr(options, name, value)
     if options.start:
         parts = options.start.split(',')
         if len(parts) != 3:
             raise InputError(f'start:={options.start}: expected x,y,theta '
                              '(three numbers separated by commas, e.g. start:=0,0,-pi)')
-        options.start = tuple(parse_number(part, f'start:={options.start}') for part in parts)
+        options.start = check_pose([parse_number(part, f'start:={options.start}')
+                                    for part in parts], f'start:={options.start}:')
     else:
         options.start = None
     if options.gui == 'true':

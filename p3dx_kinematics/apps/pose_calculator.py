@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.limits import check_pose
 from p3dx_kinematics.kinematics.motion_sequence import (
     ASSIGNMENT_INITIAL_POSE, ASSIGNMENT_MOTIONS, METHODS, Motion, ROBOT_FRAME,
     sample_exact_motions, solve_motions)
@@ -95,7 +96,7 @@ def pose_from_values(values, where):
     """Return a pose tuple from 3 numbers/expressions."""
     if not isinstance(values, (list, tuple)) or len(values) != 3:
         raise InputError(f'{where}: expected 3 numbers [x, y, theta], got {values!r}')
-    return tuple(parse_number(v, where) for v in values)
+    return check_pose([parse_number(v, where) for v in values], where)
 
 
 def load_problem_file(path):

@@ -45,6 +45,7 @@ import math
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.angles import wrap_angle
+from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.number_expressions import parse_number
@@ -299,8 +300,9 @@ def parse_goal(values, source='goal'):
     """
     Return ``values`` as a tuple of three finite floats [x m, y m, theta rad].
 
-    Raises InputError naming ``source`` and what is expected otherwise. theta is wrapped
-    to (-pi, pi].
+    Raises InputError naming ``source`` and what is expected otherwise, and for a goal
+    beyond what the numbers carry (``p3dx_kinematics.kinematics.limits``: |x|, |y| <= 1e6 m,
+    |theta| <= 1e6 rad). theta is wrapped to (-pi, pi].
     """
     try:
         if isinstance(values, (str, bytes)):
@@ -312,6 +314,9 @@ def parse_goal(values, source='goal'):
     if len(numbers) != 3 or not all(math.isfinite(number) for number in numbers):
         raise InputError(
             f'{source} must be three finite numbers x [m], y [m], theta [rad], got {values!r}')
+    problem = pose_problem(numbers, source)
+    if problem is not None:
+        raise InputError(problem)
     return numbers[0], numbers[1], wrap_angle(numbers[2])
 
 

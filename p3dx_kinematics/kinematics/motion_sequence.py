@@ -20,6 +20,8 @@ import math
 import numpy as np
 
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.limits import limit_problem, MAX_DURATION_S, MAX_SPEED_M_S, \
+    MAX_TURN_RATE_RAD_S
 from p3dx_kinematics.kinematics.se2 import (
     arc_coefficients, inverse_rotation_matrix, pose_after_constant_global_velocity,
     pose_after_constant_twist)
@@ -38,7 +40,12 @@ class Motion:
     duration_s: float
 
     def __post_init__(self):
-        """Refuse an unknown frame, a velocity that is not 3 finite numbers, a negative time."""
+        """
+        Refuse an unknown frame, a velocity or a duration beyond what the numbers carry.
+
+        ``p3dx_kinematics.kinematics.limits``: speeds within ±1e3 m/s and ±1e3 rad/s,
+        durations from 0 to 1e6 s.
+        """
         if self.frame not in (ROBOT_FRAME, GLOBAL_FRAME):
             raise InputError(
                 f'motion frame must be R (robot) or I (global), got {self.frame!r}')
@@ -47,6 +54,16 @@ class Motion:
                 f'motion velocity must be 3 finite numbers, got {list(self.velocity)!r}')
         if not math.isfinite(self.duration_s) or self.duration_s < 0.0:
             raise InputError(f'motion duration must be >= 0 s, got {self.duration_s!r}')
+        axis = 'x_dot_R, y_dot_R' if self.frame == ROBOT_FRAME else 'x_dot_I, y_dot_I'
+        checks = [(value, MAX_SPEED_M_S, f'motion velocity {name}', 'm/s')
+                  for value, name in zip(self.velocity[:2], axis.split(', '))]
+        checks += [(self.velocity[2], MAX_TURN_RATE_RAD_S, 'motion velocity theta_dot',
+                    'rad/s'),
+                   (self.duration_s, MAX_DURATION_S, 'motion duration', 's')]
+        for value, limit, what, unit in checks:
+            problem = limit_problem(value, limit, what, unit)
+            if problem is not None:
+                raise InputError(problem)
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from p3dx_kinematics.control.polar_control import (
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.kinematics.robot_geometry import (
     DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
     P3DX_WHEEL_SEPARATION_M)
@@ -367,8 +368,11 @@ class GoToPoseNode(Node):
                 f'goal_pose ignored: it is in frame {msg.header.frame_id!r}; go_to_pose takes '
                 f'goals in the odom frame {self._odom_frame!r} (rviz2: set Fixed Frame to it)')
             return
-        if not all(math.isfinite(value) for value in goal):
-            self.get_logger().warning(f'goal_pose ignored: not finite: {list(goal)}')
+        problem = pose_problem(goal, 'goal_pose')
+        if problem is not None:
+            # Not finite, or beyond what the numbers carry (a 1e308 would make the distance
+            # to it inf, and the command NaN): one line, and the run goes on.
+            self.get_logger().warning(f'{problem}: ignored')
             return
         current = self._pending_goal or self.goal
         if abs(goal[0] - current[0]) <= 1e-9 and abs(goal[1] - current[1]) <= 1e-9 \

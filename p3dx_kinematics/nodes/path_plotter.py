@@ -46,6 +46,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
+from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
@@ -239,9 +240,10 @@ class PathPlotterNode(Node):
     def _record_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
-        if not all(math.isfinite(v) for v in pose):
-            self.get_logger().warning(f'odom at {time_s:.3f} s: non-finite pose, ignored',
-                                      throttle_duration_sec=5.0)
+        problem = pose_problem(pose, f'odom at {time_s:.3f} s:')
+        if problem is not None:
+            # Not finite, or too far for the figures (their extent would overflow).
+            self.get_logger().warning(f'{problem}; ignored', throttle_duration_sec=5.0)
             return
         ended_run = gap = None
         with self._lock:
@@ -444,7 +446,9 @@ class PathPlotterNode(Node):
     def _on_goal(self, msg):
         position = msg.pose.position
         goal = (position.x, position.y, quaternion_to_yaw(msg.pose.orientation))
-        if not all(math.isfinite(v) for v in goal):
+        problem = pose_problem(goal, 'goal_pose')
+        if problem is not None:
+            self.get_logger().warning(f'{problem}: not recorded', throttle_duration_sec=5.0)
             return
         with self._lock:
             if self._recording.goal != list(goal):
