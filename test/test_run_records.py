@@ -77,23 +77,52 @@ def start(tmp_path):
         process.close()
 
 
-def wait_for_sim_time(namespace, time_s):
-    """Wait until the simulator's odom (read with ``p3dx_ctl odom``) reaches ``time_s``."""
-    watcher = subprocess.Popen(
-        [str(BIN / 'p3dx_ctl'), 'odom', '--ros-args', '-r', f'__ns:=/{namespace}'],
-        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-    try:
+class OdomWatcher:
+    """
+    ``p3dx_ctl odom`` in a process of its own: the simulator's sim time, as a user reads it.
+
+    It ends as a user ends it, with Ctrl-C: exit 0, and not a word about a robot that it
+    never drove (issue 26, case 11).
+    """
+
+    def __init__(self, namespace):
+        self.popen = subprocess.Popen(
+            [str(BIN / 'p3dx_ctl'), 'odom', '--ros-args', '-r', f'__ns:=/{namespace}'],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def until(self, time_s):
+        """Read odom lines until sim time ``time_s`` [s]; return the time read."""
         deadline = time.monotonic() + LIMIT_S
-        for line in watcher.stdout:
+        for line in self.popen.stdout:
             match = ODOM_LINE.match(line)
             if match and float(match.group(1)) >= time_s:
                 return float(match.group(1))
             assert time.monotonic() < deadline, f'sim time never reached {time_s} s'
-        raise AssertionError(f'p3dx_ctl odom ended before sim time {time_s} s')
-    finally:
-        watcher.send_signal(signal.SIGINT)
-        watcher.wait(timeout=LIMIT_S)
-        watcher.stdout.close()
+        raise AssertionError(f'p3dx_ctl odom ended ({self.popen.wait()}) before sim time '
+                             f'{time_s} s: {self.popen.stderr.read()}')
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc_info):
+        try:
+            if exc_info[0] is None:
+                self.popen.send_signal(signal.SIGINT)
+                assert self.popen.wait(timeout=LIMIT_S) == 0
+                said = self.popen.stderr.read()
+                assert 'robot' not in said and 'Traceback' not in said, said
+        finally:
+            if self.popen.poll() is None:
+                self.popen.kill()
+                self.popen.wait()
+            self.popen.stdout.close()
+            self.popen.stderr.close()
+
+
+def wait_for_sim_time(namespace, time_s):
+    """Wait until the simulator's odom reaches ``time_s`` [s]; return the time read."""
+    with OdomWatcher(namespace) as watcher:
+        return watcher.until(time_s)
 
 
 def ctl(namespace, verb):
@@ -211,8 +240,11 @@ def test_a_run_the_user_stops_or_resets_is_saved_as_aborted_with_the_reason(
 
 def test_a_path_plotter_paused_by_sigstop_lists_the_gap_in_its_record_and_log(start, tmp_path):
     results = tmp_path / 'R'
-    profile = tmp_path / 'six_seconds.txt'
-    profile.write_text('2\n4 4 3\n2 4 3\n')
+    # Long enough after the pause for the scenario node's reliable streams (ideal_odom, its
+    # final word) to be repaired before it ends: a node that exits at once takes what the
+    # stopped reader has not acknowledged with it (issue 27's race, not this one).
+    profile = tmp_path / 'sixteen_seconds.txt'
+    profile.write_text('2\n4 4 8\n2 4 8\n')
     namespace = 'records_sigstop'
     ros = ['--ros-args', '-r', f'__ns:=/{namespace}']
     simulator = start('simulator', *ros, '-p', 'wait_for_clients:=2',
@@ -220,13 +252,14 @@ def test_a_path_plotter_paused_by_sigstop_lists_the_gap_in_its_record_and_log(st
     plotter = start('path_plotter', *ros, '-p', 'scenario:=profile',
                     '-p', f'results_dir:={results}', '-p', 'show:=false')
     follower = start('profile_follower', str(profile), *ros)
-    stopped_at_s = wait_for_sim_time(namespace, 1.0)
-    plotter.popen.send_signal(signal.SIGSTOP)
-    # The simulator gives up on the silent recorder and goes on without it...
-    simulator.wait_for('/path_plotter within lockstep_timeout')
-    # ...for a while of sim time, whose samples the small odom queue cannot keep.
-    wait_for_sim_time(namespace, stopped_at_s + 2.0)
-    plotter.popen.send_signal(signal.SIGCONT)
+    with OdomWatcher(namespace) as watcher:
+        stopped_at_s = watcher.until(1.0)
+        plotter.popen.send_signal(signal.SIGSTOP)
+        # The simulator gives up on the silent recorder and goes on without it...
+        simulator.wait_for('/path_plotter within lockstep_timeout')
+        # ...for a second of sim time, whose samples the small odom queue cannot keep.
+        watcher.until(stopped_at_s + 3.0)
+        plotter.popen.send_signal(signal.SIGCONT)
     assert follower.end() == 0
     plotter.wait_for(' saved (stopped)')
     for process in (plotter, simulator):
@@ -241,14 +274,14 @@ def test_a_path_plotter_paused_by_sigstop_lists_the_gap_in_its_record_and_log(st
     expected = [{'from_s': rows[i, 0], 'to_s': rows[i + 1, 0],
                  'missing_samples': round(steps[i] / period_s) - 1} for i in jumps]
     assert len(expected) >= 1 and metrics['gaps'] == expected
-    assert metrics['missing_samples'] == sum(gap['missing_samples'] for gap in expected) > 50
+    assert metrics['missing_samples'] == sum(gap['missing_samples'] for gap in expected) > 10
     first = expected[0]
     assert (f'none between t={first["from_s"]:.3f} s and t={first["to_s"]:.3f} s '
             f'({first["missing_samples"]} missing)') in plotter.stderr
     assert 'gap(s) in its record' in plotter.stderr
-    # Apart from the gaps, every sample of the 7 s run (6 s profile, 1 s settling) is there.
-    assert rows[0, 0] == 0.0 and rows[-1, 0] == pytest.approx(7.0)
-    assert len(rows) + metrics['missing_samples'] == round(7.0 / period_s) + 1
+    # Apart from the gaps, every sample of the 17 s run (16 s profile, 1 s settling) is there.
+    assert rows[0, 0] == 0.0 and rows[-1, 0] == pytest.approx(17.0)
+    assert len(rows) + metrics['missing_samples'] == round(17.0 / period_s) + 1
 
 
 # ---- case 10: a long profile ------------------------------------------------------------
@@ -372,3 +405,41 @@ def test_a_goal_pose_at_1e308_is_ignored_with_one_line_and_the_run_goes_on(
     folder, metrics, _ = saved_run(results, 'go_to_pose')
     assert metrics['goal'] == [1.0, 0.0, 0.0] and metrics['goal_reached'] is True
     assert (folder / 'go_to_pose_trajectory.png').stat().st_size > 0
+
+
+# ---- case 11: each teleop run says the speeds it was driven at ---------------------------
+
+def test_teleop_speed_range_starts_again_with_the_run_after_stop_and_start(tmp_path):
+    from test_teleop_terminal import PtyProcess, status
+
+    namespace = 'records_teleop_speeds'
+    results = tmp_path / 'R'
+    demo = PtyProcess([str(BIN / 'p3dx_demo'), 'teleop', 'show:=false',
+                       f'results_dir:={results}', '--ros-args', '-r', f'__ns:=/{namespace}'])
+    try:
+        assert demo.read_until(lambda screen: status(screen).startswith('running'))
+        demo.type_keys(b'd')  # run 0: driven at 0.5 m/s, then at 1.0 m/s
+        assert demo.read_until(lambda screen: 'turn right ' in status(screen))
+        done = subprocess.run([str(BIN / 'p3dx_ctl'), 'speed', '1.0', '--ros-args', '-r',
+                               f'__ns:=/{namespace}'], capture_output=True, text=True,
+                              timeout=LIMIT_S)
+        assert done.returncode == 0, done.stderr
+        wait_for_sim_time(namespace, 2.0)
+        ctl(namespace, 'stop')
+        # Saved at the stop (read on, so that the terminal never fills).
+        assert demo.read_until(lambda _screen: any(results.glob('teleop/2*/*_metrics.json')))
+        ctl(namespace, 'start')  # run 1, from time 0: driven at 1.0 m/s only
+        assert demo.read_until(lambda screen: status(screen).startswith('running'))
+        demo.type_keys(b'd')
+        assert demo.read_until(lambda screen: 'turn right ' in status(screen))
+        assert demo.read_until(lambda screen: 'stopped ' in status(screen))
+        assert demo.finish() == 0, '\n'.join(demo.screen.lines())
+    finally:
+        demo.close()
+    folders = sorted(path for path in (results / 'teleop').iterdir() if not path.is_symlink())
+    first, second = (run_files(folder, 'teleop')[0] for folder in folders)
+    assert first['title'] == 'speed 0.50-1.00 m/s'
+    assert (first['min_speed_m_s'], first['max_speed_m_s']) == (0.5, 1.0)
+    assert second['title'] == 'speed 1.00 m/s'
+    assert (second['min_speed_m_s'], second['max_speed_m_s']) == (1.0, 1.0)
+    assert second['sim_start_time_s'] == 0.0

@@ -10,12 +10,15 @@ same services, topics and parameters::
     p3dx_ctl odom [--once]                  # pose and twist of odom, live (10 lines/s)
     p3dx_ctl speed 0.8                      # teleop_keyboard's speed parameter [m/s]
 
-``--ros-args -r __ns:=/robot1`` addresses a namespaced robot. Exit codes: 0 done, 1 the
-simulator (or teleop_keyboard) did not answer or refused, 2 a wrong command line.
+``--ros-args -r __ns:=/robot1`` addresses a namespaced robot. Exit codes: 0 done (``odom``
+runs until Ctrl-C, which ends it with 0), 1 the simulator (or teleop_keyboard) did not
+answer or refused, 2 a wrong command line, 128 + the signal's number for a command that a
+signal ended before its answer came.
 """
 
 import argparse
 import math
+import signal
 import sys
 
 from nav_msgs.msg import Odometry
@@ -149,6 +152,22 @@ class ControlNode(Node):
               flush=True)
         if self.options.once:
             self._finish(EXIT_OK)
+
+    def interrupt(self, signal_name):
+        """
+        End on a signal (run_node calls this): watching ``odom`` ends so, with 0 and no word.
+
+        p3dx_ctl never drives the robot, so nothing is said about stopping it; a command
+        still waiting for its answer says so and exits 128 + the signal's number.
+        """
+        if self.finished.done():
+            return
+        if self.options.command == 'odom' and not self.options.once:
+            self._finish(EXIT_OK)
+            return
+        self._finish(128 + signal.Signals[signal_name].value,
+                     f'p3dx_ctl {self.options.command}: interrupted by {signal_name} before '
+                     'an answer came', sys.stderr)
 
 
 def main(args=None):
