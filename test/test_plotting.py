@@ -8,6 +8,7 @@ import numpy as np
 from p3dx_kinematics.plots import figures as plotting
 from p3dx_kinematics.runs.recording import RunRecording
 from p3dx_kinematics.runs.writer import ResultsWriter
+import pytest
 
 EXPECTED_PNG_SHAPE = (780, 1040)  # 8 x 6 in at 130 dpi
 
@@ -267,3 +268,30 @@ def test_up_to_twenty_events_are_numbered_on_the_figures_more_are_only_counted()
     assert numbered_marks(trajectory) == [] and errors._event_artists == []
     assert plotting.event_key(many.events, 0.0).startswith(
         f'{plotting.MAX_MARKED_EVENTS + 1} events: too many to mark')
+
+
+def test_the_live_window_fits_a_1366_by_768_laptop_screen_and_scales_its_figures():
+    from PyQt5.QtCore import QRect
+
+    laptop = QRect(0, 0, 1366, 768 - 40)  # the screen without a 40 px panel
+    width, height = plotting.fitted_window_size(2, laptop)
+    decoration_w, decoration_h = plotting.WINDOW_DECORATION_PX
+    assert width + decoration_w <= 1366 and height + decoration_h <= 728
+    # On a large screen it keeps the size it asks for; without a screen too.
+    assert plotting.fitted_window_size(2, QRect(0, 0, 2560, 1440)) == (1800, 760)
+    assert plotting.fitted_window_size(1, None) == (900, 760)
+    # A smaller pane draws the figure at a lower dpi: the 8 x 6 in figure whole, in it.
+    dpi = plotting.live_figure_dpi(width / 2, height - plotting.LIVE_CHROME_PX)
+    assert dpi * 8.0 <= width / 2 and dpi * 6.0 <= height - plotting.LIVE_CHROME_PX
+    assert plotting.live_figure_dpi(900, 760 - plotting.LIVE_CHROME_PX) == pytest.approx(112.5)
+    assert plotting.live_figure_dpi(4000, 3000) == plotting.FIGURE_DPI
+
+
+def test_the_live_window_opens_within_the_screen_it_is_on(qt_app):
+    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=True)
+    available = qt_app.primaryScreen().availableGeometry()
+    assert available.contains(window.window.geometry())
+    pane_width = window.window.width() / 2
+    assert window.plots[0].figure.dpi == pytest.approx(plotting.live_figure_dpi(
+        pane_width, window.window.height() - plotting.LIVE_CHROME_PX))
+    window.run()

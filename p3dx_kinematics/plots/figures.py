@@ -583,6 +583,41 @@ def _set_pose(marker, arrow, pose):
     arrow.set_visible(True)
 
 
+LIVE_PANE_SIZE_PX = (900, 760)
+"""Size a live pane asks for (width, height); the window shrinks it to fit the screen."""
+WINDOW_DECORATION_PX = (16, 48)
+LIVE_CHROME_PX = 70
+"""Height [px] of a live window's toolbar and status line, beside the figures."""
+"""Room left on the screen for a window manager's frame and title bar (width, height)."""
+
+
+def fitted_window_size(panes, available):
+    """
+    Return the (width, height) [px] of a live window of ``panes`` panes on the screen.
+
+    ``available`` is the screen's free area (a QRect: without panels and docks) or None.
+    The window asks for ``LIVE_PANE_SIZE_PX`` per pane, and takes less where the screen is
+    smaller, decorations included: two panes on a 1366 x 768 laptop fit.
+    """
+    width, height = LIVE_PANE_SIZE_PX[0] * panes, LIVE_PANE_SIZE_PX[1]
+    if available is None:
+        return width, height
+    return (min(width, available.width() - WINDOW_DECORATION_PX[0]),
+            min(height, available.height() - WINDOW_DECORATION_PX[1]))
+
+
+def live_figure_dpi(pane_width_px, pane_height_px):
+    """
+    Return the dpi at which a figure fills a live pane as the report-sized figure its page.
+
+    The canvas keeps the figure's dpi and gives it the pane's pixels, so at a fixed dpi a
+    smaller pane would cut the titles and crowd the labels: at this dpi the pane holds the
+    8 x 6 in figure whole, with its text in proportion (60 dpi at the least).
+    """
+    return max(60.0, min(FIGURE_DPI, pane_width_px / FIGURE_SIZE_IN[0],
+                         pane_height_px / FIGURE_SIZE_IN[1]))
+
+
 class LiveWindow:
     """
     One Qt window of the run: trajectory and errors side by side, and a status line.
@@ -651,7 +686,16 @@ class LiveWindow:
         self.window.setCentralWidget(panes)
         self.status = QtWidgets.QLabel('waiting for the first odom sample')
         self.window.statusBar().addWidget(self.status)
-        self.window.resize(900 * len(self.plots), 760)
+        screen = self._app.primaryScreen()
+        available = screen.availableGeometry() if screen is not None else None
+        width, height = fitted_window_size(len(self.plots), available)
+        self.window.resize(width, height)
+        if available is not None:
+            self.window.move(available.topLeft())
+        # The toolbar and the status line take about LIVE_CHROME_PX of the height.
+        dpi = live_figure_dpi(width / len(self.plots), height - LIVE_CHROME_PX)
+        for plot in self.plots:
+            plot.figure.set_dpi(dpi)
         # Blitting: a full draw (ticks, labels, legend) only when the layout or the view
         # limits change; otherwise the saved background plus the dynamic artists.
         self._backgrounds = [None] * len(self.plots)
