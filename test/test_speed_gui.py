@@ -283,3 +283,30 @@ def test_the_executable_connects_to_its_target_and_ctrl_c_closes_it(ros_context)
             os.killpg(process.pid, signal.SIGKILL)
         end_process(process)
         executor.shutdown()
+
+
+def test_a_status_that_wraps_never_squashes_the_speed_controls(qt_app):
+    window = SpeedWindow(top_speed_m_s())
+    window.set_target_available(True)
+    window.show_speed(0.5)
+    window.show_status('/teleop_keyboard speed set to 0.50 m/s')
+    window.show()
+    qt_app.processEvents()
+    height = window.height()
+
+    def controls_whole():
+        qt_app.processEvents()
+        return all(widget.height() >= widget.sizeHint().height()
+                   for widget in (window.spin_box, window.slider, window.current_label,
+                                  *window.sim_buttons.values()))
+    assert controls_whole()
+    # After Start: a status of two lines, in the room kept for it from the start.
+    window.show_status('p3dx_sim/start: ok (new run from initial_pose at time 0)')
+    assert controls_whole() and window.height() == height
+    # A longer one makes the window taller instead, and shows all its lines.
+    window.show_status('/teleop_keyboard refused 2.00 m/s: speed must be 0 < speed <= '
+                       '1.20 m/s (the robot top speed), got 2.0; use space to stop')
+    assert controls_whole() and window.height() > height
+    label = window.status_label
+    assert label.height() >= label.heightForWidth(label.width())
+    window.close()

@@ -26,6 +26,10 @@ _SIM_BUTTON_TIPS = {
     'reset': 'p3dx_sim/reset: robot back to initial_pose, sim time back to 0',
 }
 _STATE_COLOURS = {'running': '#1b7f3a', 'paused': '#b36b00', 'stopped': '#a61b1b'}
+STATUS_LINES = 2
+"""Lines of status text the window has room for from the start."""
+STATUS_PADDING_PX = 10
+"""The status panel's padding and frame [px], above and below its lines."""
 
 
 class SpeedWindow(QWidget):
@@ -100,6 +104,10 @@ class SpeedWindow(QWidget):
         self.status_label.setWordWrap(True)
         self.status_label.setFrameShape(QFrame.StyledPanel)
         self.status_label.setStyleSheet('color: #444; padding: 3px;')
+        # Room for two lines from the start ("p3dx_sim/start: ok (new run from initial_pose
+        # at time 0)" wraps): the window keeps its layout when such a status comes.
+        self.status_label.setMinimumHeight(
+            STATUS_LINES * self.status_label.fontMetrics().lineSpacing() + STATUS_PADDING_PX)
 
         self._layout()
         self.slider.sliderMoved.connect(self._on_slider_moved)
@@ -175,8 +183,24 @@ class SpeedWindow(QWidget):
             f'Simulation: <b><span style="color:{colour}">{state}</span></b>')
 
     def show_status(self, text):
-        """Show the result of the last action."""
+        """Show the result of the last action; a longer one makes the window taller."""
         self.status_label.setText(text)
+        self._fit_height()
+
+    def _fit_height(self):
+        """
+        Grow the window to the height its content needs at its width, if it has less.
+
+        A top-level window whose layout holds a word-wrapped label does not grow by itself
+        when the label needs another line: the other rows would be squashed instead (the
+        spin box cut to half its height).
+        """
+        layout = self.layout()
+        layout.activate()
+        needed = layout.totalHeightForWidth(self.width()) if layout.hasHeightForWidth() \
+            else layout.totalSizeHint().height()
+        if needed > self.height():
+            self.resize(self.width(), needed)
 
     # ---- user input -------------------------------------------------------------------
 
