@@ -196,7 +196,7 @@ def test_robot_description_is_latched_for_a_late_subscriber(ros_context):
     assert float(cylinder.get('radius')) == 0.1
 
 
-def test_without_tf2_msgs_tf_is_off_with_one_info_line_and_the_rest_runs(
+def test_without_tf2_msgs_tf_is_off_silently_until_someone_asks_for_it(
         ros_context, monkeypatch, capfd):
     # None in sys.modules makes the import fail as it does in a venv without the package.
     monkeypatch.setitem(sys.modules, 'tf2_msgs', None)
@@ -210,10 +210,21 @@ def test_without_tf2_msgs_tf_is_off_with_one_info_line_and_the_rest_runs(
                       timeout_s=10.0)
     assert sim._robot_state.enabled is False
     assert probe.count_publishers('/tf') == 0 and probe.count_publishers('/tf_static') == 0
-    lines = [line for line in capfd.readouterr().err.splitlines() if 'no /tf' in line]
-    assert len(lines) == 1
-    assert 'INFO' in lines[0] and 'tf2_msgs missing' in lines[0]
-    assert 'docs/simulator.md' in lines[0]
+    # The normal venv run: not a word (a debug line only).
+    said = capfd.readouterr().err
+    assert 'no /tf' not in said and 'tf2_msgs' not in said
+    # rviz2 comes and subscribes to /tf (any type: the graph counts by name): one warning.
+    probe.create_subscription(String, '/tf', lambda _msg: None, 10)
+    said = []
+
+    def warned():
+        said.append(capfd.readouterr().err)
+        return 'no /tf here' in ''.join(said)
+    assert spin_until(executor, warned, timeout_s=10.0)
+    assert sim._robot_state._watch.is_canceled()  # said once: it looks no more
+    lines = [line for line in ''.join(said).splitlines() if 'no /tf' in line]
+    assert len(lines) == 1 and 'WARN' in lines[0]
+    assert 'tf2_msgs is not installed' in lines[0] and 'docs/simulator.md' in lines[0]
 
 
 @pytest.mark.parametrize('name, value', [('frame_prefix', '/robot1/'), ('odom_frame', ''),

@@ -20,7 +20,9 @@ the model of ``p3dx_sim.physics.robot_description`` (the same parameters the phy
 
 Frame names come from ``declare_frame_parameters``: ``odom_frame``, ``base_frame``,
 ``frame_prefix``. ``tf2_msgs`` has no wheel on PyPI: without it (a venv without the ros2 CLI
-kit's interfaces) one info line says TF is off and why, and everything else runs as before.
+kit's interfaces) TF is off and everything else runs as before. That is the normal venv run,
+so it is said at debug level only, until someone asks for TF: the first subscriber of
+``/tf`` or ``/tf_static`` (rviz2, tf2_echo) gets one warning saying why there is none.
 """
 
 import math
@@ -28,10 +30,15 @@ import math
 from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
+from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String
 
 TF_QOS = reliable_qos(100)
 """QoS of ``/tf`` (as tf2_ros's TransformBroadcaster)."""
+NO_TF_MESSAGE = ('no /tf here: tf2_msgs is not installed (rviz2 needs it; see '
+                 'docs/simulator.md, "Without tf2_msgs")')
+TF_WATCH_PERIOD_S = 1.0
+"""Wall-clock period [s] of the look for a /tf subscriber when there is no /tf."""
 
 
 def declare_frame_parameters(node):
@@ -76,10 +83,12 @@ class RobotStatePublisher:
             from geometry_msgs.msg import TransformStamped
         except ImportError:
             self.enabled = False
-            # One short line: on the pip route this is normal, not a fault (tf2_msgs has no
-            # wheel; a ROS 2 install has it, ros2-cli-kit/install-interfaces.sh builds it).
-            node.get_logger().info(
-                'no /tf (tf2_msgs missing): only rviz2 needs it; see docs/simulator.md')
+            # On the pip route this is normal, not a fault (tf2_msgs has no wheel; a ROS 2
+            # install has it, ros2-cli-kit/install-interfaces.sh builds it): not a line of
+            # every run, but a warning for the one who asks for TF and gets none.
+            node.get_logger().debug(NO_TF_MESSAGE)
+            self._watch = node.create_timer(TF_WATCH_PERIOD_S, lambda: self._watch_tf(node),
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
             return
         self.enabled = True
         self._tf_pub = node.create_publisher(TFMessage, '/tf', TF_QOS)
@@ -103,6 +112,13 @@ class RobotStatePublisher:
             transform(joint.parent, joint.child, joint.xyz) for joint in static]))
         self._tf_msg = TFMessage(transforms=[transform(frames.odom_frame, frames.base_frame)] + [
             transform(joint.parent, joint.child, joint.xyz) for joint in self._wheels])
+
+    def _watch_tf(self, node):
+        """Warn once, and stop looking, when someone subscribes to the TF that is not there."""
+        if node.count_subscribers('/tf') + node.count_subscribers('/tf_static') == 0:
+            return
+        self._watch.cancel()
+        node.get_logger().warning(f'a node subscribes to /tf, but {NO_TF_MESSAGE}')
 
     def publish(self, odom, wheel_angles_rad):
         """
