@@ -285,6 +285,10 @@ def test_the_live_window_fits_a_1366_by_768_laptop_screen_and_scales_its_figures
     assert dpi * 8.0 <= width / 2 and dpi * 6.0 <= height - plotting.LIVE_CHROME_PX
     assert plotting.live_figure_dpi(900, 760 - plotting.LIVE_CHROME_PX) == pytest.approx(112.5)
     assert plotting.live_figure_dpi(4000, 3000) == plotting.FIGURE_DPI
+    # The figures of docs/path_plotter.md: a 1366 x 768 screen without panels.
+    bare = plotting.fitted_window_size(2, QRect(0, 0, 1366, 768))
+    assert bare == (1350, 720)
+    assert round(plotting.live_figure_dpi(bare[0] / 2, bare[1] - plotting.LIVE_CHROME_PX)) == 84
 
 
 def test_the_live_window_opens_within_the_screen_it_is_on(qt_app):
