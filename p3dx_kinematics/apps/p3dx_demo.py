@@ -270,8 +270,9 @@ class Scenario:
         """
         Return whether the scenario has ended (called in the executor's thread).
 
-        profile and go_to_pose end when their task is done and the results are saved.
-        teleop ends when the driver quits: the simulation is then stopped, so that
+        profile and go_to_pose end when their task is done and the results are saved; a
+        failed task (the user stopped or reset the simulation) once path_plotter has its
+        final word, which says why. teleop ends when the driver quits: the simulation is then stopped, so that
         path_plotter saves the run at once (a held live window shows a saved run) and it
         ends where the driver left it. A stop of the simulation before (speed_gui's Stop)
         saves that run into its folder, and the next Start begins a new run in a new folder.

@@ -103,7 +103,9 @@ class PathPlotterNode(Node):
     Record the simulated and exact paths of a run, plot them, save the results.
 
     ``saved_runs`` (a list of SavedRun) and ``failed_saves`` (error messages) grow with
-    every save, so an in-process caller can wait until a run was written.
+    every save, so an in-process caller can wait until a run was written; ``final_infos``
+    counts the scenario's final words received, and ``holding_run`` says whether a run that
+    a reset ended still waits for its own.
     """
 
     def __init__(self, **kwargs):
@@ -248,10 +250,11 @@ class PathPlotterNode(Node):
         ended_run = gap = None
         with self._lock:
             last = self._recording.sim.last_time_s
+            period_s = self._odom_period_s()
             if last is not None and time_s < last:
                 ended_run = self._start_next_run_locked(last, time_s)
-            elif last is not None and self._odom_period_s() is not None:
-                gap = sample_gap(last, time_s, self._odom_period_s())
+            elif last is not None and period_s is not None:
+                gap = sample_gap(last, time_s, period_s)
             if self._recording.add_sim_pose(time_s, pose):
                 twist = msg.twist.twist
                 self._recording.sim_twists.add(time_s, twist.linear.x, twist.angular.z)
