@@ -104,19 +104,15 @@ class ScenarioInfoPublisher:
 
     ``publish()`` sends the node's current word; ``add_event(t_s, label)`` sends one event
     (with the last title and metrics), the way a node marks a moment of its run: a segment
-    starts, the controller turns in place, a key is pressed.
+    starts, the controller turns in place, a key is pressed. ``publisher`` is the rclpy
+    Publisher (e.g. to wait until the final word is acknowledged before the node ends).
     """
 
     def __init__(self, node, scenario, exact_label=None):
         """Create the publisher on ``node`` (topic ``scenario_info``, relative)."""
-        self._publisher = node.create_publisher(String, TOPIC, SCENARIO_INFO_QOS)
+        self.publisher = node.create_publisher(String, TOPIC, SCENARIO_INFO_QOS)
         self._info = ScenarioInfo(scenario=scenario, title='', exact_label=exact_label,
                                   events_from=0, events_of=uuid.uuid4().hex[:12])
-
-    @property
-    def events_sent(self):
-        """Return how many events have been sent."""
-        return self._info.events_from
 
     def publish(self, title=None, metrics=None, final=None, t_s=None):
         """
@@ -142,6 +138,6 @@ class ScenarioInfoPublisher:
         info = self._info
         info.t_s = None if t_s is None else float(t_s)
         info.events = events
-        self._publisher.publish(String(data=encode(info)))
+        self.publisher.publish(String(data=encode(info)))
         info.events_from += len(events)
         info.events = []
