@@ -1,8 +1,10 @@
-"""The scenario_info format, both ways: what a scenario node says and what the recorder reads."""
+"""scenario_info both ways, and how a recorder files each word: the run it is about, new events."""
 
 import json
 
 from p3dx_kinematics.ros.scenario_info import decode, encode, ScenarioInfo
+from p3dx_kinematics.runs.scenario_words import CURRENT, ENDED, EventNumbering, NEXT, \
+    run_spoken_of
 import pytest
 
 
@@ -38,3 +40,29 @@ def test_a_message_of_the_whole_list_has_no_events_from():
 def test_a_malformed_message_is_a_value_error_that_says_what_is_wrong(text, fragment):
     with pytest.raises(ValueError, match=fragment):
         decode(text)
+
+
+@pytest.mark.parametrize('t_s, last_s, ended_last_s, run', [
+    (None, 5.0, None, CURRENT),     # a node that has handled no sample yet
+    (3.0, None, None, CURRENT),     # the first word, before any sample
+    (5.02, 5.0, None, CURRENT),     # a node one sample ahead of the recorder
+    (4.5, 5.0, None, CURRENT),      # a clock a little behind
+    (0.0, 5.0, None, NEXT),         # the clock went back: about the run after a reset
+    (6.48, 0.02, 6.48, ENDED),      # the word about the run the reset ended
+    (0.04, 0.02, 6.48, CURRENT),    # the new run's own word, one sample ahead
+])
+def test_a_word_goes_to_the_run_it_speaks_of(t_s, last_s, ended_last_s, run):
+    assert run_spoken_of(t_s, last_s, ended_last_s) == run
+
+
+def test_events_are_numbered_per_publisher_repeats_add_nothing_losses_are_counted():
+    numbering = EventNumbering()
+
+    def word(events_from, count, source='a'):
+        return ScenarioInfo(events=[(float(events_from + i), 'e') for i in range(count)],
+                            events_from=events_from, events_of=source)
+    assert numbering.fresh(word(0, 2)) == ([(0.0, 'e'), (1.0, 'e')], 0)
+    assert numbering.fresh(word(0, 2)) == ([], 0)  # the same message again
+    assert numbering.fresh(word(1, 2)) == ([(2.0, 'e')], 0)  # overlapping
+    assert numbering.fresh(word(5, 1)) == ([(5.0, 'e')], 2)  # 3 and 4 were lost
+    assert numbering.fresh(word(0, 1, 'b')) == ([(0.0, 'e')], 0)  # a restarted node

@@ -272,10 +272,11 @@ class Scenario:
 
         profile and go_to_pose end when their task is done and the results are saved; a
         failed task (the user stopped or reset the simulation) once path_plotter has its
-        final word, which says why. teleop ends when the driver quits: the simulation is then stopped, so that
-        path_plotter saves the run at once (a held live window shows a saved run) and it
-        ends where the driver left it. A stop of the simulation before (speed_gui's Stop)
-        saves that run into its folder, and the next Start begins a new run in a new folder.
+        final word, which says why. teleop ends when the driver quits: the simulation is
+        then stopped, so that path_plotter saves the run at once (a held live window shows
+        a saved run) and it ends where the driver left it. A stop of the simulation before
+        (speed_gui's Stop) saves that run into its folder, and the next Start begins a new
+        run in a new folder.
         """
         task_done = self.task.finished.done()
         if self.name == 'teleop':

@@ -59,6 +59,8 @@ from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
     SCENARIO_INFO_QOS
 from p3dx_kinematics.runs.folders import RunFolders
 from p3dx_kinematics.runs.recording import RunRecording, sample_gap
+from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
+    run_spoken_of
 from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -74,12 +76,6 @@ COMPLETE_WAIT_LIMIT_S = 5.0
 COMPLETE_CHECK_PERIOD_S = 0.05
 # ideal_odom samples older than the run's last one, held for the run after a reset.
 MAX_PENDING_EXACT = 10000
-# A scenario_info that speaks of a sim time this much [s] before the run's last sample is
-# about the run after a reset that this node has not seen yet (a node's clock lags the odom
-# stamps by a sample or two, never by a second).
-NEXT_RUN_MARGIN_S = 1.0
-# Same-stamp tolerance [s]: sim-time stamps are whole nanoseconds.
-STAMP_TOLERANCE_S = 1e-9
 
 # Reliable, with a deep queue that keeps every sample when the executor is briefly busy
 # (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
@@ -171,8 +167,7 @@ class PathPlotterNode(Node):
         self._held = None
         self._held_at = None
         self._pending_info = []
-        self._events_of = None
-        self._events_expected = 0
+        self._event_numbering = EventNumbering()
         self.final_infos = 0
         self._pending_exact = []
         self._run_index = 0
@@ -282,8 +277,8 @@ class PathPlotterNode(Node):
         for pending_time_s, pending_pose in self._pending_exact:
             self._recording.add_exact_pose(pending_time_s, pending_pose)
         self._pending_exact = []
-        for info, events, missing in self._pending_info:
-            self._apply_info_locked(self._recording, info, events, missing)
+        for word in self._pending_info:
+            file_word(self._recording, *word)
             self._version += 1
         self._pending_info = []
         self._cancel_save_timer()
@@ -366,16 +361,17 @@ class PathPlotterNode(Node):
                 f'{self.scenario!r}; files keep the prefix {self.scenario!r}')
         held_complete = None
         with self._lock:
-            events, missing = self._fresh_events_locked(info)
-            target = self._info_target_locked(info)
-            if target == 'next':
+            events, missing = self._event_numbering.fresh(info)
+            run = run_spoken_of(info.t_s, self._recording.sim.last_time_s,
+                                None if self._held is None else self._held[1].sim.last_time_s)
+            if run == NEXT:
                 self._pending_info.append((info, events, missing))
-            elif target == 'held':
-                self._apply_info_locked(self._held[1], info, events, missing)
+            elif run == ENDED:
+                file_word(self._held[1], info, events, missing)
                 if self._held[1].final:
                     held_complete, self._held = self._held, None
             else:
-                self._apply_info_locked(self._recording, info, events, missing)
+                file_word(self._recording, info, events, missing)
                 self._version += 1
             if info.final:
                 self.final_infos += 1
@@ -386,52 +382,6 @@ class PathPlotterNode(Node):
         if held_complete is not None:
             self._save_if_worth(*held_complete, reason='reset')
         self._save_if_complete()
-
-    def _fresh_events_locked(self, info):
-        """
-        Return ``(events not seen before, how many were lost before them)`` of ``info``.
-
-        Each publisher (``events_of``) numbers its events (``events_from``): a repeated
-        message adds nothing, one after a lost message says how many were lost. A message
-        of the whole list (no ``events_from``) replaces the list; it is returned as is.
-        """
-        if info.events_from is None:
-            return info.events, 0
-        if info.events_of != self._events_of:
-            self._events_of, self._events_expected = info.events_of, 0
-        missing = max(0, info.events_from - self._events_expected)
-        seen = max(0, self._events_expected - info.events_from)
-        self._events_expected = max(self._events_expected, info.events_from + len(info.events))
-        return info.events[seen:], missing
-
-    def _info_target_locked(self, info):
-        """
-        Return which run ``info`` is about, by its ``t_s``: ``current``, ``held`` or ``next``.
-
-        A word later than the current run's last sample and near the end of a held run
-        (one that a reset ended) is the held run's final word; one that speaks of a time
-        well before the current run's last sample comes from after a reset not seen yet.
-        """
-        last_s = self._recording.sim.last_time_s
-        if info.t_s is None or last_s is None:
-            return 'current'
-        if self._held is not None and info.t_s > last_s + STAMP_TOLERANCE_S \
-                and info.t_s >= self._held[1].sim.last_time_s - NEXT_RUN_MARGIN_S:
-            return 'held'
-        if info.t_s < last_s - NEXT_RUN_MARGIN_S:
-            return 'next'
-        return 'current'
-
-    @staticmethod
-    def _apply_info_locked(recording, info, events, missing):
-        """Put what ``info`` says (and its fresh ``events``) into ``recording``."""
-        whole_list = info.events_from is None
-        recording.set_info(title=info.title, metrics=info.metrics, final=info.final,
-                           exact_label=info.exact_label,
-                           events=events if whole_list else None)
-        if not whole_list:
-            recording.add_events(events)
-        recording.missing_events += missing
 
     def _on_simulator_config(self, msg):
         try:
