@@ -380,7 +380,7 @@ def test_a_goal_pose_at_1e308_is_ignored_with_one_line_and_the_run_goes_on(
     plotter = start('path_plotter', *ros, '-p', 'scenario:=go_to_pose',
                     '-p', f'results_dir:={results}', '-p', 'show:=false')
     controller = start('go_to_pose', '1.0', '0.0', '0.0', *ros)
-    controller.wait_for('start [')
+    controller.wait_for('waiting for odom')
     node = rclpy.create_node('hostile', namespace='/records_hostile_goal', context=ros_context)
     # Latched, so that both go_to_pose and path_plotter (a transient-local reader) get it.
     publisher = node.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
