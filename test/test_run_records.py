@@ -333,8 +333,12 @@ def test_ctrl_c_of_a_long_profile_saves_the_events_so_far_in_a_small_json(start,
     folder, metrics, rows = saved_run(results, 'profile')
     assert metrics['outcome'] == 'interrupted'
     events = metrics['events']
-    # The segments started up to the last sample, one event each, none after.
-    assert len(events) == round(rows[-1, 0] / 0.02) + 1 and events[-1]['t_s'] <= rows[-1, 0]
+    # One event per segment started, in order, none after the last sample: all of them,
+    # or all but the very last one's (sent as the signal came, and not yet read when the
+    # run is saved).
+    assert round(rows[-1, 0] / 0.02) <= len(events) <= round(rows[-1, 0] / 0.02) + 1
+    assert [event['t_s'] for event in events] == pytest.approx(
+        [0.02 * k for k in range(len(events))], abs=1e-9)
     assert (folder / 'profile_metrics.json').stat().st_size < 10_000 + 120 * len(events)
 
 
