@@ -8,6 +8,7 @@ import numpy as np
 from p3dx_kinematics.plots import figures as plotting
 from p3dx_kinematics.runs.recording import RunRecording
 from p3dx_kinematics.runs.writer import ResultsWriter
+import pytest
 
 EXPECTED_PNG_SHAPE = (780, 1040)  # 8 x 6 in at 130 dpi
 
@@ -282,3 +283,58 @@ def test_the_controller_figure_says_when_alpha_and_beta_are_the_reversed_robots(
         angles = controller_figure(recording).axes[1]
         assert (note in angles.get_title(loc='left')) and bool(note) == bool(
             angles.get_title(loc='left'))
+
+
+def numbered_marks(plot):
+    """Return the event numbers a trajectory plot draws on the path."""
+    return [label.get_text() for label in plot._labels if label.get_text().isdigit()]
+
+
+def test_up_to_twenty_events_are_numbered_on_the_figures_more_are_only_counted():
+    few, many = make_recording(), make_recording()
+    few.add_events([(1.0, 'first'), (4.0, 'second'), (7.0, 'third')])
+    many.add_events([(0.02 * k, f'segment {k}') for k in range(plotting.MAX_MARKED_EVENTS + 1)])
+    trajectory, errors = plotting.TrajectoryPlot(), plotting.ErrorPlot()
+    trajectory.update(few)
+    errors.update(few)
+    assert numbered_marks(trajectory) == ['1', '2', '3']
+    assert len(errors._event_artists) == 3 * len(errors.axes) + 3  # lines and numbers
+    key = plotting.event_key(few.events, 0.0)
+    assert key.splitlines() == ['1  first (t = 1 s)', '2  second (t = 4 s)',
+                                '3  third (t = 7 s)']
+    trajectory.update(many)
+    errors.update(many)
+    assert numbered_marks(trajectory) == [] and errors._event_artists == []
+    assert plotting.event_key(many.events, 0.0).startswith(
+        f'{plotting.MAX_MARKED_EVENTS + 1} events: too many to mark')
+
+
+def test_the_live_window_fits_a_1366_by_768_laptop_screen_and_scales_its_figures():
+    from PyQt5.QtCore import QRect
+
+    laptop = QRect(0, 0, 1366, 768 - 40)  # the screen without a 40 px panel
+    width, height = plotting.fitted_window_size(2, laptop)
+    decoration_w, decoration_h = plotting.WINDOW_DECORATION_PX
+    assert width + decoration_w <= 1366 and height + decoration_h <= 728
+    # On a large screen it keeps the size it asks for; without a screen too.
+    assert plotting.fitted_window_size(2, QRect(0, 0, 2560, 1440)) == (1800, 760)
+    assert plotting.fitted_window_size(1, None) == (900, 760)
+    # A smaller pane draws the figure at a lower dpi: the 8 x 6 in figure whole, in it.
+    dpi = plotting.live_figure_dpi(width / 2, height - plotting.LIVE_CHROME_PX)
+    assert dpi * 8.0 <= width / 2 and dpi * 6.0 <= height - plotting.LIVE_CHROME_PX
+    assert plotting.live_figure_dpi(900, 760 - plotting.LIVE_CHROME_PX) == pytest.approx(112.5)
+    assert plotting.live_figure_dpi(4000, 3000) == plotting.FIGURE_DPI
+    # The figures of docs/path_plotter.md: a 1366 x 768 screen without panels.
+    bare = plotting.fitted_window_size(2, QRect(0, 0, 1366, 768))
+    assert bare == (1350, 720)
+    assert round(plotting.live_figure_dpi(bare[0] / 2, bare[1] - plotting.LIVE_CHROME_PX)) == 84
+
+
+def test_the_live_window_opens_within_the_screen_it_is_on(qt_app):
+    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=True)
+    available = qt_app.primaryScreen().availableGeometry()
+    assert available.contains(window.window.geometry())
+    pane_width = window.window.width() / 2
+    assert window.plots[0].figure.dpi == pytest.approx(plotting.live_figure_dpi(
+        pane_width, window.window.height() - plotting.LIVE_CHROME_PX))
+    window.run()

@@ -252,12 +252,19 @@ def test_invalid_launch_speed_is_an_input_error(ros_context, speed):
 
 def test_scenario_info_names_the_scenario_and_speed(rig):
     _, _, driver, _, _ = rig(speed=0.5)
-    assert driver.infos[-1] == {
-        'scenario': 'teleop', 'title': 'speed 0.50 m/s',
-        'metrics': {'speed_m_s': 0.5, 'initial_speed_m_s': 0.5, 'min_speed_m_s': 0.5,
-                    'max_speed_m_s': 0.5, 'turn_radius_m': 0.5, 'key_timeout_s': 0.6,
-                    'repeat_timeout_s': 0.2},
-        'events': []}
+    info = driver.infos[-1]
+    assert (info['scenario'], info['title']) == ('teleop', 'speed 0.50 m/s')
+    assert info['metrics'] == {
+        'speed_m_s': 0.5, 'initial_speed_m_s': 0.5, 'min_speed_m_s': 0.5,
+        'max_speed_m_s': 0.5, 'turn_radius_m': 0.5, 'key_timeout_s': 0.6,
+        'repeat_timeout_s': 0.2}
+    # teleop never ends a run itself: it gives no final word, and no events yet.
+    assert 'final' not in info and info['events'] == []
+
+
+def sent_events(driver):
+    """Return every event the driver has received (each travels in one message only)."""
+    return [event for info in driver.infos for event in info['events']]
 
 
 def test_keys_releases_and_speed_settings_are_the_runs_events_in_sim_time(rig):
@@ -268,8 +275,8 @@ def test_keys_releases_and_speed_settings_are_the_runs_events_in_sim_time(rig):
     assert spin_until(executor, lambda: teleop.speed_m_s == 0.55, 5.0)
     advance_clock(1.5)  # past the repeat timeout: released
     assert spin_until(executor, lambda: teleop.motion is Motion.STOP, 5.0)
-    assert spin_until(executor, lambda: len(driver.infos[-1]['events']) == 3, 5.0)
-    assert driver.infos[-1]['events'] == [
+    assert spin_until(executor, lambda: len(sent_events(driver)) == 3, 5.0)
+    assert sent_events(driver) == [
         {'t_s': 1.0, 'label': 'key w: forward'},
         {'t_s': 1.0, 'label': 'speed 0.55 m/s, turning 1.10 rad/s'},
         {'t_s': 1.5, 'label': 'key released: stopped'}]

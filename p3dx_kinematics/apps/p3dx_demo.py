@@ -28,6 +28,8 @@ from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BET
     DEFAULT_K_RHO, PolarGains
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import qt_window_problem
+from p3dx_kinematics.kinematics.limits import check_pose, limit_problem, MAX_ANGLE_RAD, \
+    MAX_COORDINATE_M
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
@@ -165,16 +167,22 @@ def check_options(options):
     The goal and start take the number expressions of pose_calculator (``pi/2``); an error
     names the argument as it was typed (``theta:=pj``).
     """
-    for name in ('x', 'y', 'theta'):
+    for name, limit, unit in (('x', MAX_COORDINATE_M, 'm'), ('y', MAX_COORDINATE_M, 'm'),
+                              ('theta', MAX_ANGLE_RAD, 'rad')):
         text = getattr(options, name)
-        setattr(options, name, parse_number(text, f'{name}:={text}'))
+        value = parse_number(text, f'{name}:={text}')
+        problem = limit_problem(value, limit, f'{name}:={text}: {name}', unit)
+        if problem is not None:
+            raise InputError(problem)
+        setattr(options, name, value)
     check_gains(options)
     if options.start:
         parts = options.start.split(',')
         if len(parts) != 3:
             raise InputError(f'start:={options.start}: expected x,y,theta '
                              '(three numbers separated by commas, e.g. start:=0,0,-pi)')
-        options.start = tuple(parse_number(part, f'start:={options.start}') for part in parts)
+        options.start = check_pose([parse_number(part, f'start:={options.start}')
+                                    for part in parts], f'start:={options.start}:')
     else:
         options.start = None
     if options.gui == 'true':
@@ -322,11 +330,13 @@ class Scenario:
         """
         Return whether the scenario has ended (called in the executor's thread).
 
-        profile and go_to_pose end when their task is done and the results are saved.
-        teleop ends when the driver quits: the simulation is then stopped, so that
-        path_plotter saves the run at once (a held live window shows a saved run) and it
-        ends where the driver left it. A stop of the simulation before (speed_gui's Stop)
-        saves that run into its folder, and the next Start begins a new run in a new folder.
+        profile and go_to_pose end when their task is done and the results are saved; a
+        failed task (the user stopped or reset the simulation) once path_plotter has its
+        final word, which says why. teleop ends when the driver quits: the simulation is
+        then stopped, so that path_plotter saves the run at once (a held live window shows
+        a saved run) and it ends where the driver left it. A stop of the simulation before
+        (speed_gui's Stop) saves that run into its folder, and the next Start begins a new
+        run in a new folder.
         """
         task_done = self.task.finished.done()
         if self.name == 'teleop':
@@ -343,8 +353,15 @@ class Scenario:
             return (len(self.plotter.saved_runs) > self._saves_at_quit
                     or bool(self.plotter.failed_saves) or not self.plotter.has_unsaved_data
                     or time.monotonic() - self._quit_at > SAVE_WAIT_AFTER_QUIT_S)
-        # A failed task (e.g. the sim was reset) does not stop the sim: save on destroy.
-        return task_done and (self.results_written() or self.task.exit_code != EXIT_OK)
+        if not task_done or self.results_written():
+            return task_done
+        if self.task.exit_code == EXIT_OK:
+            return False
+        # A failed task (the sim stopped or reset by the user, a timeout without a stop):
+        # its final word, which says why (``aborted``), must reach path_plotter before the
+        # run is saved, as in separate processes; the simulation then ends with it.
+        self.simulator.stop_run()
+        return self.plotter.final_infos > 0 and not self.plotter.holding_run
 
     def exit_code(self):
         """Return 0 when the task succeeded and the results were written."""

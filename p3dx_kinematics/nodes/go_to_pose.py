@@ -25,7 +25,6 @@ Usage: ``go_to_pose [x y theta] [--ros-args -p k_rho:=1.0 ...]``; three position
 override the ``goal`` parameter.
 """
 
-import json
 import math
 import sys
 
@@ -40,6 +39,7 @@ from p3dx_kinematics.control.polar_control import (
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.kinematics.robot_geometry import (
     DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
     P3DX_WHEEL_SEPARATION_M)
@@ -50,6 +50,7 @@ from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odome
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
+from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -116,7 +117,8 @@ class GoToPoseNode(Node):
         self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
-        self._info_pub = self.create_publisher(String, 'scenario_info', LATCHED_QOS)
+        self._info = ScenarioInfoPublisher(self, SCENARIO,
+                                           exact_label=IDEAL_MODEL_LABELS[self._ideal_model])
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self._odom_sub = self.create_subscription(
             Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
@@ -132,7 +134,6 @@ class GoToPoseNode(Node):
 
         self.history = None
         self.twin = None
-        self._events = []
         self.start_time_s = None
         self.start_pose = None
         self.last_command = None
@@ -291,10 +292,9 @@ class GoToPoseNode(Node):
                 f'max speed {self._max_linear_speed:g} m/s')
 
     def _publish_scenario_info(self, metrics, final=False):
-        info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics,
-                'final': final, 'exact_label': IDEAL_MODEL_LABELS[self._ideal_model],
-                'events': list(self._events)}
-        self._info_pub.publish(String(data=json.dumps(info)))
+        # It speaks at the last sample handled: a word that crosses a sim reset still goes
+        # to the run it is about.
+        self._info.publish(self._title(), metrics, final=final, t_s=self._last_stamp_s)
 
     def _publish_goal_pose(self):
         msg = PoseStamped()
@@ -334,7 +334,8 @@ class GoToPoseNode(Node):
         elif stamp_s < self._last_stamp_s:
             if self.result is None:
                 self._abort(f'the simulation was reset (sim time went back from '
-                            f'{self._last_stamp_s:.3f} s to {stamp_s:.3f} s)', stamp_s)
+                            f'{self._last_stamp_s:.3f} s to {stamp_s:.3f} s)',
+                            self._last_stamp_s)
             return
         repeated = stamp_s == self._last_stamp_s
         self._last_stamp_s = stamp_s
@@ -367,8 +368,11 @@ class GoToPoseNode(Node):
                 f'goal_pose ignored: it is in frame {msg.header.frame_id!r}; go_to_pose takes '
                 f'goals in the odom frame {self._odom_frame!r} (rviz2: set Fixed Frame to it)')
             return
-        if not all(math.isfinite(value) for value in goal):
-            self.get_logger().warning(f'goal_pose ignored: not finite: {list(goal)}')
+        problem = pose_problem(goal, 'goal_pose')
+        if problem is not None:
+            # Not finite, or beyond what the numbers carry (a 1e308 would make the distance
+            # to it inf, and the command NaN): one line, and the run goes on.
+            self.get_logger().warning(f'{problem}: ignored')
             return
         current = self._pending_goal or self.goal
         if abs(goal[0] - current[0]) <= 1e-9 and abs(goal[1] - current[1]) <= 1e-9 \
@@ -463,8 +467,7 @@ class GoToPoseNode(Node):
                 label = 'approach, driving ' + ('backwards' if command.reverse else 'forwards')
             else:
                 label = 'at the goal position: turn in place to the goal heading'
-            self._events.append({'t_s': stamp_s, 'label': label})
-            self._publish_scenario_info({})
+            self._info.add_event(stamp_s, label)
 
     def _finish(self, stamp, stamp_s, pose, reached):
         """

@@ -17,12 +17,21 @@ and the scenario node's final ``scenario_info`` is in, it writes
 ``run.mp4``: ``p3dx_kinematics.handin.video``),
 ``results_dir/<scenario>/<YYYYmmdd-HHMMSS>[_<run_name>]/`` (``p3dx_kinematics.runs.folders``;
 ``results_dir/<scenario>/latest`` points at the newest); on shutdown (Ctrl-C, SIGTERM) it
-saves what it has. A run of fewer than two samples is never saved.
+saves what it has. A run of a single sample is saved only when the scenario's final word
+came with it (a goal reached where the robot stands): it is then the whole run.
 
 An odom stamp older than the run's last one (a sim reset) starts a new run; the old run,
-if it has unsaved data, is saved first; the new run gets a folder of its own.
-ideal_odom samples that go back in time before that first odom of the new run are held
-and handed to the new run; stamps repeated within a stream are ignored.
+if it has unsaved data, is saved first (once the final word of its scenario node, which
+says how the reset ended it, is in: at most ``COMPLETE_WAIT_LIMIT_S`` later); the new run
+gets a folder of its own. ideal_odom samples that go back in time before that first odom
+of the new run are held and handed to the new run; stamps repeated within a stream are
+ignored. Each ``scenario_info`` (``p3dx_kinematics.ros.scenario_info``) goes to the run it
+speaks of (its ``t_s``), and brings only the events since the one before.
+
+The odom stamps come at the simulator's fixed period: a step of more than 1.5 periods
+between two of them is a gap in the record (samples lost on the way, e.g. while this node
+was stopped by SIGSTOP). Each gap is logged as a warning when it is seen and listed in the
+metrics (``gaps``: ``from_s``, ``to_s``, ``missing_samples``; ``missing_samples`` in all).
 
 With ``show`` true, the main thread runs the Qt event loop of the live windows and rclpy
 spins in a background thread; data cross over under a lock, as a copied snapshot.
@@ -37,6 +46,7 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
+from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.bag_recorder import BagRecorder
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
@@ -46,8 +56,12 @@ from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quater
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, run_node, spin_in_slices, with_sim_time_default
+from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
+    SCENARIO_INFO_QOS
 from p3dx_kinematics.runs.folders import RunFolders
-from p3dx_kinematics.runs.recording import RunRecording
+from p3dx_kinematics.runs.recording import RunRecording, sample_gap
+from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
+    run_spoken_of
 from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -91,7 +105,9 @@ class PathPlotterNode(Node):
     Record the simulated and exact paths of a run, plot them, save the results.
 
     ``saved_runs`` (a list of SavedRun) and ``failed_saves`` (error messages) grow with
-    every save, so an in-process caller can wait until a run was written.
+    every save, so an in-process caller can wait until a run was written; ``final_infos``
+    counts the scenario's final words received, and ``holding_run`` says whether a run that
+    a reset ended still waits for its own.
     """
 
     def __init__(self, **kwargs):
@@ -156,6 +172,13 @@ class PathPlotterNode(Node):
         self.sim_state = None
         self._lock = threading.Lock()
         self._recording = RunRecording(self.scenario)
+        # A run ended by a sim reset before its scenario's final word: (index, recording,
+        # version), saved when the word comes (or COMPLETE_WAIT_LIMIT_S later).
+        self._held = None
+        self._held_at = None
+        self._pending_info = []
+        self._event_numbering = EventNumbering()
+        self.final_infos = 0
         self._pending_exact = []
         self._run_index = 0
         self._version = 0
@@ -173,7 +196,8 @@ class PathPlotterNode(Node):
         subscribe(Odometry, 'odom', self._on_odom, ODOM_QOS, run_sample=True)
         subscribe(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
         subscribe(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS, latched=True)
-        subscribe(String, 'scenario_info', self._on_scenario_info, LATCHED_QOS, latched=True)
+        subscribe(String, 'scenario_info', self._on_scenario_info, SCENARIO_INFO_QOS,
+                  latched=True)
         subscribe(String, 'p3dx_sim/config', self._on_simulator_config, LATCHED_QOS,
                   latched=True)
         subscribe(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS, latched=True)
@@ -231,33 +255,80 @@ class PathPlotterNode(Node):
     def _record_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
-        if not all(math.isfinite(v) for v in pose):
-            self.get_logger().warning(f'odom at {time_s:.3f} s: non-finite pose, ignored',
-                                      throttle_duration_sec=5.0)
+        problem = pose_problem(pose, f'odom at {time_s:.3f} s:')
+        if problem is not None:
+            # Not finite, or too far for the figures (their extent would overflow).
+            self.get_logger().warning(f'{problem}; ignored', throttle_duration_sec=5.0)
             return
-        previous_run = None
+        ended_run = gap = None
         with self._lock:
             last = self._recording.sim.last_time_s
+            period_s = self._odom_period_s()
             if last is not None and time_s < last:
-                if self._dirty_locked():
-                    previous_run = (self._run_index, self._recording, self._version)
-                self._recording = self._recording.new_run()
-                self._run_index += 1
-                self._version = self._saved_version = 0
-                for pending_time_s, pending_pose in self._pending_exact:
-                    self._recording.add_exact_pose(pending_time_s, pending_pose)
-                self._pending_exact = []
-                self._cancel_save_timer()
-                self._stopped_at = None
-                self.get_logger().info(
-                    f'odom time went back from {last:.3f} s to {time_s:.3f} s (sim reset): '
-                    f'run {self._run_index} starts')
+                ended_run = self._start_next_run_locked(last, time_s)
+            elif last is not None and period_s is not None:
+                gap = sample_gap(last, time_s, period_s)
             if self._recording.add_sim_pose(time_s, pose):
                 twist = msg.twist.twist
                 self._recording.sim_twists.add(time_s, twist.linear.x, twist.angular.z)
                 self._version += 1
-        if previous_run is not None:
-            self._save(*previous_run, reason='reset')
+        if gap is not None:
+            self.get_logger().warning(
+                f'odom samples lost: none between t={gap["from_s"]:.3f} s and '
+                f't={gap["to_s"]:.3f} s ({gap["missing_samples"]} missing): the record of '
+                f'run {self._run_index} has a gap (metrics "gaps")')
+        if ended_run is not None:
+            self._end_run(ended_run)
+
+    def _odom_period_s(self):
+        """Return the simulator's odom period [s] (its p3dx_sim/config), or None."""
+        rate = (self._recording.simulator or {}).get('publish_rate_hz')
+        return 1.0 / rate if isinstance(rate, (int, float)) and rate > 0 else None
+
+    def _start_next_run_locked(self, last_s, time_s):
+        """Begin the run after a sim reset; return the run that ended, if it has unsaved data."""
+        ended = (self._run_index, self._recording, self._version) if self._dirty_locked() \
+            else None
+        self._recording = self._recording.new_run()
+        self._run_index += 1
+        self._version = self._saved_version = 0
+        for pending_time_s, pending_pose in self._pending_exact:
+            self._recording.add_exact_pose(pending_time_s, pending_pose)
+        self._pending_exact = []
+        for word in self._pending_info:
+            file_word(self._recording, *word)
+            self._version += 1
+        self._pending_info = []
+        self._cancel_save_timer()
+        self._stopped_at = None
+        self.get_logger().info(
+            f'odom time went back from {last_s:.3f} s to {time_s:.3f} s (sim reset): '
+            f'run {self._run_index} starts')
+        return ended
+
+    def _end_run(self, ended):
+        """
+        Save a run that a sim reset ended, or hold it until its scenario's final word.
+
+        A scenario node that gives a final word (``final`` false until then) sees the
+        reset too and says how its run ended; that word may come just after the reset.
+        """
+        if ended[1].final is not False:
+            self._save_if_worth(*ended, reason='reset')
+            if self._held is not None:
+                self._schedule_save()
+            return
+        with self._lock:
+            older, self._held = self._held, ended
+            self._held_at = self._steady_clock.now()
+        if older is not None:
+            self._save_if_worth(*older, reason='reset')
+        self._schedule_save()
+
+    @property
+    def holding_run(self):
+        """Return whether a run ended by a sim reset waits for its scenario's final word."""
+        return self._held is not None
 
     def _on_joint_states(self, msg):
         speeds = dict(zip(msg.name, msg.velocity))
@@ -298,28 +369,36 @@ class PathPlotterNode(Node):
 
     def _on_scenario_info(self, msg):
         try:
-            info = json.loads(msg.data)
-            if not isinstance(info, dict):
-                raise ValueError('not a JSON object')
-            metrics = info.get('metrics', {})
-            if not isinstance(metrics, dict):
-                raise ValueError('"metrics" is not a JSON object')
-            events = info.get('events')
-            if events is not None:
-                events = [(float(event['t_s']), str(event['label'])) for event in events]
-        except (ValueError, TypeError, KeyError) as error:
+            info = decode_scenario_info(msg.data)
+        except ValueError as error:
             self.get_logger().warning(f'scenario_info ignored ({error}): {msg.data[:200]!r}')
             return
-        scenario = info.get('scenario')
-        if scenario is not None and scenario != self.scenario:
+        if info.scenario is not None and info.scenario != self.scenario:
             self.get_logger().warning(
-                f'scenario_info is about {scenario!r} but parameter scenario is '
+                f'scenario_info is about {info.scenario!r} but parameter scenario is '
                 f'{self.scenario!r}; files keep the prefix {self.scenario!r}')
+        held_complete = None
         with self._lock:
-            self._recording.set_info(title=info.get('title'), metrics=metrics,
-                                     final=info.get('final'),
-                                     exact_label=info.get('exact_label'), events=events)
-            self._version += 1
+            events, missing = self._event_numbering.fresh(info)
+            run = run_spoken_of(info.t_s, self._recording.sim.last_time_s,
+                                None if self._held is None else self._held[1].sim.last_time_s)
+            if run == NEXT:
+                self._pending_info.append((info, events, missing))
+            elif run == ENDED:
+                file_word(self._held[1], info, events, missing)
+                if self._held[1].final:
+                    held_complete, self._held = self._held, None
+            else:
+                file_word(self._recording, info, events, missing)
+                self._version += 1
+            if info.final:
+                self.final_infos += 1
+        if missing:
+            self.get_logger().warning(
+                f'{missing} scenario event(s) lost before this scenario_info (metrics '
+                '"missing_events")')
+        if held_complete is not None:
+            self._save_if_worth(*held_complete, reason='reset')
         self._save_if_complete()
 
     def _on_simulator_config(self, msg):
@@ -331,8 +410,9 @@ class PathPlotterNode(Node):
             self.get_logger().warning(f'p3dx_sim/config ignored ({error}): {msg.data[:200]!r}')
             return
         with self._lock:
-            self._recording.set_simulator(config)
-            self._version += 1
+            if config != self._recording.simulator:
+                self._recording.set_simulator(config)
+                self._version += 1
         # The commands of the type the simulator takes (DDS keeps one type per topic in a
         # process: a Twist subscription here would keep p3dx_demo's stamped simulator out).
         self.bag_recorder.record(TwistStamped if config.get('cmd_vel_stamped') else Twist,
@@ -341,11 +421,14 @@ class PathPlotterNode(Node):
     def _on_goal(self, msg):
         position = msg.pose.position
         goal = (position.x, position.y, quaternion_to_yaw(msg.pose.orientation))
-        if not all(math.isfinite(v) for v in goal):
+        problem = pose_problem(goal, 'goal_pose')
+        if problem is not None:
+            self.get_logger().warning(f'{problem}: not recorded', throttle_duration_sec=5.0)
             return
         with self._lock:
-            self._recording.set_goal(goal)
-            self._version += 1
+            if self._recording.goal != list(goal):
+                self._recording.set_goal(goal)
+                self._version += 1
 
     # ---- saving -------------------------------------------------------------------------
 
@@ -369,7 +452,8 @@ class PathPlotterNode(Node):
             return
         self._stopped_at = None
         with self._lock:
-            self._cancel_save_timer()
+            if self._held is None:
+                self._cancel_save_timer()
         self.save_current_run(reason='stopped')
 
     def _schedule_save(self):
@@ -386,43 +470,61 @@ class PathPlotterNode(Node):
             self._save_timer = None
 
     def _on_save_timer(self):
-        if self._stopped_at is None:
-            with self._lock:
+        held = None
+        with self._lock:
+            if self._held is not None and self._waited_s(self._held_at) >= COMPLETE_WAIT_LIMIT_S:
+                held, self._held = self._held, None
+            if self._stopped_at is None and self._held is None:
                 self._cancel_save_timer()
+        if held is not None:
+            self.get_logger().warning(
+                f'run {held[0]} was ended by a sim reset and its scenario gave no final word '
+                f'within {COMPLETE_WAIT_LIMIT_S:g} s: saving it as it is')
+            self._save_if_worth(*held, reason='reset')
+        if self._stopped_at is None:
             return
-        waited_s = (self._steady_clock.now() - self._stopped_at).nanoseconds * 1e-9
-        if waited_s < COMPLETE_WAIT_LIMIT_S:
+        if self._waited_s(self._stopped_at) < COMPLETE_WAIT_LIMIT_S:
             self._save_if_complete()
             return
         with self._lock:
             missing = self._missing_for_save()
-            self._cancel_save_timer()
+            if self._held is None:
+                self._cancel_save_timer()
         self._stopped_at = None
         self.get_logger().warning(
             f'simulation stopped {COMPLETE_WAIT_LIMIT_S:g} s ago, still no '
             f'{" and no ".join(missing)}: saving the run as it is')
         self.save_current_run(reason='stopped')
 
+    def _waited_s(self, since):
+        """Return the wall-clock time [s] since ``since`` (a steady-clock Time)."""
+        return (self._steady_clock.now() - since).nanoseconds * 1e-9
+
     def save_current_run(self, reason='request'):
         """
         Save the current run if it has unsaved data; return the SavedRun or None.
 
-        A run after a reset that holds a single sample is not saved: it would replace the
-        files of the run before it with an empty plot.
+        A run of a single sample is saved only when its scenario's final word says it is
+        the whole run (a goal reached where the robot starts); otherwise it is a sample
+        after a reset, and its files would replace those of the run before it.
         """
         with self._lock:
             if not self._dirty_locked():
                 return None
             if reason == 'stopped':
                 self._recording.note_simulation_stopped()
-            if len(self._recording.sim) < 2:
-                kept = (f' (the files keep run {self._run_index - 1})' if self._run_index
-                        else '')
-                self.get_logger().info(
-                    f'run {self._run_index} has a single sample: not saved{kept}')
-                return None
             run = (self._run_index, self._recording.copy(), self._version)
-        return self._save(*run, reason=reason)
+        return self._save_if_worth(*run, reason=reason)
+
+    def _save_if_worth(self, run_index, recording, version, reason):
+        """Save a run (``_save``) unless it is a lone sample without a final word."""
+        if len(recording.sim) < 2 and not recording.final:
+            kept = f' (the files keep run {run_index - 1})' if run_index else ''
+            self.get_logger().info(
+                f'run {run_index} has a single sample and no final word of its scenario: '
+                f'not saved{kept}')
+            return None
+        return self._save(run_index, recording, version, reason)
 
     def _save(self, run_index, recording, version, reason):
         try:
@@ -459,6 +561,10 @@ class PathPlotterNode(Node):
             f'{metrics["sim_duration_s"]:.2f} s'
             + ('' if error_m is None else f', final position error {error_m:.4f} m')
             + f', into {folder}')
+        if metrics['gaps']:
+            self.get_logger().warning(
+                f'run {run_index} has {len(metrics["gaps"])} gap(s) in its record: '
+                f'{metrics["missing_samples"]} odom sample(s) missing (metrics "gaps")')
         return saved
 
     def _complete_bag(self, run_index, reason):
@@ -530,8 +636,11 @@ class PathPlotterNode(Node):
         self._shut_down = True
         with self._lock:
             self._cancel_save_timer()
+            held, self._held = self._held, None
         if self.context.ok():
             self.lockstep.leave()
+        if held is not None:
+            self._save_if_worth(*held, reason='reset')
         self.save_current_run(reason='shutdown')
         try:
             self.bag_recorder.close()

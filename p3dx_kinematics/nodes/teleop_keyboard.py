@@ -26,6 +26,7 @@ from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from p3dx_kinematics.runs.recording import DRIVER_QUIT
 from p3dx_kinematics.teleop import keys as teleop_keys
 from p3dx_kinematics.teleop.commands import (
@@ -148,8 +149,8 @@ class TeleopKeyboardNode(Node):
         self._ignored_note_shown = False
         self._speeds_used = [self._speed_m_s]
         self._initial_speed_m_s = self._speed_m_s
-        self._events = []
         self._ended_by = None
+        self._clock_s = None  # the newest sim time seen (None: no /clock yet)
         self.finished = Future()
         self.exit_code = EXIT_OK
         self._shut_down = False
@@ -166,8 +167,7 @@ class TeleopKeyboardNode(Node):
             'true); empty by default, as teleop_twist_keyboard', read_only=True)
         self._cmd_vel_publisher = self.create_publisher(
             TwistStamped if self._stamped else Twist, 'cmd_vel', 10)
-        self._scenario_publisher = self.create_publisher(String, 'scenario_info',
-                                                         LATCHED_QOS)
+        self._info = ScenarioInfoPublisher(self, 'teleop')
         self._publish_scenario_info()
         # The speed GUI's emergency stop calls this, so a held or latched key cannot
         # override its zero twist a moment later.
@@ -371,6 +371,7 @@ class TeleopKeyboardNode(Node):
     # ---- timers -----------------------------------------------------------------------
 
     def _poll_keys(self):
+        self._follow_the_run()
         keys = self._key_source.poll() if self._key_source is not None else []
         for key in keys:
             self.handle_key(key)
@@ -411,21 +412,35 @@ class TeleopKeyboardNode(Node):
         self._cmd_vel_publisher.publish(msg)
 
     def _add_event(self, label):
-        """Record a moment of the run (sim time) and republish the scenario's info."""
-        now_s = self._now_s()
-        if self._events and now_s < self._events[-1]['t_s']:
-            self._events = []  # sim time went back (a reset): this is another run
-        self._events.append({'t_s': now_s, 'label': label})
-        self._publish_scenario_info()
+        """Record a moment of the run at the node's sim time (a key, a speed, the e-stop)."""
+        self._info.add_event(self._now_s(), label, *self._scenario_word())
 
     def _start_new_run(self):
-        """Start was pressed after Stop: the next run's events and speeds start afresh."""
-        self._events = []
+        """Count the speeds afresh: a new run began (Start after Stop, a reset)."""
         self._speeds_used = [self._speed_m_s]
         self._initial_speed_m_s = self._speed_m_s
         self._publish_scenario_info()
 
+    def _follow_the_run(self):
+        """
+        Start the speed range again when sim time goes back: a new run (Stop, Start; reset).
+
+        That run's title and metrics name the speeds used in it, not in the one before.
+        """
+        now_s = self._now_s()
+        if self._clock_s is not None and now_s < self._clock_s:
+            self._clock_s = now_s
+            self._start_new_run()
+        elif now_s > 0.0 or self._clock_s is not None:
+            self._clock_s = now_s
+
     def _publish_scenario_info(self):
+        # It speaks at the sim time seen last, so that a recorder gives a word that comes
+        # around a reset to the run it is about.
+        self._info.publish(*self._scenario_word(), t_s=self._clock_s)
+
+    def _scenario_word(self):
+        """Return the title and the metrics of this run's ``scenario_info``."""
         low, high = min(self._speeds_used), max(self._speeds_used)
         speeds = f'{high:.2f}' if high - low < 0.005 else f'{low:.2f}-{high:.2f}'
         metrics = {'speed_m_s': self._speed_m_s, 'initial_speed_m_s': self._initial_speed_m_s,
@@ -435,9 +450,7 @@ class TeleopKeyboardNode(Node):
                    'repeat_timeout_s': self._hold.repeat_timeout_s}
         if self._ended_by:
             metrics['ended_by_user'] = self._ended_by
-        info = {'scenario': 'teleop', 'title': f'speed {speeds} m/s', 'metrics': metrics,
-                'events': list(self._events)}
-        self._scenario_publisher.publish(String(data=json.dumps(info)))
+        return f'speed {speeds} m/s', metrics
 
     def status_text(self):
         """Return the status line: simulator state, speeds, motion, twist (<= 79 chars)."""

@@ -45,6 +45,8 @@ MIN_DISTANCE_SPAN_M = 0.1
 TIME_MARK_INTERVALS_S = (1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0, 600.0)
 MAX_TIME_MARKS = 12
 MAX_GHOSTS = 6
+MAX_MARKED_EVENTS = 20
+"""A run with more events than this (a long profile) marks none; its key says how many."""
 EVENT_COLOUR = '0.25'
 EVENT_CROWD_M = 0.05
 LABEL_CROWD_FRACTION = 0.04
@@ -91,13 +93,23 @@ def time_label_groups(marks_s, indices, poses, crowd_fraction=LABEL_CROWD_FRACTI
     return [tuple(group) for group in groups]
 
 
-def event_key(events, start_s, limit=MAX_TIME_MARKS):
-    """Return the numbered list of ``events`` ((time [s], label) pairs) for a figure."""
-    lines = [f'{number}  {label} (t = {time_s - start_s:g} s)'
-             for number, (time_s, label) in enumerate(events[:limit], start=1)]
-    if len(events) > limit:
-        lines.append(f'... and {len(events) - limit} more (metrics JSON)')
-    return '\n'.join(lines)
+def marked_events(events):
+    """
+    Return the events a figure numbers: all of them, or none when there are too many.
+
+    Numbers on the path and lines over time stay readable up to ``MAX_MARKED_EVENTS``;
+    a thousand would be a smear (and cost a thousand artists per redraw).
+    """
+    return events if len(events) <= MAX_MARKED_EVENTS else []
+
+
+def event_key(events, start_s):
+    """Return the key of ``events`` ((time [s], label) pairs) for a figure."""
+    if len(events) > MAX_MARKED_EVENTS:
+        return (f'{len(events)} events: too many to mark\n'
+                '(metrics JSON "events", CSV column phase)')
+    return '\n'.join(f'{number}  {label} (t = {time_s - start_s:g} s)'
+                     for number, (time_s, label) in enumerate(events, start=1))
 
 
 def new_figure():
@@ -244,8 +256,7 @@ class TrajectoryPlot:
                 text, (poses[i, 0], poses[i, 1]), xytext=(4, 4),
                 textcoords='offset points', fontsize=7, color='0.2', zorder=9))
         placed = []
-        # The numbers on the path are those the key lists (a teleop run records every key).
-        for number, (event_s, _) in enumerate(recording.events[:MAX_TIME_MARKS], start=1):
+        for number, (event_s, _) in enumerate(marked_events(recording.events), start=1):
             i = min(int(np.searchsorted(times, event_s)), len(times) - 1)
             # Events at (nearly) one place, as at a pivot: side by side, not on top.
             here = poses[i, :2]
@@ -295,7 +306,7 @@ class TrajectoryPlot:
         if title != self._title:
             self.axes.set_title(title, fontsize=11)
             self._title = title
-        self._update_legend(recording.exact_label, len(recording.events))
+        self._update_legend(recording.exact_label, len(marked_events(recording.events)))
         if rescale:
             self.rescale()
 
@@ -417,14 +428,15 @@ class ErrorPlot:
 
     def _update_events(self, recording):
         """Draw a numbered vertical line at each event (the trajectory figure's numbers)."""
-        key = tuple(recording.events)
+        events = marked_events(recording.events)
+        key = tuple(events)
         if key == self._events_key:
             return
         self._events_key = key
         for artist in self._event_artists:
             artist.remove()
         self._event_artists = []
-        for number, (time_s, _) in enumerate(recording.events, start=1):
+        for number, (time_s, _) in enumerate(events, start=1):
             for ax in self.axes:
                 self._event_artists.append(ax.axvline(
                     time_s, color=EVENT_COLOUR, linewidth=0.9, linestyle=':', zorder=1))
@@ -592,6 +604,41 @@ def _set_pose(marker, arrow, pose):
     arrow.set_visible(True)
 
 
+LIVE_PANE_SIZE_PX = (900, 760)
+"""Size a live pane asks for (width, height); the window shrinks it to fit the screen."""
+WINDOW_DECORATION_PX = (16, 48)
+LIVE_CHROME_PX = 70
+"""Height [px] of a live window's toolbar and status line, beside the figures."""
+"""Room left on the screen for a window manager's frame and title bar (width, height)."""
+
+
+def fitted_window_size(panes, available):
+    """
+    Return the (width, height) [px] of a live window of ``panes`` panes on the screen.
+
+    ``available`` is the screen's free area (a QRect: without panels and docks) or None.
+    The window asks for ``LIVE_PANE_SIZE_PX`` per pane, and takes less where the screen is
+    smaller, decorations included: two panes on a 1366 x 768 laptop fit.
+    """
+    width, height = LIVE_PANE_SIZE_PX[0] * panes, LIVE_PANE_SIZE_PX[1]
+    if available is None:
+        return width, height
+    return (min(width, available.width() - WINDOW_DECORATION_PX[0]),
+            min(height, available.height() - WINDOW_DECORATION_PX[1]))
+
+
+def live_figure_dpi(pane_width_px, pane_height_px):
+    """
+    Return the dpi at which a figure fills a live pane as the report-sized figure its page.
+
+    The canvas keeps the figure's dpi and gives it the pane's pixels, so at a fixed dpi a
+    smaller pane would cut the titles and crowd the labels: at this dpi the pane holds the
+    8 x 6 in figure whole, with its text in proportion (60 dpi at the least).
+    """
+    return max(60.0, min(FIGURE_DPI, pane_width_px / FIGURE_SIZE_IN[0],
+                         pane_height_px / FIGURE_SIZE_IN[1]))
+
+
 class LiveWindow:
     """
     One Qt window of the run: trajectory and errors side by side, and a status line.
@@ -660,7 +707,16 @@ class LiveWindow:
         self.window.setCentralWidget(panes)
         self.status = QtWidgets.QLabel('waiting for the first odom sample')
         self.window.statusBar().addWidget(self.status)
-        self.window.resize(900 * len(self.plots), 760)
+        screen = self._app.primaryScreen()
+        available = screen.availableGeometry() if screen is not None else None
+        width, height = fitted_window_size(len(self.plots), available)
+        self.window.resize(width, height)
+        if available is not None:
+            self.window.move(available.topLeft())
+        # The toolbar and the status line take about LIVE_CHROME_PX of the height.
+        dpi = live_figure_dpi(width / len(self.plots), height - LIVE_CHROME_PX)
+        for plot in self.plots:
+            plot.figure.set_dpi(dpi)
         # Blitting: a full draw (ticks, labels, legend) only when the layout or the view
         # limits change; otherwise the saved background plus the dynamic artists.
         self._backgrounds = [None] * len(self.plots)
