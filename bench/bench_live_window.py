@@ -4,8 +4,8 @@ Live plot window cost: time of a blitted frame and of a full redraw, per sample 
 Usage: ``QT_QPA_PLATFORM=offscreen python bench/bench_live_window.py [SAMPLES ...]``
 (default 1000 10000 30000 100000 samples per stream).
 
-The path_plotter live window (``p3dx_kinematics.plots.figures.LiveWindow``) must stay smooth at
-about 10 Hz with tens of thousands of points while rclpy callbacks run in another thread.
+The path_plotter live window (``p3dx_kinematics.gui.live_window.LiveWindow``) must stay
+smooth at about 10 Hz with tens of thousands of points while rclpy callbacks run in another thread.
 This drives its redraw directly on a go_to_pose-like recording (both panes: trajectory
 with sim and exact paths, error with three panels) that grows by 50 samples per frame, as
 at 50 Hz odom and a 1 s redraw, and prints the median and 95th-percentile frame times.
@@ -17,7 +17,7 @@ import statistics
 import sys
 import time
 
-from p3dx_kinematics.plots.figures import LiveWindow
+from p3dx_kinematics.gui.live_window import LiveWindow
 from p3dx_kinematics.runs.recording import RunRecording
 
 DEFAULT_SAMPLE_COUNTS = (1000, 10000, 30000, 100000)

@@ -5,7 +5,14 @@ import math
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 import matplotlib.image
 import numpy as np
-from p3dx_kinematics.plots import figures as plotting
+from p3dx_kinematics.gui.live_window import (
+    fitted_window_size, LIVE_CHROME_PX, live_figure_dpi, LiveWindow, WINDOW_DECORATION_PX)
+from p3dx_kinematics.plots import trajectory_figure as trajectory_module
+from p3dx_kinematics.plots.error_figure import error_figure, ErrorPlot
+from p3dx_kinematics.plots.figure_style import (
+    event_key, FIGURE_DPI, figure_title, MAX_MARKED_EVENTS, time_label_groups)
+from p3dx_kinematics.plots.run_figures import write_run_figures
+from p3dx_kinematics.plots.trajectory_figure import trajectory_figure, TrajectoryPlot
 from p3dx_kinematics.runs.recording import RunRecording
 from p3dx_kinematics.runs.writer import ResultsWriter
 import pytest
@@ -25,7 +32,7 @@ def make_recording(scenario='go_to_pose', samples=200, with_goal=True):
 
 def test_trajectory_plot_shows_both_paths_current_poses_start_and_goal():
     recording = make_recording()
-    plot = plotting.TrajectoryPlot()
+    plot = TrajectoryPlot()
     plot.update(recording)
     np.testing.assert_allclose(plot.sim_line.get_xdata(), recording.sim.poses[:, 0])
     np.testing.assert_allclose(plot.exact_line.get_ydata(), recording.exact.poses[:, 1])
@@ -48,9 +55,9 @@ def test_trajectory_plot_shows_both_paths_current_poses_start_and_goal():
 
 def test_titles_name_the_simulator_motor_model_when_the_recording_knows_it():
     recording = make_recording()
-    assert 'motor model' not in plotting.figure_title(recording, 'trajectory')
+    assert 'motor model' not in figure_title(recording, 'trajectory')
     recording.set_simulator({'motor_model': 'p3dx', 'step_size_s': 0.02})
-    title = plotting.figure_title(recording, 'trajectory')
+    title = figure_title(recording, 'trajectory')
     assert title.endswith('k_rho=0.3, simulator motor model p3dx')
     assert recording.copy().motor_model == recording.new_run().motor_model == 'p3dx'
     assert recording.metrics()['simulator'] == {'motor_model': 'p3dx', 'step_size_s': 0.02}
@@ -58,7 +65,7 @@ def test_titles_name_the_simulator_motor_model_when_the_recording_knows_it():
 
 def test_update_reuses_the_same_artists():
     recording = make_recording(samples=10)
-    plot = plotting.TrajectoryPlot()
+    plot = TrajectoryPlot()
     plot.update(recording)
     lines = list(plot.axes.lines)
     recording.add_sim_pose(20.0, [5.0, 5.0, 0.0])
@@ -68,21 +75,21 @@ def test_update_reuses_the_same_artists():
 
 
 def test_error_plot_has_a_goal_panel_only_with_a_goal():
-    with_goal = plotting.ErrorPlot(with_goal=True)
+    with_goal = ErrorPlot(with_goal=True)
     with_goal.update(make_recording())
     assert [ax.get_ylabel() for ax in with_goal.axes] == [
         'position error [m]', 'heading error [deg]', 'distance to goal [m]']
     assert with_goal.axes[-1].get_xlabel() == 'simulation time [s]'
     np.testing.assert_allclose(with_goal.position_line.get_ydata(), 0.01, atol=1e-12)
     assert 'final 0.010 m' in with_goal.summary.get_text()
-    without = plotting.ErrorPlot()
+    without = ErrorPlot()
     without.update(make_recording(scenario='profile', with_goal=False))
     assert len(without.axes) == 2
 
 
 def test_an_empty_recording_shows_nothing_and_then_the_first_sample():
     recording = RunRecording('teleop')
-    trajectory, error = plotting.TrajectoryPlot(), plotting.ErrorPlot()
+    trajectory, error = TrajectoryPlot(), ErrorPlot()
     trajectory.update(recording)
     error.update(recording)
     for line in (trajectory.sim_line, trajectory.exact_line, trajectory.start_marker,
@@ -103,20 +110,21 @@ def test_an_empty_recording_shows_nothing_and_then_the_first_sample():
 def test_pngs_are_valid_images_of_the_report_size(tmp_path):
     recording = make_recording()
     writer = ResultsWriter(tmp_path)
-    paths = writer.write_run(recording)
+    paths = {**writer.write_data(recording), **write_run_figures(writer, recording)}
     assert set(paths) == {'trajectory_png', 'error_png', 'controller_png', 'trajectory_csv',
                           'metrics_json'}
     for key in ('trajectory_png', 'error_png'):
         image = matplotlib.image.imread(paths[key])
         assert image.shape[:2] == EXPECTED_PNG_SHAPE
         assert image.std() > 0.01  # not blank
-    assert 'error_png' not in ResultsWriter(tmp_path / 't').write_run(
-        make_recording('teleop', with_goal=False), error_plot=False)
+    assert 'error_png' not in write_run_figures(
+        ResultsWriter(tmp_path / 't'), make_recording('teleop', with_goal=False),
+        error_plot=False)
 
 
 def test_view_grows_only_when_data_leaves_it():
     recording = make_recording(samples=50)
-    for plot in (plotting.TrajectoryPlot(), plotting.ErrorPlot(with_goal=True)):
+    for plot in (TrajectoryPlot(), ErrorPlot(with_goal=True)):
         plot.update(recording)
         assert not plot.data_outside_view()
         bigger = recording.copy()
@@ -136,8 +144,8 @@ def test_live_window_blits_offscreen_and_quits():
         ticks.append(1)
         return recording if len(ticks) < 4 else None
 
-    window = plotting.LiveWindow(snapshot, lambda: len(ticks) >= 5, with_error=True,
-                                 with_goal=True, redraw_rate_hz=50.0)
+    window = LiveWindow(snapshot, lambda: len(ticks) >= 5, with_error=True,
+                        with_goal=True, redraw_rate_hz=50.0)
     # No periodic re-layout during this test, however slow the machine: that one is
     # specified below with explicit times.
     window.LAYOUT_PERIOD_S = math.inf
@@ -150,7 +158,7 @@ def test_live_window_blits_offscreen_and_quits():
 
 def test_live_window_lays_out_again_only_after_the_layout_period():
     recording = make_recording(samples=100)
-    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=True, with_goal=True)
+    window = LiveWindow(lambda: None, lambda: True, with_error=True, with_goal=True)
     period = window.LAYOUT_PERIOD_S
     # Redraw times [s] on the caller's clock: the first redraw lays out, the next ones within
     # the period blit, the first one past it lays out (and draws in full) again.
@@ -163,7 +171,7 @@ def test_live_window_lays_out_again_only_after_the_layout_period():
 
 def test_live_window_keeps_the_users_view_until_home():
     recording = make_recording(samples=100)
-    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=False)
+    window = LiveWindow(lambda: None, lambda: True, with_error=False)
     window._redraw(recording, 10.0)  # redraw times [s] well within the layout period
     assert window.full_redraw_count == 1
     trajectory = window.plots[0]
@@ -181,7 +189,7 @@ def test_live_window_keeps_the_users_view_until_home():
 
 def test_repeated_rescale_and_draw_keeps_the_view_stable():
     # The heading arrows have a fixed size in inches: they must not feed the data limits.
-    plot = plotting.TrajectoryPlot()
+    plot = TrajectoryPlot()
     canvas = FigureCanvasAgg(plot.figure)
     plot.update(make_recording(samples=50), rescale=False)
     views = []
@@ -194,8 +202,8 @@ def test_repeated_rescale_and_draw_keeps_the_view_stable():
 
 def test_the_trajectory_legend_works_without_outside_placement(monkeypatch, tmp_path):
     # matplotlib < 3.7 (Ubuntu 24.04's apt package) has no loc='outside ...'.
-    monkeypatch.setattr(plotting, 'OUTSIDE_LEGEND_SUPPORTED', False)
-    figure = plotting.trajectory_figure(make_recording(with_goal=True))
+    monkeypatch.setattr(trajectory_module, 'OUTSIDE_LEGEND_SUPPORTED', False)
+    figure = trajectory_figure(make_recording(with_goal=True))
     assert not figure.legends and figure.axes[0].get_legend() is not None
     figure.savefig(tmp_path / 'inside.png')
 
@@ -210,8 +218,8 @@ def test_live_window_holds_after_the_run_until_closed_and_shows_the_status():
         polls.append(1)
         return len(polls) >= 3
 
-    window = plotting.LiveWindow(lambda: recording, lambda: False, with_error=True,
-                                 run_over=run_over, hold=True, redraw_rate_hz=50.0)
+    window = LiveWindow(lambda: recording, lambda: False, with_error=True,
+                        run_over=run_over, hold=True, redraw_rate_hz=50.0)
     # The user closes the window once it holds (or after 200 looks): that ends run().
     looks = []
 
@@ -235,14 +243,14 @@ def test_time_marks_where_the_robot_stood_share_one_label_with_their_span():
     # Stands at the origin for marks 5, 10 and 15 s, then drives 2 m along x by 20 and 25 s.
     poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.01, 0.0, 2.0],
                       [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
-    groups = plotting.time_label_groups(np.array([5.0, 10.0, 15.0, 20.0, 25.0]),
-                                        np.arange(5), poses)
+    groups = time_label_groups(np.array([5.0, 10.0, 15.0, 20.0, 25.0]),
+                               np.arange(5), poses)
     assert groups == [(5.0, 15.0, 0), (20.0, 20.0, 3), (25.0, 25.0, 4)]
 
 
 def test_time_marks_apart_keep_their_own_labels():
     poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
-    assert plotting.time_label_groups(np.array([1.0, 2.0, 3.0]), np.arange(3), poses) == [
+    assert time_label_groups(np.array([1.0, 2.0, 3.0]), np.arange(3), poses) == [
         (1.0, 1.0, 0), (2.0, 2.0, 1), (3.0, 3.0, 2)]
 
 
@@ -259,7 +267,7 @@ def _error_peak_recording(peak_s):
 
 def test_the_error_figures_statistics_box_never_covers_the_largest_error():
     for peak_s in (0.5, 5.0, 9.5):  # the largest error early, in the middle, at the end
-        figure = plotting.error_figure(_error_peak_recording(peak_s))
+        figure = error_figure(_error_peak_recording(peak_s))
         canvas = FigureCanvasAgg(figure)
         canvas.draw()
         axes = figure.axes[0]
@@ -293,48 +301,48 @@ def numbered_marks(plot):
 def test_up_to_twenty_events_are_numbered_on_the_figures_more_are_only_counted():
     few, many = make_recording(), make_recording()
     few.add_events([(1.0, 'first'), (4.0, 'second'), (7.0, 'third')])
-    many.add_events([(0.02 * k, f'segment {k}') for k in range(plotting.MAX_MARKED_EVENTS + 1)])
-    trajectory, errors = plotting.TrajectoryPlot(), plotting.ErrorPlot()
+    many.add_events([(0.02 * k, f'segment {k}') for k in range(MAX_MARKED_EVENTS + 1)])
+    trajectory, errors = TrajectoryPlot(), ErrorPlot()
     trajectory.update(few)
     errors.update(few)
     assert numbered_marks(trajectory) == ['1', '2', '3']
     assert len(errors._event_artists) == 3 * len(errors.axes) + 3  # lines and numbers
-    key = plotting.event_key(few.events, 0.0)
+    key = event_key(few.events, 0.0)
     assert key.splitlines() == ['1  first (t = 1 s)', '2  second (t = 4 s)',
                                 '3  third (t = 7 s)']
     trajectory.update(many)
     errors.update(many)
     assert numbered_marks(trajectory) == [] and errors._event_artists == []
-    assert plotting.event_key(many.events, 0.0).startswith(
-        f'{plotting.MAX_MARKED_EVENTS + 1} events: too many to mark')
+    assert event_key(many.events, 0.0).startswith(
+        f'{MAX_MARKED_EVENTS + 1} events: too many to mark')
 
 
 def test_the_live_window_fits_a_1366_by_768_laptop_screen_and_scales_its_figures():
     from PyQt5.QtCore import QRect
 
     laptop = QRect(0, 0, 1366, 768 - 40)  # the screen without a 40 px panel
-    width, height = plotting.fitted_window_size(2, laptop)
-    decoration_w, decoration_h = plotting.WINDOW_DECORATION_PX
+    width, height = fitted_window_size(2, laptop)
+    decoration_w, decoration_h = WINDOW_DECORATION_PX
     assert width + decoration_w <= 1366 and height + decoration_h <= 728
     # On a large screen it keeps the size it asks for; without a screen too.
-    assert plotting.fitted_window_size(2, QRect(0, 0, 2560, 1440)) == (1800, 760)
-    assert plotting.fitted_window_size(1, None) == (900, 760)
+    assert fitted_window_size(2, QRect(0, 0, 2560, 1440)) == (1800, 760)
+    assert fitted_window_size(1, None) == (900, 760)
     # A smaller pane draws the figure at a lower dpi: the 8 x 6 in figure whole, in it.
-    dpi = plotting.live_figure_dpi(width / 2, height - plotting.LIVE_CHROME_PX)
-    assert dpi * 8.0 <= width / 2 and dpi * 6.0 <= height - plotting.LIVE_CHROME_PX
-    assert plotting.live_figure_dpi(900, 760 - plotting.LIVE_CHROME_PX) == pytest.approx(112.5)
-    assert plotting.live_figure_dpi(4000, 3000) == plotting.FIGURE_DPI
+    dpi = live_figure_dpi(width / 2, height - LIVE_CHROME_PX)
+    assert dpi * 8.0 <= width / 2 and dpi * 6.0 <= height - LIVE_CHROME_PX
+    assert live_figure_dpi(900, 760 - LIVE_CHROME_PX) == pytest.approx(112.5)
+    assert live_figure_dpi(4000, 3000) == FIGURE_DPI
     # The figures of docs/path_plotter.md: a 1366 x 768 screen without panels.
-    bare = plotting.fitted_window_size(2, QRect(0, 0, 1366, 768))
+    bare = fitted_window_size(2, QRect(0, 0, 1366, 768))
     assert bare == (1350, 720)
-    assert round(plotting.live_figure_dpi(bare[0] / 2, bare[1] - plotting.LIVE_CHROME_PX)) == 84
+    assert round(live_figure_dpi(bare[0] / 2, bare[1] - LIVE_CHROME_PX)) == 84
 
 
 def test_the_live_window_opens_within_the_screen_it_is_on(qt_app):
-    window = plotting.LiveWindow(lambda: None, lambda: True, with_error=True)
+    window = LiveWindow(lambda: None, lambda: True, with_error=True)
     available = qt_app.primaryScreen().availableGeometry()
     assert available.contains(window.window.geometry())
     pane_width = window.window.width() / 2
-    assert window.plots[0].figure.dpi == pytest.approx(plotting.live_figure_dpi(
-        pane_width, window.window.height() - plotting.LIVE_CHROME_PX))
+    assert window.plots[0].figure.dpi == pytest.approx(live_figure_dpi(
+        pane_width, window.window.height() - LIVE_CHROME_PX))
     window.run()

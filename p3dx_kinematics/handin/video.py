@@ -52,8 +52,8 @@ from matplotlib.patches import Rectangle
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_footprint import footprint_in_robot_frame, place
-from p3dx_kinematics.plots.figures import EXACT_COLOUR, GOAL_COLOUR, RENDER_LOCK, SCENARIO_NAMES, \
-    SIM_COLOUR, START_COLOUR
+from p3dx_kinematics.plots.figure_style import (
+    EXACT_COLOUR, GOAL_COLOUR, RENDER_LOCK, SCENARIO_NAMES, SIM_COLOUR, START_COLOUR)
 from p3dx_kinematics.runs.saved_run import load_run
 from p3dx_kinematics.teleop.commands import is_speed_event, parse_speed_event
 

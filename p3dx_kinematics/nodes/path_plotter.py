@@ -542,7 +542,10 @@ class PathPlotterNode(Node):
                     if run_index == self._run_index:
                         self._saved_version = max(self._saved_version, version)
             abort_if_requested()
-            paths.update(writer.write_figures(recording, error_plot=self.scenario != 'teleop'))
+            # matplotlib is imported here, after the data: it takes about a second.
+            from p3dx_kinematics.plots.run_figures import write_run_figures
+            paths.update(write_run_figures(writer, recording,
+                                           error_plot=self.scenario != 'teleop'))
             if self.video:
                 abort_if_requested()
                 paths.update(self._write_video(folder))
@@ -681,7 +684,7 @@ def run_live_window(node, should_quit, run_over=None):
     what ``main`` does with ``show`` true; an in-process demo can do the same). Returns the
     LiveWindow, with its redraw counters.
     """
-    from p3dx_kinematics.plots.figures import LiveWindow
+    from p3dx_kinematics.gui.live_window import LiveWindow
 
     window = LiveWindow(node.snapshot_if_changed, should_quit,
                         with_error=node.scenario != 'teleop',

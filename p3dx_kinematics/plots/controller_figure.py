@@ -17,8 +17,9 @@ from matplotlib.patches import Patch
 import numpy as np
 from p3dx_kinematics.control.polar_control import polar_coordinates
 from p3dx_kinematics.kinematics.angles import wrap_angle
-from p3dx_kinematics.plots.figures import EVENT_COLOUR, EXACT_COLOUR, FIGURE_DPI, figure_title, \
-    GOAL_COLOUR, OUTSIDE_LEGEND_SUPPORTED, SIM_COLOUR
+from p3dx_kinematics.plots.figure_style import (
+    EVENT_COLOUR, EXACT_COLOUR, FIGURE_DPI, figure_title, GOAL_COLOUR,
+    OUTSIDE_LEGEND_SUPPORTED, SIM_COLOUR)
 
 CONTROLLER_FIGURE_SIZE_IN = (8.0, 10.0)
 # Phase shading by the words of the scenario's event labels.

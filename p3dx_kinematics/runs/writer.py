@@ -6,7 +6,7 @@ renamed over the target (``os.replace``), so a reader never sees a half-written 
 interrupted save leaves the previous version intact. The folder is created when missing.
 A folder that cannot be created or written raises ``InputError`` naming the path;
 ``check_writable`` finds that out before a run. The data (CSV, JSON) of a run are written
-before its figures, and without importing matplotlib.
+here without importing matplotlib, before its figures (``plots.run_figures``).
 """
 
 import csv
@@ -113,19 +113,6 @@ class ResultsWriter:
         writer.writerows(rows)
         return self.write_text(name, buffer.getvalue())
 
-    def write_run(self, recording, error_plot=True, metrics=None):
-        """
-        Write the result files of a run; return ``{kind: path}``.
-
-        ``recording`` is a RunRecording; ``error_plot`` false (teleop) skips
-        ``<scenario>_error.png``; ``metrics`` defaults to ``recording.metrics()``. The data
-        come first (``write_data``), then the figures (``write_figures``), so a plotting
-        failure or an interruption while matplotlib loads cannot lose them.
-        """
-        paths = self.write_data(recording, metrics)
-        paths.update(self.write_figures(recording, error_plot))
-        return paths
-
     def write_data(self, recording, metrics=None):
         """
         Write ``<scenario>_trajectory.csv``, then ``<scenario>_metrics.json``; return the paths.
@@ -142,29 +129,6 @@ class ResultsWriter:
             'metrics_json': self.write_json(
                 f'{scenario}_metrics.json',
                 recording.metrics() if metrics is None else metrics)}
-
-    def write_figures(self, recording, error_plot=True):
-        """
-        Write ``<scenario>_trajectory.png`` (and ``_error.png``); return the paths.
-
-        A run with a goal and an exact stream (go_to_pose and its ideal twin) also gets
-        ``<scenario>_controller.png``.
-        """
-        from p3dx_kinematics.plots import figures as plotting  # matplotlib only for the figures
-
-        scenario = recording.scenario
-        paths = {}
-        with plotting.RENDER_LOCK:
-            figure = plotting.trajectory_figure(recording)
-            paths['trajectory_png'] = self.write_figure(f'{scenario}_trajectory.png', figure)
-            if error_plot:
-                figure = plotting.error_figure(recording)
-                paths['error_png'] = self.write_figure(f'{scenario}_error.png', figure)
-            if recording.goal is not None and recording.has_exact:
-                from p3dx_kinematics.plots.controller_figure import controller_figure
-                paths['controller_png'] = self.write_figure(
-                    f'{scenario}_controller.png', controller_figure(recording))
-        return paths
 
     def write_figure(self, name, figure, dpi=130):
         """Render a matplotlib figure as PNG at ``dpi`` and write it atomically."""
