@@ -2,19 +2,40 @@
 
 import contextlib
 import os
-import random
 import tempfile
+
+import pytest
+from ros_domain import bound_udp_ports, choose_domain, SUITE_DOMAINS
 
 # Before anything imports rclpy, Qt or matplotlib.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 101)))
+# A domain of the suite's own, whatever the terminal exports (the README has every terminal
+# export ROS_DOMAIN_ID=42): a simulator left running there must not join the tests.
+INHERITED_DOMAIN = os.environ.get('ROS_DOMAIN_ID', '')
+SUITE_DOMAIN = choose_domain(
+    bound_udp_ports(), avoid=[int(INHERITED_DOMAIN)] if INHERITED_DOMAIN.isdigit() else [])
+if SUITE_DOMAIN is not None:
+    os.environ['ROS_DOMAIN_ID'] = str(SUITE_DOMAIN)
 os.environ['QT_QPA_PLATFORM'] = 'offscreen'
 os.environ['MPLBACKEND'] = 'Agg'
 os.environ.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='p3dx_test_ros_log_'))
 os.environ.pop('DISPLAY', None)
 os.environ.pop('WAYLAND_DISPLAY', None)
 
-import pytest  # noqa: E402
+
+def pytest_sessionstart(session):
+    """Stop at once, with one line, when every domain the suite may use is busy."""
+    if SUITE_DOMAIN is None:
+        pytest.exit(f'conftest: every ROS domain {SUITE_DOMAINS.start}-{SUITE_DOMAINS.stop - 1} '
+                    'has DDS participants on this machine; end some ROS processes or run the '
+                    'suite as root (test/isolated.sh gives it a network of its own)',
+                    returncode=pytest.ExitCode.USAGE_ERROR)
+
+
+def pytest_report_header(config):
+    """Say which ROS domain the suite runs in, and that the terminal's is left alone."""
+    inherited = f" (the environment's {INHERITED_DOMAIN} left alone)" if INHERITED_DOMAIN else ''
+    return f'ROS_DOMAIN_ID {SUITE_DOMAIN}, free on this machine{inherited}'
 
 
 @pytest.fixture
