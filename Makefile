@@ -26,7 +26,7 @@ REPORT_DIR ?= $(REPORT_RESULTS)/report
 REPORT_RUNS = $(foreach s,pose_calculator profile go_to_pose,$(REPORT_RESULTS)/$(s)/latest) \
 	$(wildcard $(REPORT_RESULTS)/teleop/latest)
 
-.PHONY: demo test venv docs bench mutation clean report
+.PHONY: demo test test-load test-kit venv docs bench mutation clean report
 
 venv: $(STAMP)
 
@@ -37,9 +37,11 @@ $(STAMP): requirements.txt setup.py package.xml
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $@
 
+# `make demo DEMO_RESULTS=DIR` writes its run folders under DIR instead of results/.
+DEMO_RESULTS ?=
 demo: $(STAMP)
 	$(BIN)/pose_calculator --method both
-	$(BIN)/p3dx_demo $(DEMO_SCENARIOS)
+	$(BIN)/p3dx_demo $(DEMO_SCENARIOS)$(if $(DEMO_RESULTS), results_dir:=$(DEMO_RESULTS))
 
 report: $(STAMP)
 	$(BIN)/pose_calculator --method both --results-dir $(REPORT_RESULTS)
@@ -49,20 +51,38 @@ report: $(STAMP)
 	$(BIN)/p3dx_report $(REPORT_RUNS) --out $(REPORT_DIR)
 
 # The real ros2 command line and launch (no wheels on PyPI) for the tests of the ros2 route,
-# and the interfaces without wheels (tf2_msgs for /tf), when the kit is there; without it
-# those tests skip and say how to get them.
+# and the interfaces without wheels (tf2_msgs for /tf), when the kit is there; without it,
+# or when a step of it fails (the interfaces need a C++ compiler), those tests skip and
+# say how to get them, after one line here (a failed interfaces build gets install.sh's
+# stand-in composition_interfaces back, which launch_ros imports).
 ROS2_CLI_KIT ?= ../shared/ros2-cli-kit
+# Extra pytest arguments: `make test TEST_ARGS='-k hz'`.
+TEST_ARGS ?=
+SUITE := env QT_QPA_PLATFORM=offscreen bash test/isolated.sh $(BIN)/python -m pytest -q $(TEST_ARGS)
 
-test: $(STAMP)
+test: $(STAMP) test-kit
+	$(SUITE)
+
+# The suite beside two busy loops, as on a loaded 2-core machine; the loops end with it.
+test-load: $(STAMP) test-kit
+	bash test/beside_busy_loops.sh 2 $(SUITE)
+
+test-kit: $(STAMP)
 	@if [ -x $(BIN)/ros2 ] && [ -f $(VENV)/.ros2-cli-kit ]; then :; \
-	elif [ -f $(ROS2_CLI_KIT)/install.sh ]; then \
-	  bash $(ROS2_CLI_KIT)/install.sh $(VENV) && touch $(VENV)/.ros2-cli-kit; \
-	else echo "make test: no $(ROS2_CLI_KIT): the ros2 launch tests will be skipped"; fi
+	elif [ ! -f $(ROS2_CLI_KIT)/install.sh ]; then \
+	  echo "make test: no $(ROS2_CLI_KIT): the ros2 launch tests will be skipped"; \
+	elif bash $(ROS2_CLI_KIT)/install.sh $(VENV) > $(VENV)/ros2-cli-kit.log 2>&1; then \
+	  touch $(VENV)/.ros2-cli-kit; \
+	else echo "make test: $(ROS2_CLI_KIT)/install.sh failed ($$(tail -n 1 $(VENV)/ros2-cli-kit.log)):" \
+	  "the ros2 launch tests will be skipped; log: $(VENV)/ros2-cli-kit.log"; fi
 	@if [ -f $(VENV)/.ros2-interfaces ]; then :; \
-	elif [ -f $(ROS2_CLI_KIT)/install-interfaces.sh ]; then \
-	  bash $(ROS2_CLI_KIT)/install-interfaces.sh $(VENV) && touch $(VENV)/.ros2-interfaces; \
-	else echo "make test: no $(ROS2_CLI_KIT): the /tf tests will be skipped"; fi
-	QT_QPA_PLATFORM=offscreen bash test/isolated.sh $(BIN)/python -m pytest -q
+	elif [ ! -f $(ROS2_CLI_KIT)/install-interfaces.sh ]; then \
+	  echo "make test: no $(ROS2_CLI_KIT): the /tf tests will be skipped"; \
+	elif bash $(ROS2_CLI_KIT)/install-interfaces.sh $(VENV) > $(VENV)/ros2-interfaces.log 2>&1; then \
+	  touch $(VENV)/.ros2-interfaces; \
+	else echo "make test: $(ROS2_CLI_KIT)/install-interfaces.sh failed ($$(tail -n 1 $(VENV)/ros2-interfaces.log)):" \
+	  "the /tf tests will be skipped; log: $(VENV)/ros2-interfaces.log"; \
+	  if [ -f $(VENV)/.ros2-cli-kit ]; then bash $(ROS2_CLI_KIT)/install.sh $(VENV) >> $(VENV)/ros2-cli-kit.log 2>&1; fi; fi
 
 # Refresh the pictures of the README: the plots of `make report`'s runs, a frame of the
 # go_to_pose video, a page of the report, and the speed GUI.
