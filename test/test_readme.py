@@ -4,10 +4,11 @@ The README keeps its promises: short, links that lead somewhere, and every comma
 Every command of the README's ``bash`` blocks, and every ``.venv/bin/...`` or ``make``
 command quoted in its text, belongs to one of the kinds below, and each kind is run here as
 a user types it. The runs only add what keeps a test headless, fast and inside its own folder
-(``show:=false``, ``real_time_factor:=0``, ``results_dir:=``); ``make demo`` and
-``make test`` are what CI runs, ``make docs`` renders the README's pictures (it runs
-``make report``, which a test here runs), and the ``export`` lines are the environment
-every test already has (conftest: LOCALHOST, a private ROS_DOMAIN_ID).
+(``show:=false``, ``real_time_factor:=0``, ``results_dir:=``); ``make test`` is what
+CI runs (``.ci/run``), ``make demo`` runs here into a folder of the test's own,
+``make docs`` renders the README's pictures (it runs ``make report``, which a test here
+runs), and the ``export`` lines are the environment every test already has (conftest:
+LOCALHOST, a private ROS_DOMAIN_ID).
 """
 
 import json
@@ -31,7 +32,7 @@ REPOSITORY = Path(__file__).resolve().parents[1]
 README = REPOSITORY / 'README.md'
 BIN = Path(sys.executable).parent
 README_LINE_LIMIT = 300
-CI_COMMANDS = {'make demo', 'make test'}
+CI_SCRIPT = REPOSITORY / '.ci' / 'run'
 RUN_TIMEOUT_S = 180.0
 
 
@@ -63,10 +64,19 @@ def _without_comment(line):
     return line
 
 
+def ci_commands():
+    """Return the ``make`` commands that CI's script runs, as its lines spell them."""
+    return {line.strip() for line in CI_SCRIPT.read_text().splitlines()
+            if line.strip().startswith('make ')}
+
+
 def kind_of(command):
     """Return how the suite runs ``command``, or None when nothing here runs it."""
-    if command.split(' PYTHON=')[0] in CI_COMMANDS:
+    make_command = command.split(' PYTHON=')[0]
+    if make_command in ci_commands():
         return 'ci'
+    if make_command == 'make demo':
+        return 'make_demo'
     if command == 'make docs':
         return 'docs'
     if command == 'make report':
@@ -97,7 +107,7 @@ def test_the_readme_is_at_most_300_lines():
 def test_every_readme_command_is_run_by_this_file_or_by_ci():
     unrun = [command for command in readme_commands() if kind_of(command) is None]
     assert not unrun, f'README commands that no test runs: {unrun}'
-    assert 'make test' in (REPOSITORY / '.ci' / 'run').read_text()
+    assert ci_commands() == {'make test'}
 
 
 def _slug(heading):
@@ -271,6 +281,25 @@ def test_the_launch_commands_end_by_themselves_or_on_ctrl_c(ros2_env, tmp_path):
         assert done.returncode == 0, (command, done.stdout[-2000:], done.stderr[-2000:])
         scenario = 'profile' if 'profile.launch.py' in command else 'go_to_pose'
         assert (latest_run(results, scenario) / f'{scenario}_metrics.json').exists()
+
+
+@pytest.mark.e2e
+def test_make_demo_prints_point_1_and_runs_points_3_and_4(tmp_path):
+    """``make demo`` as the README's first lines run it, into a folder of the test's own."""
+    assert 'make demo' in commands_of('make_demo')
+    stamp = Path(sys.prefix) / '.installed'
+    if not stamp.exists():
+        pytest.skip("make demo needs the Makefile's venv (make venv)")
+    # -o: the venv counts as up to date; a test never reinstalls it.
+    done = subprocess.run(['make', '--no-print-directory', 'demo', f'VENV={sys.prefix}',
+                           f'DEMO_RESULTS={tmp_path}', '-o', str(stamp)], cwd=REPOSITORY,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert '10.1453' in done.stdout  # point 1's answer
+    for scenario in ('profile', 'go_to_pose'):
+        metrics = json.loads((latest_run(tmp_path, scenario)
+                              / f'{scenario}_metrics.json').read_text())
+        assert metrics['outcome'] == 'completed', scenario
 
 
 @pytest.mark.e2e
