@@ -3,7 +3,7 @@
 import csv
 import json
 import math
-import time
+import threading
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
@@ -319,10 +319,17 @@ def test_live_mode_runs_the_window_in_this_thread_until_asked_to_stop(ros_contex
         Parameter('show', Parameter.Type.BOOL, True),
     ])
     executor = make_executor(ros_context, plotter)
-    start = time.monotonic()
-    # A signal would set the latch that run_node passes as should_stop.
-    plotter.run_in_main_thread(executor, lambda: time.monotonic() - start > 1.0)
-    assert time.monotonic() - start < 8.0
+    # A signal would set the latch that run_node passes as should_stop: here it is set once
+    # both loops have asked it a few times, the window in this (the main) thread and the
+    # executor's spinning in another.
+    asked_from = []
+
+    def should_stop():
+        asked_from.append(threading.current_thread() is threading.main_thread())
+        return asked_from.count(True) >= 3 and asked_from.count(False) >= 3
+
+    plotter.run_in_main_thread(executor, should_stop)
+    assert not any(thread.name == 'rclpy_spin' for thread in threading.enumerate())
     plotter.shutdown()
     assert plotter.saved_runs == []  # no data, nothing written
     plotter.destroy_node()

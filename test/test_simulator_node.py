@@ -6,7 +6,6 @@ import os
 from pathlib import Path
 import subprocess
 import sys
-import time
 
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -99,6 +98,57 @@ def call(executor, probe, name):
 def run_until(executor, sim, sim_time_s, timeout_s=10.0):
     """Spin until the simulation time reaches ``sim_time_s``."""
     assert spin_until(executor, lambda: sim.sim_time_s >= sim_time_s - 1e-9, timeout_s)
+
+
+def served_while_paused(executor, probe, round_trips=5):
+    """
+    Let the simulator serve ``round_trips`` service calls, one after another.
+
+    At real_time_factor 0 a running simulator steps on a zero-period timer, which the
+    executor serves between any two other callbacks: after these round trips it would
+    have stepped if it could.
+    """
+    for _ in range(round_trips):
+        call(executor, probe, 'pause')
+
+
+class FakeWallClock:
+    """The simulator's ``time`` module with a monotonic clock that the test moves."""
+
+    now = 1000.0
+
+    @classmethod
+    def monotonic(cls):
+        return cls.now
+
+
+def step_timer_ticks(monkeypatch, sim):
+    """Count the simulator's step-timer ticks; return the list that grows with each one."""
+    ticks = []
+    advance = sim._advance_chunk
+
+    def counted():
+        ticks.append(sim.physics.step_count)
+        advance()
+
+    monkeypatch.setattr(sim, '_advance_chunk', counted)
+    return ticks
+
+
+def paces_to(executor, sim, ticks, wall_s, steps):
+    """
+    Move the fake wall clock by ``wall_s``; return whether the sim then steps ``steps``.
+
+    It must reach them (the ticks catch up with the wall clock, at most 50 steps each),
+    and stay there over ten more ticks, as long as the wall clock stands still.
+    """
+    target = sim.physics.step_count + steps
+    FakeWallClock.now += wall_s
+    if not spin_until(executor, lambda: sim.physics.step_count >= target):
+        return False
+    more = len(ticks) + 10
+    assert spin_until(executor, lambda: len(ticks) >= more)
+    return sim.physics.step_count == target
 
 
 def test_clock_advances_by_the_step_size(make_sim):
@@ -213,8 +263,8 @@ def test_services_pause_stop_start_reset_and_the_state_topic(make_sim):
     assert call(executor, probe, 'pause').success
     assert spin_until(executor, lambda: probe.states[-1] == 'paused', 2.0)
     frozen = sim.sim_time_s
-    end = time.monotonic() + 0.1
-    spin_until(executor, lambda: time.monotonic() > end)
+    assert call(executor, probe, 'pause').message == 'already paused'
+    served_while_paused(executor, probe)
     assert sim.sim_time_s == frozen
     assert call(executor, probe, 'start').message == 'resumed'
     run_until(executor, sim, frozen + 1.0)
@@ -223,8 +273,7 @@ def test_services_pause_stop_start_reset_and_the_state_topic(make_sim):
     stopped_time, stopped_pose = sim.sim_time_s, sim.physics.pose
     assert stopped_pose[0] > 0.6 and sim.physics.wheel_targets == (0.0, 0.0)
     assert not call(executor, probe, 'pause').success
-    end = time.monotonic() + 0.1
-    spin_until(executor, lambda: time.monotonic() > end)
+    served_while_paused(executor, probe)
     assert sim.sim_time_s == stopped_time
     # start after stop: a new run from initial_pose at time 0.
     assert call(executor, probe, 'start').success
@@ -339,12 +388,14 @@ def test_table_1_open_loop_through_the_node_is_close_to_the_exact_pose(make_sim)
     assert 0.05 < heading_error < 0.45
 
 
-def test_events_executor_runs_the_node_unpaced_then_paced(ros_context):
+def test_events_executor_runs_the_node_unpaced_then_paced(ros_context, monkeypatch):
     """The executor main() uses (a zero-period timer, no guard condition), at 0 then 1."""
     from rclpy.experimental import EventsExecutor
+    monkeypatch.setattr(simulator_node, 'time', FakeWallClock)
     sim = SimulatorNode(context=ros_context, parameter_overrides=[
         Parameter('real_time_factor', value=0.0), Parameter('autostart', value=False),
         Parameter('cmd_timeout', value=0.0)])
+    ticks = step_timer_ticks(monkeypatch, sim)
     probe = Probe(ros_context)
     executor = EventsExecutor(context=ros_context)
     executor.add_node(sim)
@@ -358,11 +409,9 @@ def test_events_executor_runs_the_node_unpaced_then_paced(ros_context):
         run_until(executor, sim, 2.0)
         assert sim.physics.pose[0] > 0.4
         assert spin_until(executor, lambda: len(probe.odoms) > 10, 2.0)
+        # Paced from here: 0.5 s of (fake) wall time at real time is 25 steps of 20 ms.
         assert sim.set_parameters([Parameter('real_time_factor', value=1.0)])[0].successful
-        paced_from_s, wall_from_s = sim.sim_time_s, time.monotonic()
-        spin_until(executor, lambda: time.monotonic() - wall_from_s > 0.5, 2.0)
-        paced_s = sim.sim_time_s - paced_from_s
-        assert 0.3 < paced_s < 0.7
+        assert paces_to(executor, sim, ticks, wall_s=0.5, steps=25)
     finally:
         executor.shutdown()
         sim.destroy_node()
@@ -392,15 +441,15 @@ def test_live_parameters_change_and_the_others_are_refused(make_sim):
     assert sim.real_time_factor == 3.0
 
 
-def test_real_time_factor_paces_the_simulation(make_sim):
+def test_real_time_factor_paces_the_simulation(make_sim, monkeypatch):
+    monkeypatch.setattr(simulator_node, 'time', FakeWallClock)
     sim, probe, executor = make_sim(real_time_factor=2.0)
+    ticks = step_timer_ticks(monkeypatch, sim)
     call(executor, probe, 'start')
-    run_until(executor, sim, 0.1)
-    wall_start, sim_start = time.monotonic(), sim.sim_time_s
-    end = wall_start + 0.6
-    spin_until(executor, lambda: time.monotonic() > end)
-    rate = (sim.sim_time_s - sim_start) / (time.monotonic() - wall_start)
-    assert rate == pytest.approx(2.0, abs=0.3)
+    assert sim.physics.step_count == 0  # the wall clock has not moved since the start
+    # At 2x, 0.6 s of wall time is 1.2 s of sim time: 60 steps of 20 ms, in two ticks.
+    assert paces_to(executor, sim, ticks, wall_s=0.6, steps=60)
+    assert paces_to(executor, sim, ticks, wall_s=0.1, steps=10)
 
 
 def test_paced_stepping_follows_absolute_wall_time_without_drift(ros_context, monkeypatch):
