@@ -3,6 +3,7 @@
 import csv
 import json
 import math
+import signal
 import threading
 
 from builtin_interfaces.msg import Time
@@ -14,7 +15,9 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes import path_plotter
 from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, main, PathPlotterNode
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, yaw_to_quaternion
+from p3dx_kinematics.ros.process import run_node
 from p3dx_kinematics.runs.recording import CSV_COLUMNS
+from p3dx_kinematics.runs.writer import ResultsWriter
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -333,3 +336,38 @@ def test_live_mode_runs_the_window_in_this_thread_until_asked_to_stop(ros_contex
     plotter.shutdown()
     assert plotter.saved_runs == []  # no data, nothing written
     plotter.destroy_node()
+
+
+def test_a_third_signal_while_the_data_are_written_aborts_the_figures_never_the_data(
+        tmp_path, monkeypatch):
+    """
+    run_node's SignalLatch with the real signals, raised in this process at known instants.
+
+    The first Ctrl-C once the run has samples; the second and third while its CSV and JSON
+    are being written: those are finished, the figures are not drawn, the exit code is 130.
+    """
+    write_data = ResultsWriter.write_data
+
+    def write_data_then_two_more_ctrl_c(writer, recording, metrics):
+        paths = write_data(writer, recording, metrics)
+        signal.raise_signal(signal.SIGINT)  # noted: "still finishing"
+        signal.raise_signal(signal.SIGINT)  # the third: abort once the data are written
+        return paths
+
+    monkeypatch.setattr(ResultsWriter, 'write_data', write_data_then_two_more_ctrl_c)
+
+    def plotter_with_a_run(_args):
+        plotter = PathPlotterNode(parameter_overrides=[
+            Parameter('scenario', value='teleop'), Parameter('results_dir', value=str(tmp_path)),
+            Parameter('show', value=False), Parameter('lockstep', value=False)])
+        for k in range(20):
+            plotter._on_odom(make_odometry(stamp(0.02 * k), sim_pose(0.02 * k)))
+        signal.raise_signal(signal.SIGINT)  # the first Ctrl-C: the run ends and is saved
+        return plotter
+
+    assert run_node(plotter_with_a_run, 'path_plotter', ['path_plotter']) == 130
+    run = latest_run(tmp_path, 'teleop')
+    assert sorted(path.name for path in run.iterdir()) == [
+        'teleop_metrics.json', 'teleop_trajectory.csv']
+    assert json.loads((run / 'teleop_metrics.json').read_text())['interrupted'] == 'SIGINT'
+    assert len((run / 'teleop_trajectory.csv').read_text().splitlines()) == 21

@@ -4,7 +4,9 @@ Never lose a run, refuse every bad input (issue 15), as a user meets it: real pr
 Each test starts the console scripts as a user does, sends real signals to the real
 process (Ctrl-C is SIGINT, closing the terminal SIGHUP, ``kill`` SIGTERM) once the run is
 under way, and reads what is on disk afterwards. The runs are real time, so that a signal
-finds them in the middle; the waits are safety nets, never measurements.
+finds them in the middle. Each signal is sent when the process is in the state it is meant
+for, as the process or the ROS graph shows it (a log line, the simulator's /clock, a
+lockstep membership): the waits are on events, and their limits are safety nets.
 """
 
 import json
@@ -15,15 +17,23 @@ import subprocess
 import sys
 import time
 
+from p3dx_kinematics.ros.lockstep import MEMBERSHIP_QOS, MEMBERSHIP_TOPIC
 from p3dx_sim.ros.clock_guard import WINDOW_S
 import pytest
-from ros_harness import latest_run
+import rclpy
+from ros_harness import clock_listener, latest_run, Listener, make_executor, sim_time_s
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
 
 BIN = Path(sys.executable).parent
 pytestmark = pytest.mark.e2e
 # Each of these seconds of wall time is a safety net against a hung process.
 START_LIMIT_S = 60.0
 END_LIMIT_S = 60.0
+UNDER_WAY_S = 1.0
+"""Sim time [s] driven before the first signal: a run with something to save."""
+STILL_FINISHING = 'still finishing'
+"""What the SignalLatch says of a second signal: the process counted it and goes on saving."""
 
 
 class Process:
@@ -45,13 +55,19 @@ class Process:
         while text not in self.stderr:
             assert self.popen.poll() is None, f'ended with {self.popen.returncode}:\n{self.stderr}'
             assert time.monotonic() < deadline, f'no {text!r} in:\n{self.stderr}'
-            time.sleep(0.05)
+            time.sleep(0.01)
 
-    def signal(self, *signals, gap_s=0.3):
-        """Send ``signals`` to the process, ``gap_s`` apart."""
-        for number in signals:
-            self.popen.send_signal(number)
-            time.sleep(gap_s)
+    def signal(self, number):
+        """Send signal ``number`` to the process."""
+        self.popen.send_signal(number)
+
+    def ended_or(self, condition, limit_s=END_LIMIT_S):
+        """Wait until the process has ended or ``condition()``; return whether it runs."""
+        deadline = time.monotonic() + limit_s
+        while self.popen.poll() is None and not condition():
+            assert time.monotonic() < deadline, f'neither ended nor ready:\n{self.stderr}'
+            time.sleep(0.01)
+        return self.popen.poll() is None
 
     def end(self, limit_s=END_LIMIT_S):
         """Wait for the process to end; return its exit code."""
@@ -82,13 +98,44 @@ def start(processes, tmp_path, name, *arguments):
     return process
 
 
-def demo_go_to_pose(processes, tmp_path, results):
-    """Start p3dx_demo go_to_pose at real time; return it once the robot drives."""
+def wait_for_sim_time(context, time_s):
+    """Return once the simulator's /clock has reached ``time_s`` (assert it does)."""
+    clock = clock_listener(context)
+    assert clock.wait_for(lambda clocks: clocks and sim_time_s(clocks[-1]) >= time_s), \
+        'the simulation did not get under way'
+
+
+def send_signals(process, signals, saving):
+    """
+    Send ``signals`` to ``process`` one by one, each in the state it is meant for.
+
+    The first ends the run. Each further one is meant for a process that is saving, and goes
+    once the one before has shown its effect: ``saving()`` true after the first, the latch's
+    "still finishing" line after the second; two of the same signal that reach a busy
+    process together count as one. A process that has ended meanwhile gets no more.
+    """
+    process.signal(signals[0])
+    for sent, number in enumerate(signals[1:], start=1):
+        shown = saving if sent == 1 else (
+            lambda sent=sent: process.stderr.count(STILL_FINISHING) >= sent - 1)
+        if not process.ended_or(shown):
+            return
+        process.signal(number)
+
+
+def demo_go_to_pose(processes, tmp_path, results, context):
+    """Start p3dx_demo go_to_pose at real time; return it once the robot has driven a while."""
     demo = start(processes, tmp_path, 'p3dx_demo', 'go_to_pose', 'show:=false',
                  'real_time_factor:=1', f'results_dir:={results}')
     demo.wait_for('start [')
-    time.sleep(1.0)  # a second of driving: there is something to save
+    # In lockstep: every node of the demo has answered each sample up to this time.
+    wait_for_sim_time(context, UNDER_WAY_S)
     return demo
+
+
+def demo_is_saving(demo):
+    """Return the condition that p3dx_demo logs once a signal has ended its run."""
+    return lambda: 'interrupted, saving what was recorded' in demo.stderr
 
 
 def metrics(results, scenario):
@@ -102,15 +149,15 @@ def assert_no_traceback(process):
 # ---- 1, 2 and SIGTERM: p3dx_demo saves after any signal, data first ----------------------
 
 @pytest.mark.parametrize('signals, code', [
-    ((signal.SIGINT, signal.SIGINT), 130),  # Ctrl-C twice, 0.3 s apart
+    ((signal.SIGINT, signal.SIGINT), 130),  # Ctrl-C twice, the second while it saves
     ((signal.SIGHUP,), 129),                # the terminal closed
     ((signal.SIGTERM,), 143),               # kill
 ])
 def test_p3dx_demo_saves_the_whole_run_after_signals_and_exits_128_plus_the_signal(
-        processes, tmp_path, signals, code):
+        processes, tmp_path, ros_context, signals, code):
     results = tmp_path / 'R'
-    demo = demo_go_to_pose(processes, tmp_path, results)
-    demo.signal(*signals)
+    demo = demo_go_to_pose(processes, tmp_path, results, ros_context)
+    send_signals(demo, signals, demo_is_saving(demo))
     assert demo.end() == code
     assert_no_traceback(demo)
     for suffix in ('trajectory.csv', 'metrics.json', 'trajectory.png', 'error.png'):
@@ -122,10 +169,10 @@ def test_p3dx_demo_saves_the_whole_run_after_signals_and_exits_128_plus_the_sign
 
 
 def test_a_third_ctrl_c_aborts_the_figures_but_the_csv_and_json_are_on_disk(
-        processes, tmp_path):
+        processes, tmp_path, ros_context):
     results = tmp_path / 'R'
-    demo = demo_go_to_pose(processes, tmp_path, results)
-    demo.signal(signal.SIGINT, signal.SIGINT, signal.SIGINT, gap_s=0.02)
+    demo = demo_go_to_pose(processes, tmp_path, results, ros_context)
+    send_signals(demo, (signal.SIGINT,) * 3, demo_is_saving(demo))
     assert demo.end() == 130
     assert_no_traceback(demo)
     assert metrics(results, 'go_to_pose')['interrupted'] == 'SIGINT'
@@ -137,32 +184,40 @@ def test_a_third_ctrl_c_aborts_the_figures_but_the_csv_and_json_are_on_disk(
 
 # ---- 1, 2: standalone path_plotter -----------------------------------------------------
 
-@pytest.mark.parametrize('signals, saves_figures', [
-    ((signal.SIGINT, signal.SIGINT), True),
-    ((signal.SIGHUP,), True),
-    ((signal.SIGINT, signal.SIGINT, signal.SIGINT), False),
+@pytest.mark.parametrize('signals', [
+    (signal.SIGINT, signal.SIGINT),
+    (signal.SIGHUP,),
+    (signal.SIGINT, signal.SIGINT, signal.SIGINT),
 ])
 def test_standalone_path_plotter_saves_the_data_whatever_signals_come(
-        processes, tmp_path, signals, saves_figures):
+        processes, tmp_path, ros_context, signals):
     results = tmp_path / 'R'
-    ros = ['--ros-args', '-r', '__ns:=/plotter_signals']
-    simulator = start(processes, tmp_path, 'simulator', *ros)
+    namespace = '/plotter_signals'
+    ros = ['--ros-args', '-r', f'__ns:={namespace}']
+    # The simulator waits for path_plotter, a lockstep client: it records every sample.
+    simulator = start(processes, tmp_path, 'simulator', *ros, '-p', 'wait_for_clients:=1')
     plotter = start(processes, tmp_path, 'path_plotter', *ros, '-p', 'scenario:=teleop',
                     '-p', f'results_dir:={results}', '-p', 'show:=false')
-    plotter.wait_for('recording scenario')
-    simulator.wait_for('running')
-    time.sleep(1.5)
-    plotter.signal(*signals, gap_s=0.2 if saves_figures else 0.02)
+    membership = Listener(ros_context, String, f'{namespace}/{MEMBERSHIP_TOPIC}',
+                          MEMBERSHIP_QOS)
+    wait_for_sim_time(ros_context, UNDER_WAY_S)
+    # Its shutdown leaves lockstep, then saves: the state the second signal is meant for.
+    send_signals(plotter, signals, lambda: membership.wait_for(
+        lambda said: any(msg.data.startswith('leave ') for msg in said), 0.01))
     code = plotter.end()
     simulator.signal(signal.SIGINT)
     assert simulator.end() == 0
     assert_no_traceback(plotter)
-    # A node that runs until it is stopped exits 0 on a signal, unless one aborts it.
-    assert code == (0 if saves_figures else 130)
-    assert metrics(results, 'teleop')['samples'] > 10
+    # A node that runs until it is stopped exits 0 on a signal, unless a third one, counted
+    # while it saves, aborts the rest: then 130, and the figures may be missing.
+    aborted = 'aborting once the data files are written' in plotter.stderr \
+        or ': aborted' in plotter.stderr
+    assert aborted <= (len(signals) == 3)
+    assert code == (130 if aborted else 0), plotter.stderr
+    assert metrics(results, 'teleop')['samples'] >= UNDER_WAY_S * 50  # 50 Hz of sim time
     run = latest_run(results, 'teleop')
     assert (run / 'teleop_trajectory.csv').stat().st_size > 0
-    if saves_figures:
+    if not aborted:
         assert (run / 'teleop_trajectory.png').stat().st_size > 0
 
 
@@ -175,25 +230,39 @@ def test_standalone_path_plotter_saves_the_data_whatever_signals_come(
     ('profile', ['profile_follower'], 'profile starts', signal.SIGHUP),
 ])
 def test_an_interrupted_scenario_node_exits_128_plus_the_signal_and_the_metrics_say_so(
-        processes, tmp_path, scenario, command, started, number):
+        processes, tmp_path, ros_context, scenario, command, started, number):
     results = tmp_path / 'R'
-    ros = ['--ros-args', '-r', f'__ns:=/interrupted_{scenario}']
+    namespace = f'/interrupted_{scenario}'
+    ros = ['--ros-args', '-r', f'__ns:={namespace}']
     simulator = start(processes, tmp_path, 'simulator', *ros, '-p', 'wait_for_clients:=2')
     plotter = start(processes, tmp_path, 'path_plotter', *ros, '-p', f'scenario:={scenario}',
                     '-p', f'results_dir:={results}', '-p', 'show:=false')
     node = start(processes, tmp_path, *command, *ros)
     node.wait_for(started)
-    time.sleep(1.0)
+    wait_for_sim_time(ros_context, UNDER_WAY_S)
     node.signal(number)
     assert node.end() == 128 + number
     assert 'interrupted' in node.stderr
     assert_no_traceback(node)
-    time.sleep(1.0)  # the final scenario_info reaches path_plotter
+    # The user then stops the simulation (p3dx_ctl stop): path_plotter saves the run once
+    # the scenario's final record is in, which it waits for.
+    stop_simulation(ros_context, namespace)
+    plotter.wait_for(' saved (stopped)', END_LIMIT_S)
     plotter.signal(signal.SIGINT)
     assert plotter.end() == 0
     simulator.signal(signal.SIGINT)
     assert simulator.end() == 0
     assert metrics(results, scenario)['interrupted'] == signal.Signals(number).name
+
+
+def stop_simulation(context, namespace):
+    """Call ``namespace/p3dx_sim/stop`` from the test process, as ``p3dx_ctl stop`` does."""
+    node = rclpy.create_node('test_stopper', context=context)
+    client = node.create_client(Trigger, f'{namespace}/p3dx_sim/stop')
+    assert client.wait_for_service(timeout_sec=START_LIMIT_S)
+    future = client.call_async(Trigger.Request())
+    make_executor(context, node).spin_until_future_complete(future, timeout_sec=END_LIMIT_S)
+    assert future.done() and future.result().success
 
 
 # ---- 3, 4, 6, 8: p3dx_demo refuses before anything runs ---------------------------------
@@ -308,11 +377,20 @@ def test_a_third_signal_to_path_plotter_stops_its_video_between_frames(tmp_path)
         deadline = time.monotonic() + END_LIMIT_S  # a safety net, not a measured time
         while not list(tmp_path.glob('go_to_pose/*/.run.mp4.*.tmp')):
             assert time.monotonic() < deadline and plotter.poll() is None, 'no video started'
-            time.sleep(0.05)
-        for _ in range(3):
-            plotter.send_signal(signal.SIGINT)
-            time.sleep(0.2)
+            time.sleep(0.01)
+        # Three signals while it renders (seconds of it). Two different ones cannot merge
+        # into one on the way, as two of the same kind can; the third goes once the latch
+        # has said it counted the second.
+        plotter.send_signal(signal.SIGINT)
+        plotter.send_signal(signal.SIGTERM)
+        said = ''
+        while STILL_FINISHING not in said:
+            line = plotter.stdout.readline()
+            assert line, f'ended before the third signal:\n{said}'
+            said += line
+        plotter.send_signal(signal.SIGINT)
         output, _ = plotter.communicate(timeout=END_LIMIT_S)
+        output = said + output
     finally:
         for process in (plotter, simulator):
             if process.poll() is None:

@@ -176,9 +176,11 @@ def test_namespaced_go_to_pose_launch_reaches_its_goal_with_the_p3dx_demo_sample
         start='0.5,-0.5,3*pi/4', real_time_factor=0, show='false',
         results_dir=tmp_path / 'launched')
     assert done.returncode == 0, done.stdout + done.stderr
+    # The launch's end is the event: it stops path_plotter only once go_to_pose has ended,
+    # and go_to_pose ends only once path_plotter has its final record.
     launched = latest_run(tmp_path / 'launched', 'go_to_pose')
     metrics = json.loads((launched / 'go_to_pose_metrics.json').read_text())
-    assert metrics['goal_reached'] is True
+    assert metrics.get('goal_reached') is True, (metrics, done.stdout[-3000:])
     first_pose = read_csv(launched / 'go_to_pose_trajectory.csv')[0, 1:4]
     assert first_pose.tolist() == pytest.approx([0.5, -0.5, 3 * math.pi / 4], abs=1e-12)
     assert same_samples(latest_run(tmp_path / 'demo', 'go_to_pose') / 'go_to_pose_trajectory.csv',
