@@ -30,6 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 # Each core module and the fast unit tests that specify it.
 MODULES = {
+    'kinematics.angles': ['test_kinematics_core.py'],
     'kinematics.se2': ['test_kinematics_core.py', 'test_command_history.py'],
     'kinematics.wheel_model': ['test_kinematics_core.py', 'test_command_history.py',
                                'test_polar_control.py'],

@@ -38,6 +38,18 @@ def test_wrap_angle_on_arrays_matches_scalar_version():
     assert wrapped == pytest.approx([wrap_angle(a) for a in angles], abs=1e-12)
 
 
+def test_wrap_angle_on_arrays_puts_every_odd_multiple_of_pi_at_plus_pi():
+    # The array branch on its own boundaries, against literals: -pi, pi, 3 pi, -5 pi are
+    # all pi; lists and 2-D arrays keep their shape.
+    angles = [[-math.pi, math.pi, 3 * math.pi, -5 * math.pi],
+              [0.0, 2 * math.pi + 0.25, -2 * math.pi - 0.25, 7]]
+    wrapped = wrap_angle(angles)
+    assert wrapped.shape == (2, 4)
+    assert wrapped[0].tolist() == [math.pi] * 4
+    assert wrapped[1] == pytest.approx([0.0, 0.25, -0.25, 7 - 2 * math.pi], abs=1e-12)
+    assert wrap_angle(np.array([-math.pi + 1e-9]))[0] == pytest.approx(-math.pi + 1e-9)
+
+
 def test_rotation_matrix_maps_global_to_robot_frame():
     # A robot heading +90 deg sees the global x axis on its right (-y_R).
     assert rotation_matrix(math.pi / 2) @ [1.0, 0.0, 0.0] == pytest.approx([0.0, -1.0, 0.0])
