@@ -1,5 +1,10 @@
 """p3dx_compare: several saved runs of one scenario overlaid, with a table of their metrics."""
 
+import json
+from pathlib import Path
+import subprocess
+import sys
+
 from handin_runs import go_to_pose_run, profile_run
 from p3dx_kinematics.apps.p3dx_compare import main
 from p3dx_kinematics.errors import InputError
@@ -87,3 +92,38 @@ def test_the_command_refuses_mixed_scenarios_with_one_line(tmp_path, capsys):
     assert error.startswith('p3dx_compare: error: runs of different scenarios')
     assert error.count('\n') == 1
     assert not out.exists()
+
+
+@pytest.mark.e2e
+def test_p3dx_compare_as_a_process_on_two_runs_that_p3dx_demo_made(tmp_path):
+    """Two gain sets on one goal, run by p3dx_demo; p3dx_compare started as a user does."""
+    bin_dir = Path(sys.executable).parent
+    results = tmp_path / 'results'
+    gains = {'gains_a': (1.0, 10.0, -1.5), 'gains_b': (2.0, 20.0, -3.0)}
+    for run_name, (k_rho, k_alpha, k_beta) in gains.items():
+        done = subprocess.run(
+            [str(bin_dir / 'p3dx_demo'), 'go_to_pose', 'x:=1.5', 'y:=0.5', 'theta:=0',
+             'start:=0,0,0', 'real_time_factor:=0', 'show:=false', f'results_dir:={results}',
+             f'run_name:={run_name}', '--ros-args', '-p', f'k_rho:={k_rho}', '-p',
+             f'k_alpha:={k_alpha}', '-p', f'k_beta:={k_beta}'],
+            capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-2000:]
+    folders = sorted((results / 'go_to_pose').glob('*_gains_?'))
+    assert [folder.name[-7:] for folder in folders] == ['gains_a', 'gains_b']
+    out = tmp_path / 'compare'
+    done = subprocess.run([str(bin_dir / 'p3dx_compare'), *map(str, folders), '--out', str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and 'Traceback' not in done.stderr, done.stderr
+    with Image.open(out / 'compare_go_to_pose.png') as image:
+        assert image.size == (1800, 900)
+    rows = {line.split(' | ')[0].lstrip('| '): line.strip(' |').split(' | ')
+            for line in (out / 'compare_go_to_pose.md').read_text().splitlines()
+            if line.startswith('| ') and '_gains_' in line}
+    assert sorted(rows) == [folder.name for folder in folders]
+    for folder in folders:
+        metrics = json.loads((folder / 'go_to_pose_metrics.json').read_text())
+        k_rho, k_alpha, k_beta = gains[folder.name[-7:]]
+        assert rows[folder.name][1:5] == [f'{k_rho:g}', f'{k_alpha:g}', f'{k_beta:g}', 'vrep']
+        assert metrics['goal_reached'] is True
+        assert f'{metrics["final_position_error_m"]:.4f}' in rows[folder.name]
+        assert f'{metrics["time_to_goal_s"]:.2f}' in rows[folder.name]
