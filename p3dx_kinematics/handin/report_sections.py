@@ -501,15 +501,16 @@ def go_to_pose_blocks(run):
                  r'(v, \omega) \leftarrow (s\,v,\ s\,\omega)'),
     ]
     if limits:
+        tolerance_rad = limits.get('heading_tolerance_rad', math.nan)
         blocks.append(Paragraph(
             f'Here v_max = {number(limits.get("max_linear_speed_m_s"))} m/s, ω_max = '
             f'{number(limits.get("max_angular_speed_rad_s"))} rad/s, φ̇_max = '
             f'{number(limits.get("max_wheel_speed_rad_s"))} rad/s. Within ρ < '
             f'{number(limits.get("position_tolerance_m"))} m the robot turns in place, '
             f'ω = {number(limits.get("turn_gain_1_s"))}·wrap(θ_g − θ), until |θ_g − θ| < '
-            f'{number(limits.get("heading_tolerance_rad"))} rad '
-            f'({math.degrees(limits.get("heading_tolerance_rad", math.nan)):.1f}°) '
-            'with the robot stopped.'))
+            f'{math.degrees(tolerance_rad) / 2:.1f}°, half the heading tolerance; the goal '
+            f'counts as reached once it has stopped within {number(tolerance_rad)} rad '
+            f'({math.degrees(tolerance_rad):.1f}°).'))
     if r_m and separation_m:
         blocks += wheel_kinematics_blocks(r_m, separation_m)
     blocks.append(Paragraph(f'The exact model: {metrics.get("exact_model", "not recorded")}; '
