@@ -10,6 +10,7 @@ after the other, so only one simulator publishes /clock at a time.
 import json
 import math
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
@@ -185,6 +186,29 @@ def test_namespaced_go_to_pose_launch_reaches_its_goal_with_the_p3dx_demo_sample
     assert first_pose.tolist() == pytest.approx([0.5, -0.5, 3 * math.pi / 4], abs=1e-12)
     assert same_samples(latest_run(tmp_path / 'demo', 'go_to_pose') / 'go_to_pose_trajectory.csv',
                         launched / 'go_to_pose_trajectory.csv')
+
+
+def multi_host_sketch():
+    """Return the PushRosNamespace launch file that docs/multi_host.md prints, as printed."""
+    text = (Path(__file__).resolve().parents[1] / 'docs' / 'multi_host.md').read_text()
+    (sketch,) = [block for block in re.findall(r'```python\n(.*?)```', text, flags=re.S)
+                 if 'PushRosNamespace' in block]
+    return sketch
+
+
+def test_the_namespaced_launch_of_docs_multi_host_runs_as_printed(ros2_env, tmp_path):
+    """Its include of profile.launch.py in /robot1, with the usual launch arguments."""
+    wrapper = tmp_path / 'robot1.launch.py'
+    wrapper.write_text(multi_host_sketch())
+    results = tmp_path / 'results'
+    done = run(['ros2', 'launch', str(wrapper), 'real_time_factor:=0', 'show:=false',
+                f'results_dir:={results}'], env=ros2_env)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    output = done.stdout + done.stderr
+    for node in ('p3dx_sim', 'profile_follower', 'path_plotter'):
+        assert f'[robot1.{node}]' in output, node
+    metrics = json.loads((latest_run(results, 'profile') / 'profile_metrics.json').read_text())
+    assert metrics['outcome'] == 'completed' and metrics['profile_completed'] is True
 
 
 def test_a_bad_start_pose_ends_the_launch_naming_it_as_typed(ros2_env, tmp_path):
