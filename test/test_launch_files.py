@@ -17,6 +17,7 @@ from rclpy.node import Node
 
 ROOT = Path(__file__).resolve().parent.parent
 LAUNCH_FILES = sorted((ROOT / 'launch').glob('*.launch.py'))
+LAUNCH_SUPPORT = ROOT / 'p3dx_kinematics' / 'ros' / 'launch_support.py'
 COMMON_ARGUMENTS = {'real_time_factor', 'results_dir', 'show'}
 
 
@@ -47,6 +48,32 @@ def declared_arguments(path):
             'DeclareLaunchArgument'}
 
 
+def all_declared_arguments(path):
+    """Return the arguments ``path`` declares, also through launch_support's helpers."""
+    helpers = {}
+    for function in ast.parse(LAUNCH_SUPPORT.read_text()).body:
+        if isinstance(function, ast.FunctionDef):
+            helpers[function.name] = {
+                call.args[0].value for call in ast.walk(function)
+                if isinstance(call, ast.Call)
+                and getattr(call.func, 'id', None) == 'DeclareLaunchArgument'}
+    used = {call.func.id for call in ast.walk(ast.parse(path.read_text()))
+            if isinstance(call, ast.Call) and getattr(call.func, 'id', None) in helpers}
+    return declared_arguments(path).union(*(helpers[name] for name in used))
+
+
+def documented_arguments():
+    """Return {launch file name or 'all three': argument names} of running.md's table."""
+    text = (ROOT / 'docs' / 'running.md').read_text()
+    table = text.split('Launch-file arguments', 1)[1].split('\n\n', 2)[1]
+    documented = {}
+    for row in table.splitlines()[2:]:
+        launch_file, arguments = (cell.strip() for cell in row.strip('|').split('|')[:2])
+        documented.setdefault(launch_file.strip('`'), set()).update(
+            re.findall(r'`(\w+)`', arguments))
+    return documented
+
+
 def node_class(entry_point):
     """Return the Node subclass defined in the module of a console-script entry point."""
     module = importlib.import_module(entry_point.split(':')[0])
@@ -65,6 +92,13 @@ def test_there_is_a_launch_file_per_scenario():
 def test_launch_file_declares_the_common_arguments(path):
     assert COMMON_ARGUMENTS <= declared_arguments(path)
     assert 'def generate_launch_description' in path.read_text()
+
+
+@pytest.mark.parametrize('path', LAUNCH_FILES, ids=lambda p: p.name)
+def test_docs_running_lists_every_argument_the_launch_file_declares(path):
+    documented = documented_arguments()
+    assert documented.get('all three', set()) | documented.get(path.name, set()) == \
+        all_declared_arguments(path)
 
 
 @pytest.mark.parametrize('path', LAUNCH_FILES, ids=lambda p: p.name)
