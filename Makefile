@@ -82,7 +82,10 @@ test-kit: $(STAMP)
 	  touch $(VENV)/.ros2-interfaces; \
 	else echo "make test: $(ROS2_CLI_KIT)/install-interfaces.sh failed ($$(tail -n 1 $(VENV)/ros2-interfaces.log)):" \
 	  "the /tf tests will be skipped; log: $(VENV)/ros2-interfaces.log"; \
-	  if [ -f $(VENV)/.ros2-cli-kit ]; then bash $(ROS2_CLI_KIT)/install.sh $(VENV) >> $(VENV)/ros2-cli-kit.log 2>&1; fi; fi
+	  if [ -f $(VENV)/.ros2-cli-kit ] && ! bash $(ROS2_CLI_KIT)/install.sh $(VENV) \
+	    >> $(VENV)/ros2-cli-kit.log 2>&1; then rm -f $(VENV)/.ros2-cli-kit; \
+	    echo "make test: install.sh, run again for its composition_interfaces stand-in," \
+	      "failed too: launch_ros may not import; log: $(VENV)/ros2-cli-kit.log"; fi; fi
 
 # Refresh the pictures of the README: the plots of `make report`'s runs, a frame of the
 # go_to_pose video, a page of the report, and the speed GUI.

@@ -41,6 +41,21 @@ def test_a_kit_whose_compiler_step_fails_leaves_one_line_and_the_suite_runs(tmp_
     assert (venv / '.ros2-cli-kit').exists() and not (venv / '.ros2-interfaces').exists()
 
 
+def test_when_install_sh_fails_again_after_the_interfaces_two_lines_say_so(tmp_path):
+    venv = tmp_path / 'venv'
+    venv.mkdir()
+    kit = fake_kit(tmp_path / 'kit', interfaces_exit=1)
+    (kit / 'install.sh').write_text(  # works once, then fails (a read-only stand-in, say)
+        'if [ -f "$1/install.runs" ]; then echo "rm: Permission denied" >&2; exit 1; fi\n'
+        'echo installed >> "$1/install.runs"\n')
+    done = make('test', f'ROS2_CLI_KIT={kit}', 'SUITE=echo the suite runs', venv=venv)
+    assert done.returncode == 0, done.stdout + done.stderr
+    said = [line for line in done.stdout.splitlines() if line.startswith('make test:')]
+    assert len(said) == 2 and 'failed too' in said[1], done.stdout
+    assert not (venv / '.ros2-cli-kit').exists()  # the next make test tries again
+    assert done.stdout.splitlines()[-1] == 'the suite runs'
+
+
 def test_a_kit_that_installs_is_marked_and_not_installed_again(tmp_path):
     venv = tmp_path / 'venv'
     venv.mkdir()
