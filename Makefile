@@ -73,14 +73,14 @@ test-kit: $(STAMP)
 	  echo "make test: no $(ROS2_CLI_KIT): the ros2 launch tests will be skipped"; \
 	elif bash $(ROS2_CLI_KIT)/install.sh $(VENV) > $(VENV)/ros2-cli-kit.log 2>&1; then \
 	  touch $(VENV)/.ros2-cli-kit; \
-	else echo "make test: $(ROS2_CLI_KIT)/install.sh failed ($$(tail -n 1 $(VENV)/ros2-cli-kit.log)):" \
+	else echo "make test: $(ROS2_CLI_KIT)/install.sh failed$$(tail -n 1 $(VENV)/ros2-cli-kit.log | sed 's/.\+/ (&)/'):" \
 	  "the ros2 launch tests will be skipped; log: $(VENV)/ros2-cli-kit.log"; fi
 	@if [ -f $(VENV)/.ros2-interfaces ]; then :; \
 	elif [ ! -f $(ROS2_CLI_KIT)/install-interfaces.sh ]; then \
 	  echo "make test: no $(ROS2_CLI_KIT): the /tf tests will be skipped"; \
 	elif bash $(ROS2_CLI_KIT)/install-interfaces.sh $(VENV) > $(VENV)/ros2-interfaces.log 2>&1; then \
 	  touch $(VENV)/.ros2-interfaces; \
-	else echo "make test: $(ROS2_CLI_KIT)/install-interfaces.sh failed ($$(tail -n 1 $(VENV)/ros2-interfaces.log)):" \
+	else echo "make test: $(ROS2_CLI_KIT)/install-interfaces.sh failed$$(tail -n 1 $(VENV)/ros2-interfaces.log | sed 's/.\+/ (&)/'):" \
 	  "the /tf tests will be skipped; log: $(VENV)/ros2-interfaces.log"; \
 	  if [ -f $(VENV)/.ros2-cli-kit ] && ! bash $(ROS2_CLI_KIT)/install.sh $(VENV) \
 	    >> $(VENV)/ros2-cli-kit.log 2>&1; then rm -f $(VENV)/.ros2-cli-kit; \
