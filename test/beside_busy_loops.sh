@@ -8,7 +8,10 @@ count=${1:?usage: beside_busy_loops.sh N COMMAND...}
 shift
 loops=()
 stop_loops() {
-  [ ${#loops[@]} -gt 0 ] && kill "${loops[@]}" 2>/dev/null
+  if [ ${#loops[@]} -gt 0 ]; then
+    kill "${loops[@]}" 2>/dev/null
+    wait "${loops[@]}" 2>/dev/null  # gone, not only signalled, when this script ends
+  fi
   loops=()
 }
 trap stop_loops EXIT

@@ -90,12 +90,5 @@ def test_make_test_load_runs_the_suite_beside_busy_loops_and_stops_them(tmp_path
     assert done.returncode != 0 and 'Error 3' in done.stderr, done.stdout + done.stderr
     loops = pids.read_text().split()
     assert len(loops) == 2
-    for pid in loops:
-        assert not Path(f'/proc/{pid}').exists() or 'zombie' in _state(pid), pid
-
-
-def _state(pid):
-    try:
-        return Path(f'/proc/{pid}/status').read_text()
-    except OSError:
-        return 'zombie'
+    # Killed and reaped by the time make returns.
+    assert not [pid for pid in loops if Path(f'/proc/{pid}').exists()]

@@ -18,6 +18,7 @@ import sys
 import time
 
 from p3dx_kinematics.ros.lockstep import MEMBERSHIP_QOS, MEMBERSHIP_TOPIC
+from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_sim.ros.clock_guard import WINDOW_S
 import pytest
 import rclpy
@@ -240,6 +241,10 @@ def test_an_interrupted_scenario_node_exits_128_plus_the_signal_and_the_metrics_
     node = start(processes, tmp_path, *command, *ros)
     node.wait_for(started)
     wait_for_sim_time(ros_context, UNDER_WAY_S)
+    # Its record is out on the graph (latched): path_plotter, subscribed since long before,
+    # has been offered it as this listener has.
+    record = Listener(ros_context, String, f'{namespace}/scenario_info', LATCHED_QOS)
+    assert record.wait_for(lambda infos: infos), 'no scenario_info from the scenario node'
     node.signal(number)
     assert node.end() == 128 + number
     assert 'interrupted' in node.stderr
@@ -252,7 +257,8 @@ def test_an_interrupted_scenario_node_exits_128_plus_the_signal_and_the_metrics_
     assert plotter.end() == 0
     simulator.signal(signal.SIGINT)
     assert simulator.end() == 0
-    assert metrics(results, scenario)['interrupted'] == signal.Signals(number).name
+    assert metrics(results, scenario).get('interrupted') == signal.Signals(number).name, \
+        plotter.stderr
 
 
 def stop_simulation(context, namespace):
