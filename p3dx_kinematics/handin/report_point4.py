@@ -472,17 +472,20 @@ def go_to_pose_blocks(run, context):
                  r'(v, \omega) \leftarrow (s\,v,\ s\,\omega)'),
     ]
     if limits:
+        tolerance_rad = limits.get('heading_tolerance_rad', math.nan)
         blocks.append(Paragraph(_(
             'Here v_max = {v_max} m/s, ω_max = {w_max} rad/s, φ̇_max = {wheel_max} rad/s. '
             'Within ρ < {tolerance} m the robot turns in place, ω = {k_turn}·wrap(θ_g − θ), '
-            'until |θ_g − θ| < {heading} rad ({degrees}°) with the robot stopped.').format(
+            'until |θ_g − θ| < {half_degrees}°, half the heading tolerance; the goal counts '
+            'as reached once it has stopped within {heading} rad ({degrees}°).').format(
                 v_max=number(limits.get('max_linear_speed_m_s')),
                 w_max=number(limits.get('max_angular_speed_rad_s')),
                 wheel_max=number(limits.get('max_wheel_speed_rad_s')),
                 tolerance=number(limits.get('position_tolerance_m')),
                 k_turn=number(limits.get('turn_gain_1_s')),
-                heading=number(limits.get('heading_tolerance_rad')),
-                degrees=f'{math.degrees(limits.get("heading_tolerance_rad", math.nan)):.1f}')))
+                half_degrees=f'{math.degrees(tolerance_rad) / 2:.1f}',
+                heading=number(tolerance_rad),
+                degrees=f'{math.degrees(tolerance_rad):.1f}')))
     if r_m and separation_m:
         blocks += wheel_kinematics_blocks(r_m, separation_m)
     blocks.append(Paragraph(_('The exact model: {model}; each command is held along its exact '
