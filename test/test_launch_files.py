@@ -12,6 +12,7 @@ import inspect
 from pathlib import Path
 import re
 
+from p3dx_kinematics.ros import executables
 import pytest
 from rclpy.node import Node
 
@@ -48,8 +49,11 @@ def declared_arguments(path):
 
 
 def node_class(entry_point):
-    """Return the Node subclass defined in the module of a console-script entry point."""
-    module = importlib.import_module(entry_point.split(':')[0])
+    """Return the Node subclass defined in the module whose main a console script runs."""
+    module_name, function = entry_point.split(':')
+    if module_name == executables.__name__:
+        module_name = executables.MAIN_MODULES[function]
+    module = importlib.import_module(module_name)
     classes = [c for _, c in inspect.getmembers(module, inspect.isclass)
                if issubclass(c, Node) and c is not Node and c.__module__ == module.__name__]
     assert len(classes) == 1, f'{module.__name__} should define exactly one Node class'

@@ -12,9 +12,11 @@ declares, or one that p3dx_demo sets itself (``-p results_dir:=X``: write
 opens speed_gui's window as well: one Qt application in the main thread holds it and the
 live plot, and its node spins with the others.
 
-Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``ros.process.SignalLatch``): the
+Ctrl-C, SIGTERM and SIGHUP end the scenario as in the nodes (``ros.signal_latch``): the
 robot is stopped and the run saved, CSV and JSON first; a second signal is noted, a third
-aborts the figures. The exit code is then 128 + the first signal's number.
+aborts the figures or the video. The exit code is then 128 + the first signal's number,
+unless the scenario had ended by itself before the first one came (its run being saved,
+its video rendered, its window held): then the run is whole and the code is its own.
 """
 
 import argparse
@@ -35,8 +37,9 @@ from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.parameter_names import undeclared_names
 from p3dx_kinematics.ros.parameters import declared_parameter_names, ros_argument_parameters
-from p3dx_kinematics.ros.process import abort_deferred, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, \
-    EXIT_USAGE, init_rclpy, interrupt_node, make_executor, SignalLatch, SPIN_SLICE_S
+from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, \
+    init_rclpy, interrupt_node, make_executor, SPIN_SLICE_S
+from p3dx_kinematics.ros.signal_latch import SignalLatch
 from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.ros.simulator_node import SimulatorNode
@@ -293,15 +296,26 @@ class Scenario:
         return self.task.exit_code if self.task.finished.done() else EXIT_OK
 
     def destroy(self):
-        """Stop the robot and destroy the nodes (path_plotter saves unsaved data first)."""
+        """
+        Stop the robot and destroy the nodes (path_plotter saves unsaved data first).
+
+        Every node is destroyed even when a third signal aborts path_plotter's figures; that
+        KeyboardInterrupt is raised again afterwards.
+        """
+        aborted = None
         for node in (self.task, self.plotter, self.simulator, self.speed_gui):
             if node is None:
                 continue
             shutdown = getattr(node, 'shutdown', None)
-            if callable(shutdown):
-                shutdown()
+            try:
+                if callable(shutdown):
+                    shutdown()
+            except KeyboardInterrupt as abort:
+                aborted = abort
             node.destroy_node()
         self.qt_objects.clear()
+        if aborted is not None:
+            raise aborted
 
 
 def _task_node(name, options, context, key_source, screen, parameters):
@@ -388,19 +402,21 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
         while not should_quit():
             spinner.join(SPIN_SLICE_S)
     finally:
-        # Stopping the robot and writing the data end whatever signals come; a third one
-        # skips the figures, or aborts once they are done (SignalLatch).
-        with abort_deferred():
+        # Stopping the robot ends whatever signals come; so do the run's data files, after
+        # which a third signal skips the figures (SignalLatch, path_plotter).
+        with latch.sheltered(obey_after=False):
             spinner.stop()
             executor.shutdown()
-            # A signal after the scenario ended by itself only closes its held window.
-            interrupted = latch.stop_requested and not spinner.completed
+            # A signal after the task ended by itself (its run being saved, its video
+            # rendered, its window held) changes neither the run nor the exit code.
+            interrupted = latch.stop_requested and not spinner.completed \
+                and not scenario.task.finished.done()
             if interrupted:
                 scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
                 for node in scenario.nodes:
                     interrupt_node(node, latch.received)
-            scenario.destroy()
-    if interrupted:
+        scenario.destroy()
+    if interrupted or latch.abort_requested:
         code = latch.exit_code
     elif isinstance(spinner.error, InputError):
         print(f'p3dx_demo: error: {spinner.error}', file=sys.stderr)
@@ -506,7 +522,7 @@ def main(args=None, key_source=None):
     if not init_rclpy(argv[:1] + ros_arguments, 'p3dx_demo', context=context,
                       signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
-    latch = SignalLatch()
+    latch, own_latch = SignalLatch.obtain()
     results, code = [], EXIT_OK
     try:
         with contextlib.ExitStack() as stack:
@@ -533,10 +549,10 @@ def main(args=None, key_source=None):
         print('p3dx_demo: aborted; the data files of the run are saved', file=sys.stderr)
         return latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
     finally:
-        with contextlib.suppress(KeyboardInterrupt):
-            latch.uninstall()
-            if context.ok():
-                rclpy.shutdown(context=context)
+        if context.ok():
+            rclpy.shutdown(context=context)
+        if own_latch:
+            latch.uninstall()  # an in-process caller (tests): every rclpy object is gone
     print()
     print(f'Results in {results_dir}:')
     for name, saved in results:

@@ -43,8 +43,9 @@ from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
     reliable_qos, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter
-from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
-    abort_requested, run_node, spin_in_slices, with_sim_time_default
+from p3dx_kinematics.ros.process import run_node, spin_in_slices, with_sim_time_default
+from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested, abort_polled, \
+    abort_requested, abortable
 from p3dx_kinematics.runs.folders import RunFolders
 from p3dx_kinematics.runs.recording import RunRecording
 from p3dx_kinematics.runs.writer import ResultsWriter
@@ -415,7 +416,9 @@ class PathPlotterNode(Node):
                     if run_index == self._run_index:
                         self._saved_version = max(self._saved_version, version)
             abort_if_requested()
-            paths.update(writer.write_figures(recording, error_plot=self.scenario != 'teleop'))
+            with abortable():  # matplotlib only: a third signal may end it at once
+                paths.update(writer.write_figures(recording,
+                                                  error_plot=self.scenario != 'teleop'))
             if self.video:
                 abort_if_requested()
                 paths.update(self._write_video(folder))

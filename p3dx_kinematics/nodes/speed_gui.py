@@ -21,9 +21,11 @@ from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
+from p3dx_kinematics.ros.launch_parent import LaunchParentWatch
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter, warn_undeclared_parameters
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, init_rclpy, print_error
+from p3dx_kinematics.ros.signal_latch import SignalLatch
 from p3dx_kinematics.teleop.commands import top_speed_m_s
 from PyQt5.QtCore import pyqtSignal, QObject, QTimer
 from PyQt5.QtWidgets import QApplication
@@ -228,7 +230,7 @@ class RosSpinThread:
     def _spin(self):
         try:
             self.executor.spin()
-        except (ExternalShutdownException, KeyboardInterrupt):
+        except ExternalShutdownException:
             pass
 
     def stop(self, timeout_s=2.0):
@@ -321,8 +323,18 @@ def main(args=None):
     if window_problem is not None:
         print(f'speed_gui: {window_problem}', file=sys.stderr)
         return EXIT_USAGE
+    latch, made = SignalLatch.obtain()
+    try:
+        return _run_window(args, latch)
+    finally:
+        if made:
+            latch.uninstall()  # an in-process caller: every rclpy object is gone now
+
+
+def _run_window(args, latch):
     if not init_rclpy(args, 'speed_gui', signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
+    launch = LaunchParentWatch()
     node = None
     spinner = None
     code = EXIT_OK
@@ -334,26 +346,30 @@ def main(args=None):
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         spinner = RosSpinThread(executor).start()
-        signal.signal(signal.SIGINT, lambda *_: application.quit())
-        signal.signal(signal.SIGTERM, lambda *_: application.quit())
-        signal.signal(signal.SIGHUP, lambda *_: application.quit())
-        wake = QTimer()  # lets the Python signal handlers run while Qt waits
-        wake.timeout.connect(lambda: None)
-        wake.start(200)
+
+        def quit_on_signal():
+            if not latch.stop_requested and launch.gone():
+                latch.note(signal.SIGHUP)  # the launch that started it is gone
+            if latch.stop_requested:
+                application.quit()
+        watch = QTimer()  # a signal (SignalLatch) closes the window within 200 ms
+        watch.timeout.connect(quit_on_signal)
+        watch.start(200)
         code = application.exec_()
+        watch.stop()
         controller.close()
     except InputError as error:
         print_error('speed_gui', error)
         code = EXIT_USAGE
-    except KeyboardInterrupt:
-        pass
     finally:
         if spinner is not None:
             spinner.stop()
         if node is not None:
             node.destroy_node()
         if rclpy.ok():
-            rclpy.shutdown()
+            # Its default uninstalls rclpy's signal handlers, which were never installed, by
+            # setting SIGINT and SIGTERM to SIG_DFL for a moment: a signal then kills.
+            rclpy.shutdown(uninstall_handlers=False)
     return code
 
 
