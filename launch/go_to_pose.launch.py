@@ -12,8 +12,9 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.ros.launch_support import end_launch_with, PLOTTER_SIGTERM_TIMEOUT, \
-    rviz_actions, start_pose_argument, start_pose_parameter, video_argument
+from p3dx_kinematics.ros.launch_support import end_launch_with, end_launch_with_simulator, \
+    PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
+    start_pose_parameter, video_argument
 
 
 def _argument(name, value_type):
@@ -34,7 +35,17 @@ def generate_launch_description():
         arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
                    LaunchConfiguration('theta')],
         parameters=[{'use_sim_time': True}])
+    simulator = Node(
+        package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+        parameters=[{
+            'initial_pose': start_pose_parameter(),
+            'real_time_factor': _argument('real_time_factor', float),
+            'motor_model': _argument('motor_model', str),
+            # path_plotter and the scenario node: the run starts when both are there.
+            'wait_for_clients': 2,
+        }])
     return LaunchDescription([
+        process_environment(),
         DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
         DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
         DeclareLaunchArgument('theta', default_value=repr(math.pi / 2),
@@ -58,15 +69,7 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
-        Node(
-            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
-            parameters=[{
-                'initial_pose': start_pose_parameter(),
-                'real_time_factor': _argument('real_time_factor', float),
-                'motor_model': _argument('motor_model', str),
-                # path_plotter and the scenario node: the run starts when both are there.
-                'wait_for_clients': 2,
-            }]),
+        simulator,
         scenario_node,
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',
@@ -80,5 +83,6 @@ def generate_launch_description():
             }],
             sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
         *rviz_actions(),
-        end_launch_with(scenario_node),
+        *end_launch_with(scenario_node),
+        end_launch_with_simulator(simulator),
     ])

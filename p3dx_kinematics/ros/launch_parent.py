@@ -18,6 +18,8 @@ import os
 import select
 
 LAUNCH_PID_VARIABLE = 'P3DX_LAUNCH_PID'
+INTERRUPTED_LINE = 'interrupted by'
+"""The start of a task node's log line after a signal ended its task (the launch reads it)."""
 
 
 class LaunchParentWatch:

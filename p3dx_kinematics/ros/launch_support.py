@@ -9,8 +9,8 @@ from typing import List
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunction, \
-    RegisterEventHandler
-from launch.event_handlers import OnProcessExit
+    RegisterEventHandler, SetEnvironmentVariable
+from launch.event_handlers import OnProcessExit, OnProcessIO
 from launch.events import Shutdown
 from launch.substitution import Substitution
 from launch.substitutions import LaunchConfiguration
@@ -18,23 +18,68 @@ from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.number_expressions import parse_number
+from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LAUNCH_PID_VARIABLE
+
+
+def process_environment():
+    """
+    Return the action that names this launch to every process it starts, put first.
+
+    ``P3DX_LAUNCH_PID`` is the launch's process id (a launch file runs inside ``ros2
+    launch``): a node of the package that finds it ends when that process is gone
+    (``ros.launch_parent``), as upstream launch stopped by SIGTERM leaves its processes
+    running, and it exits 0 after a signal that interrupted its task, which launch would
+    otherwise log as an error.
+    """
+    return SetEnvironmentVariable(LAUNCH_PID_VARIABLE, str(os.getpid()))
 
 
 def end_launch_with(scenario_node):
     """
-    Return the handler that ends the launch when ``scenario_node`` ends.
+    Return the handlers that end the launch when ``scenario_node`` ends.
 
     A clean exit (code 0) shuts the launch down, so the simulator and path_plotter get
-    SIGINT and ``ros2 launch`` returns 0. Any other code is raised as an error in the
-    launch, which then shuts down and returns 1 (launch's own failure code; the node's
-    code is in the error line).
+    SIGINT and ``ros2 launch`` returns 0; when the node says it was interrupted (Ctrl-C:
+    it exits 0 under these launch files, its run saved as interrupted), the launch's last
+    line says so. Any other code is raised as an error in the launch, which then shuts
+    down and returns 1 (launch's own failure code; the node's code is in the error line).
     """
-    def on_exit(event, _context):
+    interrupted = []
+
+    def on_stderr(event):
+        if not interrupted and INTERRUPTED_LINE.encode() in event.text:
+            interrupted.append(True)
+
+    def on_exit(event, context):
+        name = event.action.name
         if event.returncode != 0:
-            raise RuntimeError(f'{event.action.name} exited with code {event.returncode}: '
-                               'ending the launch')
-        return [EmitEvent(event=Shutdown(reason=f'{event.action.name} finished'))]
-    return RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))
+            raise RuntimeError(f'{name} exited with code {event.returncode}: ending the launch')
+        if interrupted:
+            return [LogInfo(msg=f'{name} was interrupted: the robot is stopped and what it '
+                                'recorded is saved, as interrupted (exit code 0)')]
+        if context.is_shutdown:
+            return []
+        return [EmitEvent(event=Shutdown(reason=f'{name} finished'))]
+    return [RegisterEventHandler(OnProcessIO(target_action=scenario_node, on_stderr=on_stderr)),
+            RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))]
+
+
+def end_launch_with_simulator(simulator_node):
+    """
+    Return the handler that ends the launch when the simulator ends first.
+
+    A simulator that refuses to run (exit code 2: another simulator on the ROS domain, a
+    bad parameter) ends the launch with an error before any client records or drives
+    anything; one stopped by itself (a signal to it alone) ends it cleanly.
+    """
+    def on_exit(event, context):
+        if context.is_shutdown:
+            return []
+        if event.returncode != 0:
+            raise RuntimeError(f'the simulator exited with code {event.returncode} (its '
+                               'error line is above): ending the launch')
+        return [EmitEvent(event=Shutdown(reason='the simulator ended'))]
+    return RegisterEventHandler(OnProcessExit(target_action=simulator_node, on_exit=on_exit))
 
 
 def start_pose_argument(default):

@@ -12,7 +12,7 @@ import signal
 import sys
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.ros.launch_parent import LaunchParentWatch
+from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LaunchParentWatch
 from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
 from p3dx_kinematics.ros.signal_latch import EXIT_INTERRUPTED, say, SignalLatch
 import rclpy
@@ -155,7 +155,7 @@ def _run_node(node_factory, program, args, executor_factory, latch):
             interrupt_node(node, latch.received)
         if latch.stop_requested and finished is not None and not finished.done():
             node.get_logger().warning(
-                f'interrupted by {signal.Signals(latch.received).name}: robot stopped')
+                f'{INTERRUPTED_LINE} {signal.Signals(latch.received).name}: robot stopped')
             code = EXIT_OK if launch.active else latch.exit_code
     except InputError as error:
         print_error(program, error)

@@ -104,8 +104,11 @@ class SignalLatch:
         if self.received is None:
             self.received = signal_number
         elif self.count < self.abort_count:
-            say(f'{name}: still finishing (saving, stopping the robot); send it '
-                f'{self.abort_count - self.count} more time(s) to abort')
+            # Under launch the second one is launch's copy of the first Ctrl-C: not news.
+            launch_copies = self.abort_count - self.ABORT_COUNT
+            if self.count > 1 + launch_copies:
+                say(f'{name}: still finishing (saving, stopping the robot); send it '
+                    f'{self.abort_count - self.count} more time(s) to abort')
         elif self._abortable and not self._sheltered:
             raise KeyboardInterrupt
         elif self.count == self.abort_count:
