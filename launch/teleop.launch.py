@@ -2,9 +2,13 @@
 Assignment point 2: the simulator, path_plotter, speed_gui and teleop_keyboard.
 
 teleop_keyboard reads the keyboard, so it needs a terminal of its own: by default it is
-started in a new xterm (``prefix:='xterm -e'``). Without one, launch with ``teleop:=false``
+started in a new xterm (``prefix:='xterm -e'``). Without one (xterm missing, no display)
+the launch refuses in one line before anything starts: launch with ``teleop:=false``
 (launch refuses an empty ``prefix:=``) and run ``ros2 run p3dx_kinematics teleop_keyboard
---ros-args -p use_sim_time:=true -p speed:=0.5`` in a second terminal.
+--ros-args -p use_sim_time:=true -p speed:=0.5`` in a second terminal. The launch ends when
+the driver quits teleop_keyboard (Ctrl-C in its terminal): the simulation is stopped,
+path_plotter saves the run, and ``ros2 launch`` returns 0. Without a display speed_gui is
+not started (``gui`` defaults to false there).
 
 ros2 launch p3dx_kinematics teleop.launch.py speed:=0.5
 """
@@ -17,8 +21,9 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
-from p3dx_kinematics.ros.launch_support import PLOTTER_SIGTERM_TIMEOUT, rviz_actions, \
-    start_pose_argument, start_pose_parameter, video_argument
+from p3dx_kinematics.ros.launch_support import end_launch_with, end_launch_with_simulator, \
+    PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
+    start_pose_parameter, teleop_terminal_check, video_argument
 
 
 def _argument(name, value_type):
@@ -32,15 +37,33 @@ def _display_configured():
 
 
 def generate_launch_description():
+    simulator = Node(
+        package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+        parameters=[{
+            'initial_pose': start_pose_parameter(),
+            'real_time_factor': _argument('real_time_factor', float),
+            'motor_model': _argument('motor_model', str),
+            'wait_for_clients': 1,  # path_plotter: the recording starts at time 0
+        }])
+    teleop = Node(
+        package='p3dx_kinematics', executable='teleop_keyboard', output='screen',
+        prefix=LaunchConfiguration('prefix'),
+        condition=IfCondition(LaunchConfiguration('teleop')),
+        parameters=[{
+            'use_sim_time': True,
+            'speed': _argument('speed', float),
+        }])
     return LaunchDescription([
+        process_environment(),
         DeclareLaunchArgument('speed', default_value='0.5',
                               description='general driving speed [m/s] (0 < speed <= 1.2)'),
         DeclareLaunchArgument('prefix', default_value='xterm -e',
                               description='command that gives teleop_keyboard a terminal'),
         DeclareLaunchArgument('teleop', default_value='true',
                               description='start teleop_keyboard from this launch file'),
-        DeclareLaunchArgument('gui', default_value='true',
-                              description='start the speed_gui window'),
+        DeclareLaunchArgument('gui', default_value='true' if _display_configured() else 'false',
+                              description='start the speed_gui window (default: only when a '
+                                          'display exists)'),
         start_pose_argument('0,0,0'),
         DeclareLaunchArgument(
             'real_time_factor', default_value='1.0',
@@ -60,14 +83,8 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
-        Node(
-            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
-            parameters=[{
-                'initial_pose': start_pose_parameter(),
-                'real_time_factor': _argument('real_time_factor', float),
-                'motor_model': _argument('motor_model', str),
-                'wait_for_clients': 1,  # path_plotter: the recording starts at time 0
-            }]),
+        teleop_terminal_check(),
+        simulator,
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
@@ -83,13 +100,8 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='speed_gui', output='screen',
             condition=IfCondition(LaunchConfiguration('gui')),
             parameters=[{'use_sim_time': True, 'target_node': 'teleop_keyboard'}]),
-        Node(
-            package='p3dx_kinematics', executable='teleop_keyboard', output='screen',
-            prefix=LaunchConfiguration('prefix'),
-            condition=IfCondition(LaunchConfiguration('teleop')),
-            parameters=[{
-                'use_sim_time': True,
-                'speed': _argument('speed', float),
-            }]),
+        teleop,
         *rviz_actions(),
+        *end_launch_with(teleop),  # the driver quit: the run is saved, the launch ends
+        end_launch_with_simulator(simulator),
     ])

@@ -553,12 +553,13 @@ def main(args=None, key_source=None):
             rclpy.shutdown(context=context)
         if own_latch:
             latch.uninstall()  # an in-process caller (tests): every rclpy object is gone
-    print()
-    print(f'Results in {results_dir}:')
-    for name, saved in results:
-        if saved is not None:
-            print(f'  {name}: {saved.folder}')
-    print(format_metrics_table(results))
+    with contextlib.suppress(OSError):  # the terminal may be gone (SIGHUP): runs are saved
+        print()
+        print(f'Results in {results_dir}:')
+        for name, saved in results:
+            if saved is not None:
+                print(f'  {name}: {saved.folder}')
+        print(format_metrics_table(results), flush=True)
     return code
 
 

@@ -45,6 +45,7 @@ from p3dx_kinematics.kinematics.robot_geometry import (
     P3DX_WHEEL_SEPARATION_M)
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
+from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
@@ -129,6 +130,8 @@ class GoToPoseNode(Node):
         refuse_parameter_changes(
             self, 'go_to_pose reads its parameters once, at start: restart it to change them')
         self.lockstep = LockstepClient(self, enabled=self._lockstep)
+        # The process ends once path_plotter holds the final scenario_info (run_node).
+        self.final_record = FinalRecord(self)
 
         self.history = None
         self.twin = None
@@ -293,7 +296,8 @@ class GoToPoseNode(Node):
     def _publish_scenario_info(self, metrics, final=False):
         info = {'scenario': SCENARIO, 'title': self._title(), 'metrics': metrics,
                 'final': final, 'exact_label': IDEAL_MODEL_LABELS[self._ideal_model],
-                'events': list(self._events)}
+                'events': list(self._events),
+                **self.final_record.info_fields(self._last_stamp_s if final else None)}
         self._info_pub.publish(String(data=json.dumps(info)))
 
     def _publish_goal_pose(self):
@@ -536,8 +540,8 @@ class GoToPoseNode(Node):
 
     def interrupt(self, signal_name):
         """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
-        if self.finished.done():
-            return
+        if self.result is not None:
+            return  # the run had ended already (its final scenario_info is out)
         self.result = {'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
                        'interrupted': signal_name, **self._gains_metrics()}
         self._publish_scenario_info(self.result, final=True)

@@ -38,6 +38,7 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.package_paths import default_results_directory
+from p3dx_kinematics.ros.final_record import FinalRecordReceipt
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
@@ -170,6 +171,8 @@ class PathPlotterNode(Node):
         self.create_subscription(JointState, ANSWER_TOPIC, self._on_lockstep_answer,
                                  ANSWER_HISTORY_QOS)
         self.lockstep = LockstepClient(self, enabled=lockstep)
+        # A scenario node exits once this node holds its final record (ros.final_record).
+        self._receipt = FinalRecordReceipt(self)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
             f'({"live window" if self.show else "headless"})')
@@ -209,6 +212,7 @@ class PathPlotterNode(Node):
     def _on_odom(self, msg):
         self._record_odom(msg)
         self.lockstep.answer(msg.header.stamp)
+        self._receipt.note_sample('odom', stamp_to_seconds(msg.header.stamp))
         self._save_if_complete()
 
     def _record_odom(self, msg):
@@ -260,6 +264,7 @@ class PathPlotterNode(Node):
         pose = pose_from_odometry(msg)
         if not all(math.isfinite(v) for v in pose):
             return
+        self._receipt.note_sample('ideal_odom', time_s)
         with self._lock:
             last = self._recording.exact.last_time_s
             if last is not None and time_s < last:
@@ -303,6 +308,7 @@ class PathPlotterNode(Node):
                                      final=info.get('final'),
                                      exact_label=info.get('exact_label'), events=events)
             self._version += 1
+        self._receipt.note_info(info)
         self._save_if_complete()
 
     def _on_simulator_config(self, msg):
@@ -478,9 +484,15 @@ class PathPlotterNode(Node):
             spinner.join()
 
     def interrupt(self, signal_name):
-        """Mark the current run, if unsaved, as ended by a signal: metrics ``interrupted``."""
+        """
+        Mark the current run, if unsaved, as ended by a signal: metrics ``interrupted``.
+
+        Not a run whose scenario node has sent its final record: that run ended before the
+        signal came (under launch, the scenario node's exit brings the signal).
+        """
         with self._lock:
-            if self._dirty_locked() and 'interrupted' not in self._recording.scenario_metrics:
+            if self._dirty_locked() and not self._recording.final \
+                    and 'interrupted' not in self._recording.scenario_metrics:
                 self._recording.set_info(metrics={**self._recording.scenario_metrics,
                                                   'interrupted': signal_name})
                 self._version += 1

@@ -35,6 +35,7 @@ from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, stamp_to_seconds
@@ -150,6 +151,9 @@ class ProfileFollowerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled)
+        # The process ends once path_plotter holds the final scenario_info (run_node).
+        self.final_record = FinalRecord(self)
+        self._last_ideal_s = None
         if not self.lockstep.enabled:
             self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
         self._stop_timeout_timer = None
@@ -205,6 +209,7 @@ class ProfileFollowerNode(Node):
         pose = self.history.pose_at(stamp_s)
         vx, _, omega = self.history.body_velocity_at(stamp_s)
         self._ideal_publisher.publish(make_odometry(msg.header.stamp, pose, vx, omega))
+        self._last_ideal_s = stamp_s
         self._tick(stamp_s)
         if self.phase in (RUNNING, SETTLING):
             self.lockstep.answer(msg.header.stamp, self._wheel_command())
@@ -350,8 +355,8 @@ class ProfileFollowerNode(Node):
 
     def interrupt(self, signal_name):
         """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
-        if self.finished.done():
-            return
+        if self.phase in (STOPPING, DONE) or self._metrics.get('aborted'):
+            return  # the run had ended already (its final scenario_info is out)
         self._metrics['profile_completed'] = False
         self._metrics['interrupted'] = signal_name
         self._publish_scenario_info(final=True)
@@ -378,7 +383,8 @@ class ProfileFollowerNode(Node):
 
     def _publish_scenario_info(self, final=False):
         info = {'scenario': SCENARIO, 'title': f'profile {self.profile.name}',
-                'metrics': dict(self._metrics), 'final': final, 'events': list(self._events)}
+                'metrics': dict(self._metrics), 'final': final, 'events': list(self._events),
+                **self.final_record.info_fields(self._last_ideal_s if final else None)}
         self._info_publisher.publish(String(data=json.dumps(info)))
 
 

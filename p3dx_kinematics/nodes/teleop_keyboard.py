@@ -23,9 +23,11 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.ros.signal_latch import hang_up
 from p3dx_kinematics.teleop import keys as teleop_keys
 from p3dx_kinematics.teleop.commands import (
     binding_for_key, Command, DEFAULT_TURN_RADIUS_M, HoldToDrive, key_map_lines, Motion,
@@ -46,6 +48,8 @@ NO_TTY_MESSAGE = (
     'teleop_keyboard needs an interactive terminal (stdin is not a TTY): run '
     '`ros2 run p3dx_kinematics teleop_keyboard` in its own terminal, '
     "or launch it with prefix:='xterm -e'")
+STOP_SIM_WAIT_S = 5.0
+"""Longest wait [s, wall clock] for p3dx_sim/stop's answer after the driver quit."""
 KEY_POLL_PERIOD_S = 0.02
 """Wall-clock period of the keyboard poll: keys must work even while sim time stands still."""
 TURN_RADIUS_RANGE_M = (0.05, 10.0)
@@ -90,16 +94,21 @@ class TerminalKeySource:
         return False
 
     def restore(self):
-        """Put the terminal back as it was (safe to call more than once)."""
+        """Put the terminal back as it was (safe to call more than once, and once it closed)."""
         if self._saved_attributes is not None:
-            termios.tcsetattr(self._fd, termios.TCSADRAIN, self._saved_attributes)
-            self._saved_attributes = None
+            saved, self._saved_attributes = self._saved_attributes, None
+            # A terminal that closed (SIGHUP) has no settings left to restore: EIO.
+            with contextlib.suppress(termios.error, OSError):
+                termios.tcsetattr(self._fd, termios.TCSADRAIN, saved)
 
     def poll(self):
         """Return the key names typed since the last call; never blocks."""
         keys = []
         while select.select([self._fd], [], [], 0.0)[0]:
-            data = os.read(self._fd, 1024)
+            try:
+                data = os.read(self._fd, 1024)
+            except OSError:  # EIO: the terminal closed
+                data = b''
             if not data:  # readable but empty: the terminal hung up
                 keys.append(teleop_keys.KEY_EOF)
                 break
@@ -151,6 +160,10 @@ class TeleopKeyboardNode(Node):
         self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
         self._scenario_publisher = self.create_publisher(String, 'scenario_info',
                                                          LATCHED_QOS)
+        # The process ends once path_plotter holds the final scenario_info (run_node).
+        self.final_record = FinalRecord(self)
+        self._stop_sim_client = self.create_client(Trigger, 'p3dx_sim/stop')
+        self._stop_sim_timer = None
         self._publish_scenario_info()
         # The speed GUI's emergency stop calls this, so a held or latched key cannot
         # override its zero twist a moment later.
@@ -190,6 +203,10 @@ class TeleopKeyboardNode(Node):
             ('publish_rate', 10.0, 'cmd_vel rate [Hz, node clock] while a motion is in force',
              (1.0, 100.0), True),
         ]
+        self._stop_sim_when_done = declare_parameter(
+            self, 'stop_sim_when_done', True,
+            'call p3dx_sim/stop when the driver quits (path_plotter then saves the run)',
+            read_only=True)
         for name, default, description, value_range, read_only in declarations:
             declare_parameter(self, name, default, description, value_range=value_range,
                               read_only=read_only)
@@ -314,10 +331,29 @@ class TeleopKeyboardNode(Node):
             self._note(note)
 
     def stop_and_finish(self):
-        """Stop the robot (one zero twist) and complete ``finished``."""
+        """
+        End the run as the driver quits: stop the robot (one zero twist).
+
+        The final ``scenario_info`` says the user ended it; with ``stop_sim_when_done`` the
+        simulation is stopped (path_plotter then saves the run) before ``finished``
+        completes, at the latest ``STOP_SIM_WAIT_S`` later.
+        """
         self._hold.stop()
         self._publish_twist(0.0, 0.0)
         self._show_status()
+        if self.finished.done() or self._stop_sim_timer is not None:
+            return
+        self._publish_scenario_info(final=True)
+        if not (self._stop_sim_when_done and self._stop_sim_client.service_is_ready()):
+            self.finished.set_result(self.exit_code)
+            return
+        self._stop_sim_client.call_async(Trigger.Request()).add_done_callback(
+            lambda _answer: self._finish())
+        self._stop_sim_timer = self.create_timer(STOP_SIM_WAIT_S, self._finish,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _finish(self):
+        self._stop_sim_timer.cancel()
         if not self.finished.done():
             self.finished.set_result(self.exit_code)
 
@@ -347,6 +383,10 @@ class TeleopKeyboardNode(Node):
     def _poll_keys(self):
         keys = self._key_source.poll() if self._key_source is not None else []
         for key in keys:
+            if key == teleop_keys.KEY_EOF and hang_up():
+                # The terminal closed: as its SIGHUP, not as a quit of the driver's.
+                self._key_source = None
+                return
             self.handle_key(key)
             if self.finished.done():
                 return
@@ -379,7 +419,7 @@ class TeleopKeyboardNode(Node):
         msg.angular.z = float(angular_rad_s)
         self._cmd_vel_publisher.publish(msg)
 
-    def _publish_scenario_info(self):
+    def _publish_scenario_info(self, final=False):
         low, high = min(self._speeds_used), max(self._speeds_used)
         speeds = f'{high:.2f}' if high - low < 0.005 else f'{low:.2f}-{high:.2f}'
         info = {
@@ -387,7 +427,12 @@ class TeleopKeyboardNode(Node):
             'title': f'speed {speeds} m/s',
             'metrics': {'speed_m_s': self._speed_m_s, 'min_speed_m_s': low,
                         'max_speed_m_s': high, 'key_timeout_s': self._hold.key_timeout_s},
+            **self.final_record.info_fields(),
         }
+        if final:
+            # Only the quit is final: a run the speed window stops is saved without waiting.
+            info['final'] = True
+            info['metrics']['ended_by_user'] = 'the driver quit teleop_keyboard'
         self._scenario_publisher.publish(String(data=json.dumps(info)))
 
     def status_text(self):

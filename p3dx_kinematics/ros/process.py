@@ -95,7 +95,9 @@ def run_node(node_factory, program, args=None, executor_factory=make_executor):
     ``node_factory(args)`` builds the node (after ``rclpy.init``); ``program`` (the
     executable's name) starts its error lines. A node with a
     ``finished`` attribute (an rclpy Future) is spun until that future is done and the
-    process exits with the node's ``exit_code``; other nodes spin until a signal. A node
+    process exits with the node's ``exit_code``, once the node's ``final_record`` (a
+    ``ros.final_record.FinalRecord``), if it has one, is acknowledged; other nodes spin
+    until a signal. A node
     with a ``run_in_main_thread(executor, should_stop)`` method (a GUI) runs it instead of
     the spin loop.
 
@@ -149,6 +151,10 @@ def _run_node(node_factory, program, args, executor_factory, latch):
             foreground(executor, should_stop)
         else:
             spin_in_slices(executor, should_stop, finished)
+        final_record = getattr(node, 'final_record', None)
+        if final_record is not None and finished is not None and finished.done():
+            # Not before the recorder holds the task's final word (ros.final_record).
+            spin_in_slices(executor, should_stop, final_record.acknowledgement())
         if getattr(node, 'refusal', None) is not None:
             raise node.refusal
         if latch.stop_requested:

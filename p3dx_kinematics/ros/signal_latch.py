@@ -158,6 +158,20 @@ class SignalLatch:
             raise KeyboardInterrupt
 
 
+def hang_up():
+    """
+    Take a terminal that closed as its SIGHUP, which may come a moment later or not at all.
+
+    Returns False when no latch is installed to take it (the caller then ends by itself).
+    """
+    latch = SignalLatch.installed
+    if latch is None:
+        return False
+    if not latch.stop_requested:
+        latch.note(signal.SIGHUP)
+    return True
+
+
 def abort_deferred():
     """
     Return a context that ends whatever signals come, then obeys an abort (no latch: none).

@@ -1,0 +1,113 @@
+"""
+The final ``scenario_info``, acknowledged: a scenario node exits once the recorder has it.
+
+A scenario node (profile_follower, go_to_pose, teleop_keyboard) ends its run with a final
+``scenario_info`` (``"final": true``). Under ``ros2 launch`` its exit ends the launch, which
+sends path_plotter SIGINT at once, while that record and the last ``odom`` and
+``ideal_odom`` samples, on topics of their own, may still be on their way: the run would be
+saved without them. So every ``scenario_info`` of a node names its record (``"record"``:
+the node's name and a random token) and the final one the sim time of the last
+``ideal_odom`` sample the node published (``"end_s"``, null for none); path_plotter
+publishes that name on ``scenario_info_ack`` (std_msgs/String, reliable, transient local)
+once it holds the final record and every ``odom`` and ``ideal_odom`` sample up to
+``end_s``. The node's process exits after that (``run_node`` spins it until then): at once
+when no recorder publishes on that topic, after ``ACK_WAIT_S`` of wall time with one
+warning line when none answers, or at a signal. A signal that reaches path_plotter after
+the acknowledgement saves the same, whole run.
+"""
+
+import math
+import secrets
+
+from p3dx_kinematics.ros.messages import LATCHED_QOS
+from rclpy.clock import Clock, ClockType
+from rclpy.task import Future
+from std_msgs.msg import String
+
+ACK_TOPIC = 'scenario_info_ack'
+ACK_WAIT_S = 10.0
+"""Longest wait [s, wall clock] of a scenario node for the recorder's acknowledgement."""
+STAMP_TOLERANCE_S = 1e-9
+"""Stamps are whole nanoseconds: a sample within this of ``end_s`` is the one at ``end_s``."""
+
+
+class FinalRecord:
+    """A scenario node's side: its record's name, and the wait for the acknowledgement."""
+
+    def __init__(self, node):
+        """Subscribe ``node`` to the acknowledgements."""
+        self._node = node
+        self.record_id = f'{node.get_fully_qualified_name()}#{secrets.token_hex(4)}'
+        self._acknowledgement = Future()
+        self._timer = None
+        node.create_subscription(String, ACK_TOPIC, self._on_ack, LATCHED_QOS)
+
+    def info_fields(self, end_s=None):
+        """Return the fields of a ``scenario_info`` that name this record (and its end [s])."""
+        return {'record': self.record_id, 'end_s': end_s}
+
+    def acknowledgement(self):
+        """
+        Return a Future that is done once the final record is acknowledged.
+
+        Done at once when no recorder publishes acknowledgements, after ``ACK_WAIT_S`` with
+        a warning when none comes. Call it once the final record is published; the caller
+        spins the node until it is done (``ros.process.run_node``).
+        """
+        if not self._acknowledgement.done() and self._timer is None:
+            if self._node.count_publishers(ACK_TOPIC) == 0:
+                self._acknowledgement.set_result(False)
+            else:
+                self._timer = self._node.create_timer(
+                    ACK_WAIT_S, self._on_timeout, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        return self._acknowledgement
+
+    def _on_ack(self, msg):
+        if msg.data == self.record_id:
+            self._finish(True)
+
+    def _on_timeout(self):
+        self._node.get_logger().warning(
+            f'no recorder acknowledged the final scenario_info within {ACK_WAIT_S:g} s '
+            f'({ACK_TOPIC}): ending anyway; path_plotter may save the run without it')
+        self._finish(False)
+
+    def _finish(self, acknowledged):
+        if self._timer is not None:
+            self._node.destroy_timer(self._timer)
+            self._timer = None
+        if not self._acknowledgement.done():
+            self._acknowledgement.set_result(acknowledged)
+
+
+class FinalRecordReceipt:
+    """The recorder's side: acknowledge a final record once every sample it covers is in."""
+
+    def __init__(self, node):
+        """Create the acknowledgement publisher of ``node`` (path_plotter)."""
+        self._publisher = node.create_publisher(String, ACK_TOPIC, LATCHED_QOS)
+        self._pending = None
+        self._acknowledged = set()
+        self._latest_s = {'odom': -math.inf, 'ideal_odom': -math.inf}
+
+    def note_info(self, info):
+        """Take a ``scenario_info`` (a dict): a final one waits for its samples."""
+        record = info.get('record')
+        if info.get('final') and isinstance(record, str) and record not in self._acknowledged:
+            end_s = info.get('end_s')
+            self._pending = (record, float(end_s) if isinstance(end_s, (int, float)) else None)
+            self._acknowledge_if_complete()
+
+    def note_sample(self, topic, stamp_s):
+        """Take the stamp [s] of an ``odom`` or ``ideal_odom`` sample, whichever run it is of."""
+        self._latest_s[topic] = max(self._latest_s[topic], stamp_s)
+        if self._pending is not None:
+            self._acknowledge_if_complete()
+
+    def _acknowledge_if_complete(self):
+        record, end_s = self._pending
+        if end_s is not None and min(self._latest_s.values()) < end_s - STAMP_TOLERANCE_S:
+            return
+        self._pending = None
+        self._acknowledged.add(record)
+        self._publisher.publish(String(data=record))
