@@ -14,7 +14,10 @@ Run from the repository root: ``.venv/bin/python bench/bench_profile_error.py [-
    seed's fixed ``pasoDeSimulacion`` in place of the measured dt; against the exact pose
    at the same instants. The closed form queried at the same instants is the reference.
 3. With ``--ros``: the real thing in one process, simulator at real_time_factor 0 and
-   profile_follower, recording ``odom`` against ``ideal_odom`` by stamp (a few seconds).
+   profile_follower, recording ``odom`` against ``ideal_odom`` by stamp (a few seconds),
+   at odom publish rates of 1, 10 and 50 Hz (the lockstep sample period: a command holds
+   from the sample it answers to the next), for Table 1 and for Table 1 with durations
+   that are not whole seconds (``OFF_GRID_PROFILE``), whose switches fall between samples.
 """
 
 import math
@@ -22,6 +25,7 @@ import os
 from pathlib import Path
 import random
 import sys
+import tempfile
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
@@ -37,6 +41,10 @@ from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics  
 PROFILES = ('taller2_profile.txt', 'square_profile.txt', 'figure_eight_profile.txt',
             'reverse_manoeuvre_profile.txt')
 SETTLE_S = 1.0
+OFF_GRID_PROFILE = '4\n7 0 8.14\n2 1 10.26\n6 2 9.92\n-4 -2 10.18\n'
+"""Table 1's speeds for 8.14, 10.26, 9.92 and 10.18 s: switches at 8.14, 18.40, 28.32 and
+38.50 s, between the samples of a 1 Hz odom, two of them between those of a 10 Hz one."""
+PUBLISH_RATES_HZ = (1.0, 10.0, 50.0)
 
 
 def exact_history(profile, kinematics, start_pose=(0.0, 0.0, 0.0), start_time_s=0.0):
@@ -213,13 +221,17 @@ def main(argv):
               f'{worst:10.1e}')
 
     if '--ros' in argv:
-        print('\n3. In-process ROS: simulator (real_time_factor 0) + profile_follower, Table 1')
-        print(f'{"publish_rate":>12s} {"final [m]":>10s} {"max [m]":>10s} '
+        print('\n3. In-process ROS: simulator (real_time_factor 0) + profile_follower')
+        print(f'{"profile":10s} {"publish_rate":>12s} {"final [m]":>10s} {"max [m]":>10s} '
               f'{"heading [rad]":>14s} {"max switch delay [s]":>21s} {"samples":>8s}')
-        for rate_hz in (50.0, 25.0):
-            final, worst, heading, delay, samples = ros_errors(PROFILES[0], rate_hz)
-            print(f'{rate_hz:10g}Hz {final:10.4f} {worst:10.4f} {heading:14.4f} '
-                  f'{delay:21.4f} {samples:8d}')
+        with tempfile.TemporaryDirectory() as folder:
+            off_grid = Path(folder) / 'off_grid_profile.txt'
+            off_grid.write_text(OFF_GRID_PROFILE)
+            for label, name in (('Table 1', PROFILES[0]), ('off-grid', str(off_grid))):
+                for rate_hz in PUBLISH_RATES_HZ:
+                    final, worst, heading, delay, samples = ros_errors(name, rate_hz)
+                    print(f'{label:10s} {rate_hz:10g}Hz {final:10.4f} {worst:10.4f} '
+                          f'{heading:14.4f} {delay:21.4f} {samples:8d}')
     return 0
 
 

@@ -123,6 +123,8 @@ class SimulatorNode(Node):
                                    self.physical_parameters)
         self._step_ns = int(round(self.step_size_s * 1e9))
         self._last_command_time_s = 0.0
+        # The lockstep client whose command is in force (None: an unsynchronised one is).
+        self._commanding_client = None
 
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
         self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
@@ -214,7 +216,9 @@ class SimulatorNode(Node):
             value_range=(0.0, 1000.0))
         self.cmd_timeout_s = declare_parameter(
             self, 'cmd_timeout', 0.5, 'Zero the wheels after this long without a command '
-            '[s of sim time]; 0 disables', value_range=(0.0, 3600.0))
+            '[s of sim time] from an unsynchronised source (cmd_vel, wheel_cmd); a lockstep '
+            "client's command holds until its next answer; 0 disables",
+            value_range=(0.0, 3600.0))
         self.autostart = declare_parameter(self, 'autostart', True,
                                            'Start running at once (else wait paused for start)')
         self.wait_for_clients = declare_parameter(
@@ -351,7 +355,8 @@ class SimulatorNode(Node):
 
     # ------------------------------------------------------------------ lockstep
     def _on_lockstep_command(self, left, right, client):
-        self._apply_wheel_command(left, right, f'lockstep command of {client}')
+        if self._apply_wheel_command(left, right, f'lockstep command of {client}'):
+            self._commanding_client = client
 
     def _on_lockstep_release(self):
         if self.state == STOPPED and self._stopped_report_pending:
@@ -373,6 +378,14 @@ class SimulatorNode(Node):
         self._joint_pub.publish(self._joint_msg)
 
     def _on_lockstep_roster(self):
+        commanding = self._commanding_client
+        if commanding is not None and commanding not in self._lockstep.roster.members:
+            # Its command held until its next answer, and none will come.
+            self._commanding_client = None
+            if self.physics.wheel_targets != (0.0, 0.0):
+                self.physics.set_wheel_targets(0.0, 0.0)
+                self.get_logger().info(f'lockstep: {commanding}, whose command was in force, '
+                                       'is gone: wheels stopped')
         if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
             self._waiting_for_clients = False
             self.get_logger().info(
@@ -381,7 +394,10 @@ class SimulatorNode(Node):
             self._set_state(RUNNING)
 
     def _check_command_timeout(self):
-        if self.cmd_timeout_s <= 0.0 or self.physics.wheel_targets == (0.0, 0.0):
+        # A lockstep client's command holds until its next answer: the simulator waits for
+        # it. cmd_timeout guards the unsynchronised sources (teleop, ros2 topic pub).
+        if self.cmd_timeout_s <= 0.0 or self.physics.wheel_targets == (0.0, 0.0) \
+                or self._commanding_client is not None:
             return
         if self.sim_time_s - self._last_command_time_s > self.cmd_timeout_s + 1e-9:
             self.physics.set_wheel_targets(0.0, 0.0)
@@ -461,14 +477,17 @@ class SimulatorNode(Node):
 
     # ------------------------------------------------------------------ commands
     def _apply_wheel_command(self, left, right, source):
+        """Set the wheel targets [rad/s] from ``source``; return whether they were taken."""
         try:
             self.physics.set_wheel_targets(left, right)
         except (TypeError, ValueError):
             self.get_logger().warning(
                 f'dropped a {source} command with non-finite values: left={left!r}, '
                 f'right={right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
-            return
+            return False
         self._last_command_time_s = self.sim_time_s
+        self._commanding_client = None
+        return True
 
     def _on_cmd_vel(self, msg):
         linear, angular = msg.linear.x, msg.angular.z
@@ -546,6 +565,7 @@ class SimulatorNode(Node):
         self._lockstep.cancel()
         self.physics.reset()
         self._last_command_time_s = 0.0
+        self._commanding_client = None
         self._publish_clock()
         self._publish_sample()
 
