@@ -13,7 +13,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.ros.launch_support import end_launch_with, end_launch_with_simulator, \
-    PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
+    new_sim_id, PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
     start_pose_parameter, video_argument
 
 
@@ -28,13 +28,14 @@ def _display_configured():
 
 
 def generate_launch_description():
+    sim_id = new_sim_id()  # the simulator of this launch, which its clients work with
     # The goal goes in as go_to_pose's three positional numbers: a launch list of
     # substitutions would be joined into one string, not a list of doubles.
     scenario_node = Node(
         package='p3dx_kinematics', executable='go_to_pose', output='screen',
         arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
                    LaunchConfiguration('theta')],
-        parameters=[{'use_sim_time': True}])
+        parameters=[{'use_sim_time': True, 'sim_id': sim_id}])
     simulator = Node(
         package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
         parameters=[{
@@ -42,6 +43,7 @@ def generate_launch_description():
             'real_time_factor': _argument('real_time_factor', float),
             'motor_model': _argument('motor_model', str),
             # path_plotter and the scenario node: the run starts when both are there.
+            'sim_id': sim_id,
             'wait_for_clients': 2,
         }])
     return LaunchDescription([
@@ -75,6 +77,7 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
                 'use_sim_time': True,
+                'sim_id': sim_id,
                 'scenario': 'go_to_pose',
                 'results_dir': _argument('results_dir', str),
                 'run_name': _argument('run_name', str),

@@ -12,7 +12,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.ros.launch_support import end_launch_with, end_launch_with_simulator, \
-    PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
+    new_sim_id, PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
     start_pose_parameter, video_argument
 
 
@@ -27,10 +27,12 @@ def _display_configured():
 
 
 def generate_launch_description():
+    sim_id = new_sim_id()  # the simulator of this launch, which its clients work with
     scenario_node = Node(
         package='p3dx_kinematics', executable='profile_follower', output='screen',
         parameters=[{
             'use_sim_time': True,
+            'sim_id': sim_id,
             'profile': _argument('profile', str),
         }])
     simulator = Node(
@@ -40,6 +42,7 @@ def generate_launch_description():
             'real_time_factor': _argument('real_time_factor', float),
             'motor_model': _argument('motor_model', str),
             # path_plotter and the scenario node: the run starts when both are there.
+            'sim_id': sim_id,
             'wait_for_clients': 2,
         }])
     return LaunchDescription([
@@ -72,6 +75,7 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
                 'use_sim_time': True,
+                'sim_id': sim_id,
                 'scenario': 'profile',
                 'results_dir': _argument('results_dir', str),
                 'run_name': _argument('run_name', str),

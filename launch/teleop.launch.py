@@ -22,7 +22,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.ros.launch_support import end_launch_with, end_launch_with_simulator, \
-    PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
+    new_sim_id, PLOTTER_SIGTERM_TIMEOUT, process_environment, rviz_actions, start_pose_argument, \
     start_pose_parameter, teleop_terminal_check, video_argument
 
 
@@ -37,12 +37,14 @@ def _display_configured():
 
 
 def generate_launch_description():
+    sim_id = new_sim_id()  # the simulator of this launch, which its clients work with
     simulator = Node(
         package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
         parameters=[{
             'initial_pose': start_pose_parameter(),
             'real_time_factor': _argument('real_time_factor', float),
             'motor_model': _argument('motor_model', str),
+            'sim_id': sim_id,
             'wait_for_clients': 1,  # path_plotter: the recording starts at time 0
         }])
     teleop = Node(
@@ -89,6 +91,7 @@ def generate_launch_description():
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
                 'use_sim_time': True,
+                'sim_id': sim_id,
                 'scenario': 'teleop',
                 'results_dir': _argument('results_dir', str),
                 'run_name': _argument('run_name', str),

@@ -22,6 +22,7 @@ its video rendered, its window held): then the run is whole and the code is its 
 import argparse
 import contextlib
 import math
+import secrets
 import sys
 import threading
 import time
@@ -215,15 +216,18 @@ class Scenario:
         self._release_keyboard = getattr(key_source, 'restore', None) \
             if name == 'teleop' else None
         self.qt_objects = []  # speed_gui's controller: kept until the nodes are destroyed
+        # This scenario's simulator, the only one its nodes work with (ros.sim_identity).
+        sim_id = secrets.token_hex(4)
         try:
             self.task = self._add(_task_node(name, options, context, key_source, screen,
-                                             self._parameters))
+                                             self._parameters, sim_id))
             # show 'auto' leaves path_plotter its default: a window when Qt can open one.
             shown = {} if options.show == 'auto' else {'show': options.show == 'true'}
             self.plotter = self._add(PathPlotterNode(
                 context=context, parameter_overrides=self._parameters(
                     scenario=name, results_dir=options.results_dir, use_sim_time=True,
-                    run_name=options.run_name, video=options.video == 'true', **shown)))
+                    run_name=options.run_name, video=options.video == 'true', sim_id=sim_id,
+                    **shown)))
             initial_pose = options.start or (
                 GO_TO_POSE_START if name == 'go_to_pose' else (0.0, 0.0, 0.0))
             # The simulator starts once its lockstep clients are there: path_plotter, and
@@ -233,7 +237,7 @@ class Scenario:
                 context=context, parameter_overrides=self._parameters(
                     real_time_factor=float(options.real_time_factor),
                     motor_model=options.motor_model,
-                    initial_pose=[float(v) for v in initial_pose],
+                    initial_pose=[float(v) for v in initial_pose], sim_id=sim_id,
                     wait_for_clients=sum(node.lockstep.enabled for node in clients))))
             self.speed_gui = None
             if name == 'teleop' and options.gui == 'true':
@@ -318,14 +322,14 @@ class Scenario:
             raise aborted
 
 
-def _task_node(name, options, context, key_source, screen, parameters):
-    """Return the node that does scenario ``name``'s task, on sim time."""
+def _task_node(name, options, context, key_source, screen, parameters, sim_id):
+    """Return the node that does scenario ``name``'s task, on sim time, on ``sim_id``."""
     if name == 'profile':
         return ProfileFollowerNode(context=context, parameter_overrides=parameters(
-            profile=options.profile, use_sim_time=True))
+            profile=options.profile, use_sim_time=True, sim_id=sim_id))
     if name == 'go_to_pose':
         return GoToPoseNode(context=context, parameter_overrides=parameters(
-            goal=[options.x, options.y, options.theta], use_sim_time=True))
+            goal=[options.x, options.y, options.theta], use_sim_time=True, sim_id=sim_id))
     return TeleopKeyboardNode(
         key_source=key_source, screen=screen, context=context,
         parameter_overrides=parameters(speed=options.speed, use_sim_time=True))

@@ -51,6 +51,7 @@ from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odome
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
+from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -127,9 +128,11 @@ class GoToPoseNode(Node):
             # would not match it. The node's own latched goal_pose comes back as no change.
             self.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, GOAL_QOS)
         self._markers = GoalMarkers(self)
+        # The simulator of this launch only (ros.sim_identity), when it says which.
+        self.sim_identity = SimulatorIdentity(self)
         refuse_parameter_changes(
             self, 'go_to_pose reads its parameters once, at start: restart it to change them')
-        self.lockstep = LockstepClient(self, enabled=self._lockstep)
+        self.lockstep = LockstepClient(self, enabled=self._lockstep, identity=self.sim_identity)
         # The process ends once path_plotter holds the final scenario_info (run_node).
         self.final_record = FinalRecord(self)
 
@@ -327,6 +330,8 @@ class GoToPoseNode(Node):
     # -- control ------------------------------------------------------------------------
 
     def _on_odom(self, msg):
+        if not self.sim_identity.accepts_samples:
+            return
         stamp_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
         if self.history is None:

@@ -47,6 +47,7 @@ from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import run_node, spin_in_slices, with_sim_time_default
 from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, abortable
+from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from p3dx_kinematics.runs.folders import RunFolders
 from p3dx_kinematics.runs.recording import RunRecording
 from p3dx_kinematics.runs.writer import ResultsWriter
@@ -170,7 +171,9 @@ class PathPlotterNode(Node):
         # the writers keep them, so a late discovery loses none.
         self.create_subscription(JointState, ANSWER_TOPIC, self._on_lockstep_answer,
                                  ANSWER_HISTORY_QOS)
-        self.lockstep = LockstepClient(self, enabled=lockstep)
+        # The simulator of this launch only (ros.sim_identity), when it says which.
+        self.sim_identity = SimulatorIdentity(self)
+        self.lockstep = LockstepClient(self, enabled=lockstep, identity=self.sim_identity)
         # A scenario node exits once this node holds its final record (ros.final_record).
         self._receipt = FinalRecordReceipt(self)
         self.get_logger().info(
@@ -210,6 +213,8 @@ class PathPlotterNode(Node):
     # ---- subscriptions ------------------------------------------------------------------
 
     def _on_odom(self, msg):
+        if not self.sim_identity.accepts_samples:
+            return
         self._record_odom(msg)
         self.lockstep.answer(msg.header.stamp)
         self._receipt.note_sample('odom', stamp_to_seconds(msg.header.stamp))
@@ -262,7 +267,7 @@ class PathPlotterNode(Node):
     def _on_ideal_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
-        if not all(math.isfinite(v) for v in pose):
+        if not all(math.isfinite(v) for v in pose) or not self.sim_identity.accepts_samples:
             return
         self._receipt.note_sample('ideal_odom', time_s)
         with self._lock:

@@ -41,6 +41,7 @@ from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odome
     pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
+from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -150,7 +151,10 @@ class ProfileFollowerNode(Node):
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
-        self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled)
+        # The simulator of this launch only (ros.sim_identity), when it says which.
+        self.sim_identity = SimulatorIdentity(self)
+        self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled,
+                                       identity=self.sim_identity)
         # The process ends once path_plotter holds the final scenario_info (run_node).
         self.final_record = FinalRecord(self)
         self._last_ideal_s = None
@@ -190,6 +194,8 @@ class ProfileFollowerNode(Node):
             self._complete(EXIT_FAILURE)
 
     def _on_odom(self, msg):
+        if not self.sim_identity.accepts_samples:
+            return
         stamp_s = stamp_to_seconds(msg.header.stamp)
         went_back = self._last_odom_s is not None and stamp_s < self._last_odom_s
         if not self._period_checked and self._last_odom_s is not None \

@@ -5,6 +5,7 @@ The product needs no ``launch`` package: only a launch file imports this module.
 """
 
 import os
+import secrets
 import shutil
 from typing import List
 
@@ -33,6 +34,16 @@ def process_environment():
     otherwise log as an error.
     """
     return SetEnvironmentVariable(LAUNCH_PID_VARIABLE, str(os.getpid()))
+
+
+def new_sim_id():
+    """
+    Return a fresh ``sim_id`` for the simulator of one launch and for its clients.
+
+    A client given it records and drives that simulator only (``ros.sim_identity``), never
+    another one that runs on the same ROS domain.
+    """
+    return secrets.token_hex(4)
 
 
 def end_launch_with(scenario_node):

@@ -6,9 +6,11 @@ synchronous mode, Gazebo's lockstep, CARLA's synchronous mode), spoken with stan
 messages. Topics, relative to the simulator's namespace:
 
 ``p3dx_sim/lockstep/membership`` (std_msgs/String, reliable, transient local)
-    A client says ``join <id>`` when it starts and ``leave <id>`` when its task is done;
-    ``<id>`` is its node's fully qualified name. Transient local: a simulator started after
-    the client still learns of it.
+    A client says ``join <id> [<sim_id>]`` when it starts and ``leave <id>`` when its task is
+    done; ``<id>`` is its node's fully qualified name. Transient local: a simulator started
+    after the client still learns of it. A client given a ``sim_id`` (``ros.sim_identity``:
+    the launch files, p3dx_demo) joins once that simulator's config has come, naming it; a
+    simulator of another ``sim_id`` ignores that client, its answers too.
 ``p3dx_sim/lockstep/answer`` (sensor_msgs/JointState, reliable)
     A client's answer to the odom sample of sim time t: ``header.stamp`` = t (the stamp of
     that odom message), ``header.frame_id`` = ``<id>`` (a JointState has no frame, so the
@@ -17,7 +19,9 @@ messages. Topics, relative to the simulator's namespace:
     acts from t on: no added period of latency. A recorder sends the stamp alone (a receipt).
 
 The simulator (``LockstepServer``): after it publishes the odom sample of time t, it takes no
-step until every member has answered t. An answer from an unknown id is a join too. While
+step until every member has answered t. An answer from an unknown id is a join too. A
+command holds until the same client's next answer (the simulator's ``cmd_timeout`` is for
+unsynchronised commands), and ends when that client leaves or is dropped. While
 it waits it publishes the sample again every ``RESEND_PERIOD_S`` of wall time, so that a
 client whose subscription was matched late still gets it; clients answer repeats again and
 ignore them otherwise. A member that has not answered within ``lockstep_timeout`` of wall
@@ -142,10 +146,12 @@ class LockstepServer:
     called when a client joins or leaves.
     """
 
-    def __init__(self, node, timeout_s, on_command, on_release, on_resend, on_roster):
-        """Subscribe to the lockstep topics of ``node`` and start the wall-clock check."""
+    def __init__(self, node, timeout_s, sim_id, on_command, on_release, on_resend, on_roster):
+        """Subscribe to the lockstep topics of ``node`` (simulator ``sim_id``), start the check."""
         self._node = node
         self.timeout_s = float(timeout_s)
+        self.sim_id = sim_id
+        self._foreign = set()
         self._on_command = on_command
         self._on_release = on_release
         self._on_resend = on_resend
@@ -183,11 +189,21 @@ class LockstepServer:
         self._waiting_since = None
 
     def _on_membership(self, msg):
-        word, _, client = msg.data.partition(' ')
-        if not client or word not in (JOIN, LEAVE):
+        words = msg.data.split(' ')
+        word, client = words[0], (words[1] if len(words) > 1 else '')
+        if not client or word not in (JOIN, LEAVE) or len(words) > (3 if word == JOIN else 2):
             self._node.get_logger().warning(
-                f'{MEMBERSHIP_TOPIC}: expected "join <id>" or "leave <id>", got '
+                f'{MEMBERSHIP_TOPIC}: expected "join <id> [<sim_id>]" or "leave <id>", got '
                 f'{msg.data[:80]!r}', throttle_duration_sec=2.0)
+            return
+        if word == JOIN and len(words) == 3 and words[2] != self.sim_id:
+            if client not in self._foreign:
+                self._foreign.add(client)
+                self._node.get_logger().info(
+                    f'lockstep: {client} works with another simulator (sim_id {words[2]}): '
+                    'not waited for')
+            return
+        if client in self._foreign:
             return
         if word == JOIN:
             if self.roster.join(client):
@@ -201,6 +217,8 @@ class LockstepServer:
 
     def _on_answer(self, msg):
         client = msg.header.frame_id
+        if client in self._foreign:
+            return
         outcome = self.roster.answer(client, stamp_to_nanoseconds(msg.header.stamp))
         if outcome == 'ignored':
             return
@@ -248,18 +266,33 @@ class LockstepClient:
     With ``enabled`` false every call does nothing (the node runs unsynchronised).
     """
 
-    def __init__(self, node, enabled=True):
-        """Create the lockstep publishers of ``node`` and join."""
+    def __init__(self, node, enabled=True, identity=None):
+        """
+        Create the lockstep publishers of ``node`` and join.
+
+        With ``identity`` (a ``ros.sim_identity.SimulatorIdentity``) that expects a
+        ``sim_id``, the join waits for that simulator's config and names it.
+        """
         self.enabled = bool(enabled)
         self.client_id = node.get_fully_qualified_name()
         self._joined = False
+        self._left = False
         if not self.enabled:
             return
         self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
         self._answers = node.create_publisher(JointState, ANSWER_TOPIC, ANSWER_HISTORY_QOS)
         self._answer = JointState()
         self._answer.header.frame_id = self.client_id
-        self._membership.publish(String(data=f'{JOIN} {self.client_id}'))
+        if identity is None or not identity.expected:
+            self._join()
+        else:
+            identity.when_known(self._join)
+
+    def _join(self, sim_id=None):
+        if self._left:
+            return
+        self._membership.publish(String(data=f'{JOIN} {self.client_id}'
+                                        + (f' {sim_id}' if sim_id else '')))
         self._joined = True
 
     def answer(self, stamp, wheel_speeds_rad_s=None):
@@ -282,6 +315,7 @@ class LockstepClient:
 
     def leave(self):
         """Tell the simulator not to wait for this client any more (idempotent)."""
+        self._left = True
         if not self._joined:
             return
         self._joined = False

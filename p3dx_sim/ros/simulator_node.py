@@ -28,7 +28,10 @@ of ``p3dx_kinematics.ros.lockstep`` (path_plotter, profile_follower, go_to_pose)
 past the sample of time t until each of them has answered t.
 
 One ROS domain hosts one simulator: a simulator that finds another one (``clock_guard``)
-stops with exit code 2 and a message naming both and the ROS_DOMAIN_ID.
+stops with exit code 2 and a message naming both and the ROS_DOMAIN_ID, before it publishes
+anything; the one that was running goes on. ``p3dx_sim/config`` names the simulator
+(``sim_id``): the clients of a launch, given the same ``sim_id``, record and drive that
+simulator only (``p3dx_kinematics.ros.sim_identity``).
 """
 
 from dataclasses import fields
@@ -50,7 +53,7 @@ from p3dx_kinematics.ros.process import run_node
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
 from p3dx_sim.physics.pymunk_model import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
 from p3dx_sim.physics.robot_description import p3dx_model
-from p3dx_sim.ros.clock_guard import ClockGuard
+from p3dx_sim.ros.clock_guard import ClockGuard, simulator_identity
 from p3dx_sim.ros.robot_state import declare_frame_parameters, RobotStatePublisher
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -112,12 +115,21 @@ class SimulatorNode(Node):
     def __init__(self, **kwargs):
         """Declare and validate the parameters, build the physics, start (or wait)."""
         super().__init__('p3dx_sim', **kwargs)
+        self._clock_guard = None  # destroy_node may come before it exists (bad parameters)
         self._declare_parameters()
         self.frames = declare_frame_parameters(self)
-        # One simulator per ROS domain (clock_guard): refuse before publishing /clock.
+        # One simulator per ROS domain (clock_guard): decided before anything is published,
+        # so before any client can join this one.
         self.refusal = None
-        self._clock_guard = ClockGuard(self)
+        self._clock_guard = ClockGuard(self, self.identity)
         self._clock_guard.check_at_start()
+        try:
+            self._start_up()
+        except BaseException:
+            self._clock_guard.release()
+            raise
+
+    def _start_up(self):
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
                                    self.physical_parameters)
@@ -152,7 +164,8 @@ class SimulatorNode(Node):
         self._timer = None
         self._stopped_report_pending = False
         self._lockstep = LockstepServer(
-            self, self.lockstep_timeout_s, on_command=self._on_lockstep_command,
+            self, self.lockstep_timeout_s, self.identity['sim_id'],
+            on_command=self._on_lockstep_command,
             on_release=self._on_lockstep_release, on_resend=self._on_lockstep_resend,
             on_roster=self._on_lockstep_roster)
         self._waiting_for_clients = self.autostart and self.wait_for_clients > 0
@@ -178,14 +191,17 @@ class SimulatorNode(Node):
         """
         Return what a run's results should say about the simulator (JSON-ready).
 
-        The motor model, the physics step, the odom rate, the geometry and every physical
-        parameter in SI units (``null``: no ramp).
+        Which simulator it is (``sim_id``, ``started_unix_s``: the clients of a launch check
+        the first, ``clock_guard`` compares the second), the motor model, the physics step,
+        the odom rate, the geometry and every physical parameter in SI units (``null``: no
+        ramp).
         """
         parameters = {}
         for field in fields(self.physical_parameters):
             value = getattr(self.physical_parameters, field.name)
             parameters[field.name] = None if math.isinf(value) else value
         return {
+            **self.identity,
             'motor_model': self.motor_model, 'step_size_s': self.step_size_s,
             'publish_rate_hz': self.publish_rate_hz,
             'wheel_radius_m': self.geometry.wheel_radius_m,
@@ -195,6 +211,12 @@ class SimulatorNode(Node):
         }
 
     def _declare_parameters(self):
+        sim_id = declare_parameter(
+            self, 'sim_id', '',
+            'Identity of this simulator, said on p3dx_sim/config; the clients of a launch '
+            'given the same sim_id work with this simulator only. Empty: a random one',
+            read_only=True).strip()
+        self.identity = simulator_identity(sim_id)
         defaults = DifferentialDriveGeometry()
         radius = declare_parameter(self, 'wheel_radius', defaults.wheel_radius_m,
                                    'Wheel radius r [m]', value_range=(1e-3, 1.0))
@@ -580,6 +602,12 @@ class SimulatorNode(Node):
     def shutdown(self):
         """Zero the wheel set points (called by run_node before the node is destroyed)."""
         self.physics.set_wheel_targets(0.0, 0.0)
+
+    def destroy_node(self):
+        """Destroy the node and give its ROS domain back to the next simulator."""
+        if self._clock_guard is not None:
+            self._clock_guard.release()
+        super().destroy_node()
 
 
 def main(args=None):
