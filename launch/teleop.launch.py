@@ -7,8 +7,8 @@ the launch refuses in one line before anything starts: launch with ``teleop:=fal
 (launch refuses an empty ``prefix:=``) and run ``ros2 run p3dx_kinematics teleop_keyboard
 --ros-args -p use_sim_time:=true -p speed:=0.5`` in a second terminal. The launch ends when
 the driver quits teleop_keyboard (Ctrl-C in its terminal): the simulation is stopped,
-path_plotter saves the run, and ``ros2 launch`` returns 0. Without a display speed_gui is
-not started (``gui`` defaults to false there).
+path_plotter saves the run, and ``ros2 launch`` returns 0. Without a display (and no
+``QT_QPA_PLATFORM``) speed_gui is not started: ``gui`` defaults to false there.
 
 ros2 launch p3dx_kinematics teleop.launch.py speed:=0.5
 """
@@ -34,6 +34,11 @@ def _argument(name, value_type):
 def _display_configured():
     """Return whether a display is set: the default of ``show``."""
     return bool(os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY'))
+
+
+def _window_possible():
+    """Return whether speed_gui can open its window: the default of ``gui``."""
+    return _display_configured() or bool(os.environ.get('QT_QPA_PLATFORM'))
 
 
 def generate_launch_description():
@@ -63,9 +68,9 @@ def generate_launch_description():
                               description='command that gives teleop_keyboard a terminal'),
         DeclareLaunchArgument('teleop', default_value='true',
                               description='start teleop_keyboard from this launch file'),
-        DeclareLaunchArgument('gui', default_value='true' if _display_configured() else 'false',
+        DeclareLaunchArgument('gui', default_value='true' if _window_possible() else 'false',
                               description='start the speed_gui window (default: only when a '
-                                          'display exists)'),
+                                          'display exists, or QT_QPA_PLATFORM is set)'),
         start_pose_argument('0,0,0'),
         DeclareLaunchArgument(
             'real_time_factor', default_value='1.0',

@@ -41,9 +41,10 @@ def new_sim_id():
     Return a fresh ``sim_id`` for the simulator of one launch and for its clients.
 
     A client given it records and drives that simulator only (``ros.sim_identity``), never
-    another one that runs on the same ROS domain.
+    another one that runs on the same ROS domain. A string parameter value: launch would
+    pass an id of digits alone (``26879800``) on as a number.
     """
-    return secrets.token_hex(4)
+    return ParameterValue(secrets.token_hex(4), value_type=str)
 
 
 def end_launch_with(scenario_node):
