@@ -21,6 +21,7 @@ import time
 from p3dx_kinematics.runs.folders import latest_run_folder
 import pytest
 from ros_harness import latest_run
+from test_two_hosts import end, start_on, two_hosts  # noqa: F401 - two_hosts is a fixture
 
 BIN = Path(sys.executable).parent
 HERE = Path(__file__).resolve().parent
@@ -528,3 +529,21 @@ def test_go_to_pose_exits_only_once_path_plotter_holds_its_final_record(processe
     saved = metrics(results, 'go_to_pose')
     assert saved['goal_reached'] is True and saved['outcome'] == 'completed'
     assert 'interrupted' not in saved and saved['samples'] > 100
+
+
+def test_across_hosts_the_younger_simulator_stops_and_the_running_one_goes_on(
+        two_hosts):  # noqa: F811 - the fixture
+    """No lock file is shared by two hosts: the graph and the simulators' ages decide."""
+    first = start_on(two_hosts['A'], 'simulator', '--ros-args', '-r', '__ns:=/robot1')
+    try:
+        deadline = time.monotonic() + LIMIT_S
+        while 'simulator running' not in first.stderr.readline():
+            assert first.poll() is None and time.monotonic() < deadline, 'no first simulator'
+        second = start_on(two_hosts['B'], 'simulator', '--ros-args', '-r', '__ns:=/robot2')
+        code, errors = end(second, timeout_s=LIMIT_S, interrupt=False)
+        assert code == 2, errors
+        assert '/robot1/p3dx_sim' in errors and 'namespace /robot2' in errors
+    finally:
+        code, errors = end(first)
+    assert code == 0, errors  # it was never the one to stop
+    assert 'another simulator on ROS_DOMAIN_ID' not in errors

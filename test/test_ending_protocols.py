@@ -1,0 +1,151 @@
+"""
+The small protocols behind the endings, in one process.
+
+Acknowledged final records, the simulator's identity, the domain lock, the launch's
+terminal check.
+
+The nodes talk over a real ROS context (the test's private domain); nothing is mocked but
+the environment a launch file would see.
+"""
+
+import json
+
+from p3dx_kinematics.ros.final_record import ACK_TOPIC, FinalRecord, FinalRecordReceipt
+from p3dx_kinematics.ros.launch_support import teleop_terminal_problem
+from p3dx_kinematics.ros.lockstep import LockstepClient, MEMBERSHIP_QOS, MEMBERSHIP_TOPIC
+from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.sim_identity import CONFIG_TOPIC, SimulatorIdentity
+from p3dx_sim.ros.domain_lock import DomainLock
+from p3dx_sim.ros.simulator_node import SimulatorNode
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from ros_harness import make_executor, spin_until
+from std_msgs.msg import String
+
+
+def test_a_final_record_needs_no_acknowledgement_when_no_recorder_is_there(ros_context):
+    scenario = Node('scenario', context=ros_context)
+    record = FinalRecord(scenario)
+    assert record.acknowledgement().done()
+
+
+def test_a_final_record_is_acknowledged_once_every_sample_it_covers_is_in(ros_context):
+    scenario = Node('scenario', context=ros_context)
+    recorder = Node('recorder', context=ros_context)
+    record = FinalRecord(scenario)
+    receipt = FinalRecordReceipt(recorder)
+    executor = make_executor(ros_context, scenario, recorder)
+    assert spin_until(executor, lambda: scenario.count_publishers(ACK_TOPIC) == 1)
+    acknowledged = record.acknowledgement()
+    info = {'final': True, **record.info_fields(end_s=7.24)}
+    receipt.note_sample('odom', 7.24)
+    receipt.note_info(info)  # the last ideal_odom sample is still on its way
+    assert not spin_until(executor, acknowledged.done, timeout_s=0.3)
+    receipt.note_sample('ideal_odom', 7.22)
+    receipt.note_sample('ideal_odom', 7.24)
+    assert spin_until(executor, acknowledged.done) and acknowledged.result() is True
+
+
+def test_a_final_record_without_samples_is_acknowledged_as_it_comes(ros_context):
+    scenario = Node('teleop', context=ros_context)
+    recorder = Node('recorder', context=ros_context)
+    record = FinalRecord(scenario)
+    receipt = FinalRecordReceipt(recorder)
+    executor = make_executor(ros_context, scenario, recorder)
+    assert spin_until(executor, lambda: scenario.count_publishers(ACK_TOPIC) == 1)
+    acknowledged = record.acknowledgement()
+    receipt.note_info({'final': False, **record.info_fields()})  # not the last word
+    receipt.note_info({'final': True, 'record': 'another node#1', 'end_s': None})
+    assert not spin_until(executor, acknowledged.done, timeout_s=0.3)
+    receipt.note_info({'final': True, **record.info_fields()})
+    assert spin_until(executor, acknowledged.done)
+
+
+def publish_config(node, sim_id):
+    publisher = node.create_publisher(String, CONFIG_TOPIC, LATCHED_QOS)
+    publisher.publish(String(data=json.dumps({'sim_id': sim_id, 'motor_model': 'vrep'})))
+    return publisher
+
+
+def test_a_client_given_a_sim_id_takes_samples_from_that_simulator_only(ros_context):
+    client = Node('client', context=ros_context, parameter_overrides=[
+        Parameter('sim_id', value='mine')])
+    identity = SimulatorIdentity(client)
+    other = Node('other_simulator', context=ros_context)
+    executor = make_executor(ros_context, client, other)
+    publish_config(other, 'theirs')
+    assert spin_until(executor, lambda: 'theirs' in identity._ignored)
+    assert not identity.accepts_samples and identity.sim_id is None
+    own = Node('own_simulator', context=ros_context, namespace='/')
+    executor.add_node(own)
+    known = []
+    identity.when_known(known.append)
+    other.destroy_node()  # one config on the topic at a time, as one latched publisher keeps
+    publish_config(own, 'mine')
+    assert spin_until(executor, lambda: identity.accepts_samples)
+    assert known == ['mine'] and identity.sim_id == 'mine'
+
+
+def test_a_client_started_by_hand_takes_whichever_simulator_is_there(ros_context):
+    client = Node('client', context=ros_context)
+    identity = SimulatorIdentity(client)
+    assert identity.expected == '' and identity.accepts_samples
+
+
+def test_a_simulator_waits_only_for_clients_that_name_it(ros_context):
+    sim = SimulatorNode(context=ros_context, parameter_overrides=[
+        Parameter('sim_id', value='abc123'), Parameter('wait_for_clients', value=1),
+        Parameter('real_time_factor', value=0.0)])
+    stranger = Node('stranger', context=ros_context)
+    membership = stranger.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
+    executor = make_executor(ros_context, sim, stranger)
+    membership.publish(String(data='join /stranger ffff00'))  # a client of another one
+    assert spin_until(executor, lambda: '/stranger' in sim._lockstep._foreign)
+    assert sim.state == 'paused' and len(sim._lockstep.roster) == 0
+    client = Node('client', context=ros_context, parameter_overrides=[
+        Parameter('sim_id', value='abc123')])
+    LockstepClient(client, identity=SimulatorIdentity(client))  # joins once it has the config
+    executor.add_node(client)
+    assert spin_until(executor, lambda: sim.state == 'running')
+    assert sim._lockstep.roster.members == ['/client']
+    assert json.loads(json.dumps(sim.config()))['sim_id'] == 'abc123'
+
+
+def test_the_domain_lock_is_held_by_one_simulator_and_names_it(tmp_path):
+    first, second = DomainLock(250), DomainLock(250)
+    assert first.acquire({'node': '/robot1/p3dx_sim', 'pid': 1234}) is None
+    try:
+        holder = second.acquire({'node': '/robot2/p3dx_sim'})
+        assert holder == {'node': '/robot1/p3dx_sim', 'pid': 1234}
+    finally:
+        first.release()
+    assert second.acquire({'node': '/robot2/p3dx_sim'}) is None  # released: the next one
+    second.release()
+
+
+def test_no_lock_is_taken_where_processes_do_not_discover_each_other(monkeypatch):
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+    first, second = DomainLock(251), DomainLock(251)
+    assert first.acquire({}) is None and second.acquire({}) is None
+
+
+@pytest.mark.parametrize('prefix, environ, problem', [
+    ('xterm -e', {'PATH': '/nonexistent'}, 'xterm is not installed (on Ubuntu: sudo apt'),
+    ('sh -c', {'PATH': '/bin:/usr/bin'}, None),  # a terminal that needs no window
+    ('', {}, None),
+])
+def test_the_teleop_terminal_check_names_what_is_missing(prefix, environ, problem):
+    found = teleop_terminal_problem(prefix, environ)
+    if problem is None:
+        assert found is None
+    else:
+        assert problem in found and 'teleop:=false' in found
+
+
+def test_a_terminal_that_opens_a_window_needs_a_display(tmp_path):
+    xterm = tmp_path / 'xterm'
+    xterm.write_text('#!/bin/sh\n')
+    xterm.chmod(0o755)
+    assert 'there is no display' in teleop_terminal_problem('xterm -e', {'PATH': str(tmp_path)})
+    assert teleop_terminal_problem('xterm -e', {'PATH': str(tmp_path), 'DISPLAY': ':0'}) is None
