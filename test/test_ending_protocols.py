@@ -149,3 +149,32 @@ def test_a_terminal_that_opens_a_window_needs_a_display(tmp_path):
     xterm.chmod(0o755)
     assert 'there is no display' in teleop_terminal_problem('xterm -e', {'PATH': str(tmp_path)})
     assert teleop_terminal_problem('xterm -e', {'PATH': str(tmp_path), 'DISPLAY': ':0'}) is None
+
+
+def test_the_latch_counts_every_signal_even_three_that_python_handles_at_once():
+    """Three Ctrl-C that come while the main thread is in C code are three, not one."""
+    import os
+    import signal
+    import threading
+    from p3dx_kinematics.ros.signal_latch import SignalLatch
+    latch = SignalLatch()
+    go = threading.Event()
+
+    def three_ctrl_c():  # delivered in this thread, as rclpy's threads take them
+        go.wait()
+        for _ in range(3):
+            os.kill(os.getpid(), signal.SIGINT)
+    sender = threading.Thread(target=three_ctrl_c)
+    sender.start()
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        go.set()
+        sender.join()  # the main thread waits in C, as in rclpy's spin_once
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    try:
+        # Python ran its handler once, for the three: the latch still counts three.
+        assert latch.count == 3 and latch.abort_requested
+        assert latch.received == signal.SIGINT and latch.exit_code == 130
+    finally:
+        latch.uninstall()

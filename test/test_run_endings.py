@@ -178,10 +178,10 @@ def test_a_storm_of_signals_from_the_first_to_the_exit_never_aborts_a_node(
                        ('-p', parameter.format(results=tmp_path / 'R'))))
     node.wait_for(ready)
     sent = storm(node)
-    # Python runs a handler once for the signals that came while it was in C code (rclpy
-    # waiting): the node counts one to many. Three or more end what is left, 130; either
-    # way it lived to say so, however many came while rclpy was torn down and Python
-    # finalised, and none was taken for the default action (exit code -2).
+    # Three or more before main() returns end what is left, 130; a node that runs until
+    # stopped and had nothing left to end may be through with fewer, 0. Either way it
+    # lived to say so, however many came while rclpy was torn down and Python finalised,
+    # and none was taken for the default action (exit code -2).
     assert node.end() in (0, 130), f'{sent} signals:\n{node.output}'
     assert_no_abort(node.output)
 

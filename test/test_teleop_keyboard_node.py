@@ -251,11 +251,22 @@ def test_invalid_launch_speed_is_an_input_error(ros_context, speed):
 
 
 def test_scenario_info_names_the_scenario_and_speed(rig):
-    _, _, driver, _, _ = rig(speed=0.5)
+    teleop, _, driver, _, _ = rig(speed=0.5)
     assert driver.infos[-1] == {
         'scenario': 'teleop', 'title': 'speed 0.50 m/s',
         'metrics': {'speed_m_s': 0.5, 'min_speed_m_s': 0.5, 'max_speed_m_s': 0.5,
-                    'key_timeout_s': 0.6}}
+                    'key_timeout_s': 0.6},
+        'record': teleop.final_record.record_id, 'end_s': None}
+
+
+def test_the_driver_quitting_is_the_final_scenario_info_ended_by_the_user(rig):
+    teleop, keys, driver, executor, _ = rig(speed=0.5)
+    press(executor, driver, keys, KEY_CTRL_C)
+    assert spin_until(executor, lambda: driver.infos[-1].get('final'), 5.0)
+    final = driver.infos[-1]
+    assert final['final'] is True and final['record'] == teleop.final_record.record_id
+    assert final['metrics']['ended_by_user'] == 'the driver quit teleop_keyboard'
+    assert 'final' not in driver.infos[0]  # a stop by the speed window saves at once
 
 
 def test_ctrl_c_stops_the_robot_and_finishes(rig):

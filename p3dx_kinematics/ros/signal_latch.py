@@ -51,6 +51,12 @@ class SignalLatch:
         self.abort_count = self.ABORT_COUNT + (LAUNCH_PID_VARIABLE in os.environ)
         self._abortable = 0
         self._sheltered = 0
+        # Python runs a handler once for all the signals that came while it was in C code
+        # (rclpy waiting): its wakeup fd gets one byte per signal delivered, so counting
+        # those bytes counts every Ctrl-C, however close together they came.
+        self._deliveries, writer = os.pipe2(os.O_NONBLOCK | os.O_CLOEXEC)
+        self._previous_wakeup = signal.set_wakeup_fd(writer, warn_on_full_buffer=False)
+        self._writer = writer
         self._previous = {number: signal.signal(number, self._on_signal)
                           for number in self.SIGNALS}
         SignalLatch.installed = self
@@ -76,6 +82,9 @@ class SignalLatch:
         """
         for number, handler in self._previous.items():
             signal.signal(number, handler)
+        signal.set_wakeup_fd(self._previous_wakeup)
+        os.close(self._writer)
+        os.close(self._deliveries)
         if SignalLatch.installed is self:
             SignalLatch.installed = None
 
@@ -98,8 +107,16 @@ class SignalLatch:
         """Take ``signal_number`` as if it had come (a launch that is gone: SIGHUP)."""
         self._on_signal(signal_number, None)
 
+    def _delivered(self):
+        """Return how many of the latch's signals were delivered since the last call."""
+        count = 0
+        with contextlib.suppress(BlockingIOError):  # read them all
+            while data := os.read(self._deliveries, 4096):
+                count += sum(byte in self.SIGNALS for byte in data)
+        return count
+
     def _on_signal(self, signal_number, _frame):
-        self.count += 1
+        self.count += max(1, self._delivered())
         name = signal.Signals(signal_number).name
         if self.received is None:
             self.received = signal_number
