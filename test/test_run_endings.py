@@ -509,7 +509,12 @@ def test_a_terminal_that_closes_under_teleop_saves_the_run_and_exits_129(
 # ---- issue 27, 1: the final record reaches path_plotter before the scenario node exits ----
 
 def test_go_to_pose_exits_only_once_path_plotter_holds_its_final_record(processes, tmp_path):
-    """path_plotter is frozen through the run and stopped the moment go_to_pose exits."""
+    """
+    path_plotter is frozen through the run and stopped the moment go_to_pose exits.
+
+    go_to_pose is started as the launch files start it (``P3DX_LAUNCH_PID``, here this
+    process): it then waits for path_plotter even if discovery has not shown it yet.
+    """
     results = tmp_path / 'R'
     ros = ['--ros-args', '-r', '__ns:=/endings_final_record']
     processes(script('simulator'), *ros, '-p', 'wait_for_clients:=1', '-p',
@@ -518,7 +523,8 @@ def test_go_to_pose_exits_only_once_path_plotter_holds_its_final_record(processe
                         '-p', 'lockstep:=false', '-p', 'show:=false',
                         '-p', f'results_dir:={results}')
     plotter.wait_for('recording scenario')
-    node = processes(script('go_to_pose'), '3', '1', '0', *ros)
+    node = processes(script('go_to_pose'), '3', '1', '0', *ros,
+                     env={**os.environ, 'P3DX_LAUNCH_PID': str(os.getpid())})
     node.wait_for('start [')
     os.kill(plotter.pid, signal.SIGSTOP)  # it falls behind the whole run
     node.wait_for('goal reached')

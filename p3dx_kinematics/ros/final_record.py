@@ -10,15 +10,19 @@ the node's name and a random token) and the final one the sim time of the last
 ``ideal_odom`` sample the node published (``"end_s"``, null for none); path_plotter
 publishes that name on ``scenario_info_ack`` (std_msgs/String, reliable, transient local)
 once it holds the final record and every ``odom`` and ``ideal_odom`` sample up to
-``end_s``. The node's process exits after that (``run_node`` spins it until then): at once
-when no recorder publishes on that topic, after ``ACK_WAIT_S`` of wall time with one
-warning line when none answers, or at a signal. A signal that reaches path_plotter after
+``end_s``. The node's process exits after that (``run_node`` spins it until then), after
+``ACK_WAIT_S`` of wall time with one warning line when none answers, or at a signal. Under
+the package's launch files, which always start path_plotter, it always waits; started by
+hand it waits when it has discovered a publisher of that topic, and exits at once
+otherwise (no recorder, or one that discovery has not shown yet: a run over in a second). A signal that reaches path_plotter after
 the acknowledgement saves the same, whole run.
 """
 
 import math
+import os
 import secrets
 
+from p3dx_kinematics.ros.launch_parent import LAUNCH_PID_VARIABLE
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from rclpy.clock import Clock, ClockType
 from rclpy.task import Future
@@ -38,6 +42,8 @@ class FinalRecord:
         """Subscribe ``node`` to the acknowledgements."""
         self._node = node
         self.record_id = f'{node.get_fully_qualified_name()}#{secrets.token_hex(4)}'
+        # The launch files start path_plotter with every scenario node.
+        self._recorder_expected = LAUNCH_PID_VARIABLE in os.environ
         self._acknowledgement = Future()
         self._timer = None
         node.create_subscription(String, ACK_TOPIC, self._on_ack, LATCHED_QOS)
@@ -50,12 +56,12 @@ class FinalRecord:
         """
         Return a Future that is done once the final record is acknowledged.
 
-        Done at once when no recorder publishes acknowledgements, after ``ACK_WAIT_S`` with
-        a warning when none comes. Call it once the final record is published; the caller
+        Done after ``ACK_WAIT_S`` with a warning when none comes, at once when no recorder
+        is expected (see the module docstring). Call it once the final record is published; the caller
         spins the node until it is done (``ros.process.run_node``).
         """
         if not self._acknowledgement.done() and self._timer is None:
-            if self._node.count_publishers(ACK_TOPIC) == 0:
+            if not self._recorder_expected and self._node.count_publishers(ACK_TOPIC) == 0:
                 self._acknowledgement.set_result(False)
             else:
                 self._timer = self._node.create_timer(
