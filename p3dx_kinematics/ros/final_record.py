@@ -14,8 +14,8 @@ once it holds the final record and every ``odom`` and ``ideal_odom`` sample up t
 ``ACK_WAIT_S`` of wall time with one warning line when none answers, or at a signal. Under
 the package's launch files, which always start path_plotter, it always waits; started by
 hand it waits when it has discovered a publisher of that topic, and exits at once
-otherwise (no recorder, or one that discovery has not shown yet: a run over in a second). A signal that reaches path_plotter after
-the acknowledgement saves the same, whole run.
+otherwise (no recorder, or one that discovery has not shown yet: a run over in a second).
+A signal that reaches path_plotter after the acknowledgement saves the same, whole run.
 """
 
 import math
@@ -57,8 +57,8 @@ class FinalRecord:
         Return a Future that is done once the final record is acknowledged.
 
         Done after ``ACK_WAIT_S`` with a warning when none comes, at once when no recorder
-        is expected (see the module docstring). Call it once the final record is published; the caller
-        spins the node until it is done (``ros.process.run_node``).
+        is expected (see the module docstring). Call it once the final record is published;
+        the caller spins the node until it is done (``ros.process.run_node``).
         """
         if not self._acknowledgement.done() and self._timer is None:
             if not self._recorder_expected and self._node.count_publishers(ACK_TOPIC) == 0:
