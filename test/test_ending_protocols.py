@@ -153,17 +153,18 @@ def test_a_terminal_that_opens_a_window_needs_a_display(tmp_path):
 
 def test_the_latch_counts_every_signal_even_three_that_python_handles_at_once():
     """Three Ctrl-C that come while the main thread is in C code are three, not one."""
-    import os
     import signal
     import threading
     from p3dx_kinematics.ros.signal_latch import SignalLatch
     latch = SignalLatch()
     go = threading.Event()
 
-    def three_ctrl_c():  # delivered in this thread, as rclpy's threads take them
+    def three_ctrl_c():  # taken by another thread, as rclpy's threads take them
         go.wait()
         for _ in range(3):
-            os.kill(os.getpid(), signal.SIGINT)
+            # To this thread: each is taken before the next one is sent (two pending at
+            # once would merge into one, as a user's Ctrl-C, which come apart, never do).
+            signal.pthread_kill(threading.get_ident(), signal.SIGINT)
     sender = threading.Thread(target=three_ctrl_c)
     sender.start()
     signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
