@@ -17,8 +17,8 @@ from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BETA, \
     DEFAULT_K_RHO
 from p3dx_kinematics.ros.launch_support import bag_argument, end_launch_with, \
-    PLOTTER_SIGTERM_TIMEOUT, rviz_actions, start_pose_argument, start_pose_parameter, \
-    video_argument
+    end_launch_with_simulator, new_sim_id, PLOTTER_SIGTERM_TIMEOUT, process_environment, \
+    rviz_actions, start_pose_argument, start_pose_parameter, video_argument
 
 
 def _argument(name, value_type):
@@ -32,16 +32,28 @@ def _display_configured():
 
 
 def generate_launch_description():
+    sim_id = new_sim_id()  # the simulator of this launch, which its clients work with
     # The goal goes in as go_to_pose's three positional numbers: a launch list of
     # substitutions would be joined into one string, not a list of doubles.
     scenario_node = Node(
         package='p3dx_kinematics', executable='go_to_pose', output='screen',
         arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
                    LaunchConfiguration('theta')],
-        parameters=[{'use_sim_time': True, 'k_rho': _argument('k_rho', float),
+        parameters=[{'use_sim_time': True, 'sim_id': sim_id, 'k_rho': _argument('k_rho', float),
                      'k_alpha': _argument('k_alpha', float),
                      'k_beta': _argument('k_beta', float)}])
+    simulator = Node(
+        package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+        parameters=[{
+            'initial_pose': start_pose_parameter(),
+            'real_time_factor': _argument('real_time_factor', float),
+            'motor_model': _argument('motor_model', str),
+            # path_plotter and the scenario node: the run starts when both are there.
+            'sim_id': sim_id,
+            'wait_for_clients': 2,
+        }])
     return LaunchDescription([
+        process_environment(),
         DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
         DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
         DeclareLaunchArgument('theta', default_value=repr(math.pi / 2),
@@ -76,20 +88,13 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
-        Node(
-            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
-            parameters=[{
-                'initial_pose': start_pose_parameter(),
-                'real_time_factor': _argument('real_time_factor', float),
-                'motor_model': _argument('motor_model', str),
-                # path_plotter and the scenario node: the run starts when both are there.
-                'wait_for_clients': 2,
-            }]),
+        simulator,
         scenario_node,
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
                 'use_sim_time': True,
+                'sim_id': sim_id,
                 'scenario': 'go_to_pose',
                 'results_dir': _argument('results_dir', str),
                 'run_name': _argument('run_name', str),
@@ -99,5 +104,6 @@ def generate_launch_description():
             }],
             sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
         *rviz_actions(),
-        end_launch_with(scenario_node),
+        *end_launch_with(scenario_node),
+        end_launch_with_simulator(simulator),
     ])

@@ -12,8 +12,8 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.ros.launch_support import bag_argument, end_launch_with, \
-    PLOTTER_SIGTERM_TIMEOUT, rviz_actions, start_pose_argument, start_pose_parameter, \
-    video_argument
+    end_launch_with_simulator, new_sim_id, PLOTTER_SIGTERM_TIMEOUT, process_environment, \
+    rviz_actions, start_pose_argument, start_pose_parameter, video_argument
 
 
 def _argument(name, value_type):
@@ -27,13 +27,26 @@ def _display_configured():
 
 
 def generate_launch_description():
+    sim_id = new_sim_id()  # the simulator of this launch, which its clients work with
     scenario_node = Node(
         package='p3dx_kinematics', executable='profile_follower', output='screen',
         parameters=[{
             'use_sim_time': True,
+            'sim_id': sim_id,
             'profile': _argument('profile', str),
         }])
+    simulator = Node(
+        package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+        parameters=[{
+            'initial_pose': start_pose_parameter(),
+            'real_time_factor': _argument('real_time_factor', float),
+            'motor_model': _argument('motor_model', str),
+            # path_plotter and the scenario node: the run starts when both are there.
+            'sim_id': sim_id,
+            'wait_for_clients': 2,
+        }])
     return LaunchDescription([
+        process_environment(),
         DeclareLaunchArgument(
             'profile', default_value='taller2_profile.txt',
             description='wheel-speed profile: a file name in the package resources/ or a path'),
@@ -57,20 +70,13 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'show', default_value='true' if _display_configured() else 'false',
             description='open the live plot window'),
-        Node(
-            package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
-            parameters=[{
-                'initial_pose': start_pose_parameter(),
-                'real_time_factor': _argument('real_time_factor', float),
-                'motor_model': _argument('motor_model', str),
-                # path_plotter and the scenario node: the run starts when both are there.
-                'wait_for_clients': 2,
-            }]),
+        simulator,
         scenario_node,
         Node(
             package='p3dx_kinematics', executable='path_plotter', output='screen',
             parameters=[{
                 'use_sim_time': True,
+                'sim_id': sim_id,
                 'scenario': 'profile',
                 'results_dir': _argument('results_dir', str),
                 'run_name': _argument('run_name', str),
@@ -80,5 +86,6 @@ def generate_launch_description():
             }],
             sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
         *rviz_actions(),
-        end_launch_with(scenario_node),
+        *end_launch_with(scenario_node),
+        end_launch_with_simulator(simulator),
     ])

@@ -251,15 +251,16 @@ def test_invalid_launch_speed_is_an_input_error(ros_context, speed):
 
 
 def test_scenario_info_names_the_scenario_and_speed(rig):
-    _, _, driver, _, _ = rig(speed=0.5)
+    teleop, _, driver, _, _ = rig(speed=0.5)
     info = driver.infos[-1]
     assert (info['scenario'], info['title']) == ('teleop', 'speed 0.50 m/s')
     assert info['metrics'] == {
         'speed_m_s': 0.5, 'initial_speed_m_s': 0.5, 'min_speed_m_s': 0.5,
         'max_speed_m_s': 0.5, 'turn_radius_m': 0.5, 'key_timeout_s': 0.6,
         'repeat_timeout_s': 0.2}
-    # teleop never ends a run itself: it gives no final word, and no events yet.
-    assert 'final' not in info and info['events'] == []
+    assert info['record'] == teleop.final_record.record_id
+    # Only the driver's quit ends a run: no final word yet, and no events yet.
+    assert 'final' not in info and 'end_s' not in info and info['events'] == []
 
 
 def sent_events(driver):
@@ -281,6 +282,16 @@ def test_keys_releases_and_speed_settings_are_the_runs_events_in_sim_time(rig):
         {'t_s': 1.0, 'label': 'speed 0.55 m/s, turning 1.10 rad/s'},
         {'t_s': 1.5, 'label': 'key released: stopped'}]
     assert driver.infos[-1]['metrics']['max_speed_m_s'] == 0.55
+
+
+def test_the_driver_quitting_is_the_final_scenario_info_ended_by_the_user(rig):
+    teleop, keys, driver, executor, _ = rig(speed=0.5)
+    press(executor, driver, keys, KEY_CTRL_C)
+    assert spin_until(executor, lambda: driver.infos[-1].get('final'), 5.0)
+    final = driver.infos[-1]
+    assert final['final'] is True and final['record'] == teleop.final_record.record_id
+    assert final['metrics']['ended_by_user'] == 'the driver quit teleop_keyboard'
+    assert 'final' not in driver.infos[0]  # a stop by the speed window saves at once
 
 
 def test_ctrl_c_stops_the_robot_and_finishes(rig):

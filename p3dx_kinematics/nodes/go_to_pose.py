@@ -45,12 +45,14 @@ from p3dx_kinematics.kinematics.robot_geometry import (
     P3DX_WHEEL_SEPARATION_M)
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
+from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
+from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -117,8 +119,11 @@ class GoToPoseNode(Node):
         self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
+        # The process ends once path_plotter holds the final scenario_info (run_node).
+        self.final_record = FinalRecord(self)
         self._info = ScenarioInfoPublisher(self, SCENARIO,
-                                           exact_label=IDEAL_MODEL_LABELS[self._ideal_model])
+                                           exact_label=IDEAL_MODEL_LABELS[self._ideal_model],
+                                           record=self.final_record.record_id)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self._odom_sub = self.create_subscription(
             Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
@@ -128,9 +133,11 @@ class GoToPoseNode(Node):
             # would not match it. The node's own latched goal_pose comes back as no change.
             self.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, GOAL_QOS)
         self._markers = GoalMarkers(self)
+        # The simulator of this launch only (ros.sim_identity), when it says which.
+        self.sim_identity = SimulatorIdentity(self)
         refuse_parameter_changes(
             self, 'go_to_pose reads its parameters once, at start: restart it to change them')
-        self.lockstep = LockstepClient(self, enabled=self._lockstep)
+        self.lockstep = LockstepClient(self, enabled=self._lockstep, identity=self.sim_identity)
 
         self.history = None
         self.twin = None
@@ -294,7 +301,10 @@ class GoToPoseNode(Node):
     def _publish_scenario_info(self, metrics, final=False):
         # It speaks at the last sample handled: a word that crosses a sim reset still goes
         # to the run it is about.
-        self._info.publish(self._title(), metrics, final=final, t_s=self._last_stamp_s)
+        # The final word names the last ideal_odom sample: the recorder acknowledges it
+        # once that is in (ros.final_record).
+        self._info.publish(self._title(), metrics, final=final, t_s=self._last_stamp_s,
+                           end_s=self._last_stamp_s if final else None)
 
     def _publish_goal_pose(self):
         msg = PoseStamped()
@@ -323,6 +333,8 @@ class GoToPoseNode(Node):
     # -- control ------------------------------------------------------------------------
 
     def _on_odom(self, msg):
+        if not self.sim_identity.accepts_samples:
+            return
         stamp_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
         if self.history is None:
@@ -539,8 +551,8 @@ class GoToPoseNode(Node):
 
     def interrupt(self, signal_name):
         """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
-        if self.finished.done():
-            return
+        if self.result is not None:
+            return  # the run had ended already (its final scenario_info is out)
         self.result = {'time_to_goal_s': None, 'goal_reached': False, 'timed_out': False,
                        'interrupted': signal_name, **self._gains_metrics()}
         self._publish_scenario_info(self.result, final=True)

@@ -49,15 +49,18 @@ from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.bag_recorder import BagRecorder
+from p3dx_kinematics.ros.final_record import FinalRecordReceipt
 from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
     reliable_qos, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter
-from p3dx_kinematics.ros.process import abort_deferred, abort_if_requested, abort_polled, \
-    abort_requested, run_node, spin_in_slices, with_sim_time_default
+from p3dx_kinematics.ros.process import run_node, spin_in_slices, with_sim_time_default
 from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
     SCENARIO_INFO_QOS
+from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested, abort_polled, \
+    abort_requested, abortable
+from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from p3dx_kinematics.runs.folders import RunFolders
 from p3dx_kinematics.runs.recording import RunRecording, sample_gap
 from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
@@ -206,7 +209,11 @@ class PathPlotterNode(Node):
         # the writers keep them, so a late discovery loses none.
         subscribe(JointState, ANSWER_TOPIC, self._on_lockstep_answer, ANSWER_HISTORY_QOS)
         _record_bag_only_topics(self.bag_recorder)
-        self.lockstep = LockstepClient(self, enabled=lockstep)
+        # The simulator of this launch only (ros.sim_identity), when it says which.
+        self.sim_identity = SimulatorIdentity(self)
+        self.lockstep = LockstepClient(self, enabled=lockstep, identity=self.sim_identity)
+        # A scenario node exits once this node holds its final record (ros.final_record).
+        self._receipt = FinalRecordReceipt(self)
         self.get_logger().info(
             f'recording scenario {self.scenario!r} into {self.writer.results_dir} '
             f'({"live window" if self.show else "headless"})')
@@ -244,12 +251,15 @@ class PathPlotterNode(Node):
     # ---- subscriptions ------------------------------------------------------------------
 
     def _on_odom(self, msg, data):
+        if not self.sim_identity.accepts_samples:
+            return
         self._record_odom(msg)
         with self._lock:
             run_index, samples = self._run_index, len(self._recording.sim)
         # In the bag of the run that holds it, before the answer lets the simulator go on.
         self.bag_recorder.write_sample('odom', data, run_index, samples)
         self.lockstep.answer(msg.header.stamp)
+        self._receipt.note_sample('odom', stamp_to_seconds(msg.header.stamp))
         self._save_if_complete()
 
     def _record_odom(self, msg):
@@ -346,8 +356,9 @@ class PathPlotterNode(Node):
     def _on_ideal_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
-        if not all(math.isfinite(v) for v in pose):
+        if not all(math.isfinite(v) for v in pose) or not self.sim_identity.accepts_samples:
             return
+        self._receipt.note_sample('ideal_odom', time_s)
         with self._lock:
             last = self._recording.exact.last_time_s
             if last is not None and time_s < last:
@@ -399,6 +410,7 @@ class PathPlotterNode(Node):
                 '"missing_events")')
         if held_complete is not None:
             self._save_if_worth(*held_complete, reason='reset')
+        self._receipt.note_info(info)
         self._save_if_complete()
 
     def _on_simulator_config(self, msg):
@@ -542,10 +554,11 @@ class PathPlotterNode(Node):
                     if run_index == self._run_index:
                         self._saved_version = max(self._saved_version, version)
             abort_if_requested()
-            # matplotlib is imported here, after the data: it takes about a second.
-            from p3dx_kinematics.plots.run_figures import write_run_figures
-            paths.update(write_run_figures(writer, recording,
-                                           error_plot=self.scenario != 'teleop'))
+            with abortable():  # matplotlib only: a third signal may end it at once
+                # matplotlib is imported here, after the data: it takes about a second.
+                from p3dx_kinematics.plots.run_figures import write_run_figures
+                paths.update(write_run_figures(writer, recording,
+                                               error_plot=self.scenario != 'teleop'))
             if self.video:
                 abort_if_requested()
                 paths.update(self._write_video(folder))
@@ -625,9 +638,15 @@ class PathPlotterNode(Node):
             spinner.join()
 
     def interrupt(self, signal_name):
-        """Mark the current run, if unsaved, as ended by a signal: metrics ``interrupted``."""
+        """
+        Mark the current run, if unsaved, as ended by a signal: metrics ``interrupted``.
+
+        Not a run whose scenario node has sent its final record: that run ended before the
+        signal came (under launch, the scenario node's exit brings the signal).
+        """
         with self._lock:
-            if self._dirty_locked() and 'interrupted' not in self._recording.scenario_metrics:
+            if self._dirty_locked() and not self._recording.final \
+                    and 'interrupted' not in self._recording.scenario_metrics:
                 self._recording.set_info(metrics={**self._recording.scenario_metrics,
                                                   'interrupted': signal_name})
                 self._version += 1

@@ -34,12 +34,14 @@ from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
+from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -143,11 +145,17 @@ class ProfileFollowerNode(Node):
 
         self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
         self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
-        self._info = ScenarioInfoPublisher(self, SCENARIO)
+        # The process ends once path_plotter holds the final scenario_info (run_node).
+        self.final_record = FinalRecord(self)
+        self._info = ScenarioInfoPublisher(self, SCENARIO, record=self.final_record.record_id)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
-        self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled)
+        # The simulator of this launch only (ros.sim_identity), when it says which.
+        self.sim_identity = SimulatorIdentity(self)
+        self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled,
+                                       identity=self.sim_identity)
+        self._last_ideal_s = None
         if not self.lockstep.enabled:
             self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
         self._stop_timeout_timer = None
@@ -186,6 +194,8 @@ class ProfileFollowerNode(Node):
             self._complete(EXIT_FAILURE)
 
     def _on_odom(self, msg):
+        if not self.sim_identity.accepts_samples:
+            return
         stamp_s = stamp_to_seconds(msg.header.stamp)
         went_back = self._last_odom_s is not None and stamp_s < self._last_odom_s
         if not self._period_checked and self._last_odom_s is not None \
@@ -205,6 +215,7 @@ class ProfileFollowerNode(Node):
         pose = self.history.pose_at(stamp_s)
         vx, _, omega = self.history.body_velocity_at(stamp_s)
         self._ideal_publisher.publish(make_odometry(msg.header.stamp, pose, vx, omega))
+        self._last_ideal_s = stamp_s
         self._tick(stamp_s)
         if self.phase in (RUNNING, SETTLING):
             self.lockstep.answer(msg.header.stamp, self._wheel_command())
@@ -358,8 +369,8 @@ class ProfileFollowerNode(Node):
 
     def interrupt(self, signal_name):
         """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
-        if self.finished.done():
-            return
+        if self.phase in (STOPPING, DONE) or self._metrics.get('aborted'):
+            return  # the run had ended already (its final scenario_info is out)
         self._metrics['profile_completed'] = False
         self._metrics['interrupted'] = signal_name
         self._publish_scenario_info(final=True)
@@ -395,7 +406,8 @@ class ProfileFollowerNode(Node):
                  'left_rad_s': s.left_rad_s, 'duration_s': s.duration_s} for s in self.profile]
         started = self.start_time_s is not None
         self._info.publish(f'profile {self.profile.name}', metrics, final=final,
-                           t_s=self._now_s if started else None)
+                           t_s=self._now_s if started else None,
+                           end_s=self._last_ideal_s if final else None)
 
 
 def positional_profile(argv):

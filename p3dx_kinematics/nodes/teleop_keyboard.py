@@ -23,10 +23,12 @@ import time
 from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
+from p3dx_kinematics.ros.signal_latch import hang_up
 from p3dx_kinematics.runs.recording import DRIVER_QUIT
 from p3dx_kinematics.teleop import keys as teleop_keys
 from p3dx_kinematics.teleop.commands import (
@@ -49,6 +51,8 @@ NO_TTY_MESSAGE = (
     'teleop_keyboard needs an interactive terminal (stdin is not a TTY): run '
     '`ros2 run p3dx_kinematics teleop_keyboard` in its own terminal, '
     "or launch it with prefix:='xterm -e'")
+STOP_SIM_WAIT_S = 5.0
+"""Longest wait [s, wall clock] for p3dx_sim/stop's answer after the driver quit."""
 KEY_POLL_PERIOD_S = 0.02
 """Wall-clock period of the keyboard poll: keys must work even while sim time stands still."""
 TURN_RADIUS_RANGE_M = (0.05, 10.0)
@@ -93,16 +97,21 @@ class TerminalKeySource:
         return False
 
     def restore(self):
-        """Put the terminal back as it was (safe to call more than once)."""
+        """Put the terminal back as it was (safe to call more than once, and once it closed)."""
         if self._saved_attributes is not None:
-            termios.tcsetattr(self._fd, termios.TCSADRAIN, self._saved_attributes)
-            self._saved_attributes = None
+            saved, self._saved_attributes = self._saved_attributes, None
+            # A terminal that closed (SIGHUP) has no settings left to restore: EIO.
+            with contextlib.suppress(termios.error, OSError):
+                termios.tcsetattr(self._fd, termios.TCSADRAIN, saved)
 
     def poll(self):
         """Return the key names typed since the last call; never blocks."""
         keys = []
         while select.select([self._fd], [], [], 0.0)[0]:
-            data = os.read(self._fd, 1024)
+            try:
+                data = os.read(self._fd, 1024)
+            except OSError:  # EIO: the terminal closed
+                data = b''
             if not data:  # readable but empty: the terminal hung up
                 keys.append(teleop_keys.KEY_EOF)
                 break
@@ -167,7 +176,11 @@ class TeleopKeyboardNode(Node):
             'true); empty by default, as teleop_twist_keyboard', read_only=True)
         self._cmd_vel_publisher = self.create_publisher(
             TwistStamped if self._stamped else Twist, 'cmd_vel', 10)
-        self._info = ScenarioInfoPublisher(self, 'teleop')
+        # The process ends once path_plotter holds the final scenario_info (run_node).
+        self.final_record = FinalRecord(self)
+        self._info = ScenarioInfoPublisher(self, 'teleop', record=self.final_record.record_id)
+        self._stop_sim_client = self.create_client(Trigger, 'p3dx_sim/stop')
+        self._stop_sim_timer = None
         self._publish_scenario_info()
         # The speed GUI's emergency stop calls this, so a held or latched key cannot
         # override its zero twist a moment later.
@@ -207,6 +220,10 @@ class TeleopKeyboardNode(Node):
             ('publish_rate', 10.0, 'cmd_vel rate [Hz, node clock] while a motion is in force',
              (1.0, 100.0), True),
         ]
+        self._stop_sim_when_done = declare_parameter(
+            self, 'stop_sim_when_done', True,
+            'call p3dx_sim/stop when the driver quits (path_plotter then saves the run)',
+            read_only=True)
         for name, default, description, value_range, read_only in declarations:
             declare_parameter(self, name, default, description, value_range=value_range,
                               read_only=read_only)
@@ -337,12 +354,30 @@ class TeleopKeyboardNode(Node):
             self._note(note)
 
     def stop_and_finish(self):
-        """Stop the robot (one zero twist), say the driver ended the run, finish."""
+        """
+        End the run as the driver quits: stop the robot (one zero twist).
+
+        The final ``scenario_info`` says the user ended it; with ``stop_sim_when_done`` the
+        simulation is stopped (path_plotter then saves the run) before ``finished``
+        completes, at the latest ``STOP_SIM_WAIT_S`` later.
+        """
         self._hold.stop()
         self._publish_twist(0.0, 0.0)
-        self._ended_by = DRIVER_QUIT
-        self._publish_scenario_info()
         self._show_status()
+        if self.finished.done() or self._stop_sim_timer is not None:
+            return
+        self._ended_by = DRIVER_QUIT
+        self._publish_scenario_info(final=True)
+        if not (self._stop_sim_when_done and self._stop_sim_client.service_is_ready()):
+            self.finished.set_result(self.exit_code)
+            return
+        self._stop_sim_client.call_async(Trigger.Request()).add_done_callback(
+            lambda _answer: self._finish())
+        self._stop_sim_timer = self.create_timer(STOP_SIM_WAIT_S, self._finish,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _finish(self):
+        self._stop_sim_timer.cancel()
         if not self.finished.done():
             self.finished.set_result(self.exit_code)
 
@@ -374,6 +409,10 @@ class TeleopKeyboardNode(Node):
         self._follow_the_run()
         keys = self._key_source.poll() if self._key_source is not None else []
         for key in keys:
+            if key == teleop_keys.KEY_EOF and hang_up():
+                # The terminal closed: as its SIGHUP, not as a quit of the driver's.
+                self._key_source = None
+                return
             self.handle_key(key)
             if self.finished.done():
                 return
@@ -434,10 +473,12 @@ class TeleopKeyboardNode(Node):
         elif now_s > 0.0 or self._clock_s is not None:
             self._clock_s = now_s
 
-    def _publish_scenario_info(self):
+    def _publish_scenario_info(self, final=False):
         # It speaks at the sim time seen last, so that a recorder gives a word that comes
-        # around a reset to the run it is about.
-        self._info.publish(*self._scenario_word(), t_s=self._clock_s)
+        # around a reset to the run it is about. Only the quit is final: a run the speed
+        # window stops is saved without waiting.
+        self._info.publish(*self._scenario_word(), final=True if final else None,
+                           t_s=self._clock_s)
 
     def _scenario_word(self):
         """Return the title and the metrics of this run's ``scenario_info``."""

@@ -5,12 +5,14 @@ The product needs no ``launch`` package: only a launch file imports this module.
 """
 
 import os
+import secrets
+import shutil
 from typing import List
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunction, \
-    RegisterEventHandler
-from launch.event_handlers import OnProcessExit
+    RegisterEventHandler, SetEnvironmentVariable
+from launch.event_handlers import OnProcessExit, OnProcessIO
 from launch.events import Shutdown
 from launch.substitution import Substitution
 from launch.substitutions import LaunchConfiguration
@@ -18,23 +20,125 @@ from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.number_expressions import parse_number
+from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LAUNCH_PID_VARIABLE
+
+
+def process_environment():
+    """
+    Return the action that names this launch to every process it starts, put first.
+
+    ``P3DX_LAUNCH_PID`` is the launch's process id (a launch file runs inside ``ros2
+    launch``): a node of the package that finds it ends when that process is gone
+    (``ros.launch_parent``), as upstream launch stopped by SIGTERM leaves its processes
+    running, and it exits 0 after a signal that interrupted its task, which launch would
+    otherwise log as an error.
+    """
+    return SetEnvironmentVariable(LAUNCH_PID_VARIABLE, str(os.getpid()))
+
+
+def new_sim_id():
+    """
+    Return a fresh ``sim_id`` for the simulator of one launch and for its clients.
+
+    A client given it records and drives that simulator only (``ros.sim_identity``), never
+    another one that runs on the same ROS domain. A string parameter value: launch would
+    pass an id of digits alone (``26879800``) on as a number.
+    """
+    return ParameterValue(secrets.token_hex(4), value_type=str)
 
 
 def end_launch_with(scenario_node):
     """
-    Return the handler that ends the launch when ``scenario_node`` ends.
+    Return the handlers that end the launch when ``scenario_node`` ends.
 
     A clean exit (code 0) shuts the launch down, so the simulator and path_plotter get
-    SIGINT and ``ros2 launch`` returns 0. Any other code is raised as an error in the
-    launch, which then shuts down and returns 1 (launch's own failure code; the node's
-    code is in the error line).
+    SIGINT and ``ros2 launch`` returns 0; when the node says it was interrupted (Ctrl-C:
+    it exits 0 under these launch files, its run saved as interrupted), the launch's last
+    line says so. Any other code is raised as an error in the launch, which then shuts
+    down and returns 1 (launch's own failure code; the node's code is in the error line).
     """
-    def on_exit(event, _context):
+    interrupted = []
+
+    def on_stderr(event):
+        if not interrupted and INTERRUPTED_LINE.encode() in event.text:
+            interrupted.append(True)
+
+    def on_exit(event, context):
+        name = event.action.name
         if event.returncode != 0:
-            raise RuntimeError(f'{event.action.name} exited with code {event.returncode}: '
-                               'ending the launch')
-        return [EmitEvent(event=Shutdown(reason=f'{event.action.name} finished'))]
-    return RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))
+            raise RuntimeError(f'{name} exited with code {event.returncode}: ending the launch')
+        if interrupted:
+            return [LogInfo(msg=f'{name} was interrupted: the robot is stopped and what it '
+                                'recorded is saved, as interrupted (exit code 0)')]
+        if context.is_shutdown:
+            return []
+        return [EmitEvent(event=Shutdown(reason=f'{name} finished'))]
+    return [RegisterEventHandler(OnProcessIO(target_action=scenario_node, on_stderr=on_stderr)),
+            RegisterEventHandler(OnProcessExit(target_action=scenario_node, on_exit=on_exit))]
+
+
+def end_launch_with_simulator(simulator_node):
+    """
+    Return the handler that ends the launch when the simulator ends first.
+
+    A simulator that refuses to run (exit code 2: another simulator on the ROS domain, a
+    bad parameter) ends the launch with an error before any client records or drives
+    anything; one stopped by itself (a signal to it alone) ends it cleanly.
+    """
+    def on_exit(event, context):
+        if context.is_shutdown:
+            return []
+        if event.returncode != 0:
+            raise RuntimeError(f'the simulator exited with code {event.returncode} (its '
+                               'error line is above): ending the launch')
+        return [EmitEvent(event=Shutdown(reason='the simulator ended'))]
+    return RegisterEventHandler(OnProcessExit(target_action=simulator_node, on_exit=on_exit))
+
+
+X_TERMINALS = ('xterm', 'gnome-terminal', 'konsole', 'x-terminal-emulator', 'xfce4-terminal',
+               'terminator', 'urxvt', 'kitty', 'alacritty')
+"""Terminal programs that open a window, so that they need a display."""
+
+
+def teleop_terminal_problem(prefix, environ=None):
+    """
+    Return why ``prefix`` cannot give teleop_keyboard a terminal here, or None if it can.
+
+    The program it names must be installed, and a terminal that opens a window needs a
+    display (``DISPLAY`` or ``WAYLAND_DISPLAY`` in ``environ``, default ``os.environ``).
+    """
+    environ = os.environ if environ is None else environ
+    words = prefix.split()
+    if not words:
+        return None
+    program = os.path.basename(words[0])
+    instead = ('; or launch with teleop:=false and drive from a second terminal: ros2 run '
+               'p3dx_kinematics teleop_keyboard')
+    if shutil.which(words[0], path=environ.get('PATH')) is None:
+        hint = ' (on Ubuntu: sudo apt install xterm)' if program == 'xterm' else ''
+        return (f"prefix:='{prefix}': {words[0]} is not installed{hint}, so teleop_keyboard "
+                f'would have no terminal{instead}')
+    if program in X_TERMINALS and not (environ.get('DISPLAY') or environ.get('WAYLAND_DISPLAY')):
+        return (f"prefix:='{prefix}': {program} opens a window, and there is no display "
+                f'(DISPLAY and WAYLAND_DISPLAY are not set){instead}')
+    return None
+
+
+def teleop_terminal_check():
+    """
+    Return the action that refuses the launch, in one line, when teleop would get no terminal.
+
+    Run before any node starts: with ``teleop:=true``, a ``prefix`` whose program is missing
+    (no xterm) or cannot open its window (no display) ends the launch with that line and
+    exit code 1, instead of launch's traceback and a run without a keyboard.
+    """
+    def check(context):
+        if LaunchConfiguration('teleop').perform(context).strip().lower() in ('true', '1'):
+            problem = teleop_terminal_problem(LaunchConfiguration('prefix').perform(context))
+            if problem is not None:
+                raise InputError(problem)
+        return []
+    return OpaqueFunction(function=check)
 
 
 def start_pose_argument(default):

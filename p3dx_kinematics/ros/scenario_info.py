@@ -11,6 +11,10 @@ One ``std_msgs/String`` holding a JSON object:
   message speaks at, the stamp of the last odom sample the node had handled (or its clock).
   A message may reach the recorder after a sim reset that it knows nothing of, and ``t_s``
   says which run it is about (``path_plotter``).
+- ``record`` (a string) names the node's record; ``end_s`` (a number, final messages
+  only): the sim time [s] of the last ``ideal_odom`` sample the node published. The
+  recorder acknowledges a final record once it holds every sample up to ``end_s``
+  (``ros.final_record``).
 - ``events`` (``[{t_s, label}]``): the events since the node's previous message only;
   ``events_from`` (an integer): how many events the node had sent before them, and
   ``events_of`` (a string): who counts them (one token per publisher, so that a restarted
@@ -51,6 +55,8 @@ class ScenarioInfo:
     events: list = field(default_factory=list)
     events_from: int = None
     events_of: str = None
+    record: str = None
+    end_s: float = None
 
 
 def encode(info):
@@ -58,7 +64,8 @@ def encode(info):
     data = {'scenario': info.scenario, 'title': info.title, 'metrics': info.metrics,
             'final': info.final, 'exact_label': info.exact_label, 't_s': info.t_s,
             'events': [{'t_s': time_s, 'label': label} for time_s, label in info.events],
-            'events_from': info.events_from, 'events_of': info.events_of}
+            'events_from': info.events_from, 'events_of': info.events_of,
+            'record': info.record, 'end_s': info.end_s}
     return json.dumps({key: value for key, value in data.items()
                        if value is not None or key == 't_s'})
 
@@ -81,12 +88,15 @@ def decode(text):
                                         or events_from < 0):
             raise ValueError(f'"events_from" must be a count >= 0, got {events_from!r}')
         final = data.get('final')
+        end_s = data.get('end_s')
         return ScenarioInfo(
             scenario=data.get('scenario'), title=data.get('title'), metrics=metrics,
             final=None if final is None else bool(final), exact_label=data.get('exact_label'),
             t_s=None if t_s is None else _finite(t_s, '"t_s"'), events=events,
             events_from=events_from,
-            events_of=None if data.get('events_of') is None else str(data['events_of']))
+            events_of=None if data.get('events_of') is None else str(data['events_of']),
+            record=None if data.get('record') is None else str(data['record']),
+            end_s=None if end_s is None else _finite(end_s, '"end_s"'))
     except (TypeError, KeyError) as error:
         raise ValueError(f'malformed ({error!r})') from None
 
@@ -102,24 +112,27 @@ class ScenarioInfoPublisher:
     """
     A scenario node's ``scenario_info``: the title, metrics and final word, each event once.
 
-    ``publish()`` sends the node's current word; ``add_event(t_s, label)`` sends one event
-    (with the last title and metrics), the way a node marks a moment of its run: a segment
-    starts, the controller turns in place, a key is pressed. ``publisher`` is the rclpy
+    ``publish()`` sends the node's current word (with ``end_s`` in the final one);
+    ``add_event(t_s, label)`` sends one event (with the last title and metrics), the way a
+    node marks a moment of its run: a segment starts, the controller turns in place, a key
+    is pressed. ``publisher`` is the rclpy
     Publisher (e.g. to wait until the final word is acknowledged before the node ends).
     """
 
-    def __init__(self, node, scenario, exact_label=None):
+    def __init__(self, node, scenario, exact_label=None, record=None):
         """Create the publisher on ``node`` (topic ``scenario_info``, relative)."""
         self.publisher = node.create_publisher(String, TOPIC, SCENARIO_INFO_QOS)
         self._info = ScenarioInfo(scenario=scenario, title='', exact_label=exact_label,
-                                  events_from=0, events_of=uuid.uuid4().hex[:12])
+                                  events_from=0, events_of=uuid.uuid4().hex[:12],
+                                  record=record)
 
-    def publish(self, title=None, metrics=None, final=None, t_s=None):
+    def publish(self, title=None, metrics=None, final=None, t_s=None, end_s=None):
         """
         Send the node's word: ``title`` and ``metrics`` (None: the last ones), ``final``.
 
         ``final`` None keeps the last value (left out while it was never given); ``t_s``
-        is the sim time [s] the message speaks at (None: not known yet).
+        is the sim time [s] the message speaks at (None: not known yet); ``end_s`` [s]
+        that of the node's last ``ideal_odom`` sample, in its final word.
         """
         info = self._info
         if title is not None:
@@ -128,6 +141,7 @@ class ScenarioInfoPublisher:
             info.metrics = dict(metrics)
         if final is not None:
             info.final = bool(final)
+        info.end_s = None if end_s is None else float(end_s)
         self._send(t_s, [])
 
     def add_event(self, t_s, label, title=None, metrics=None):
