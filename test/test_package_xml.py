@@ -53,7 +53,9 @@ def manifest():
 
 def third_party_imports(*folders):
     """Return ``{top-level module: [files]}`` of the imports in the Python files of folders."""
-    local = {path.stem for folder in folders for path in (ROOT / folder).rglob('*.py')}
+    # The scripts of docs/ and bench/ that tests put on sys.path are the repository's own.
+    local = {path.stem for folder in (*folders, 'docs', 'bench')
+             for path in (ROOT / folder).rglob('*.py')}
     found = {}
     for folder in folders:
         for path in sorted((ROOT / folder).rglob('*.py')):

@@ -22,6 +22,7 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from ros_harness import latest_run, make_executor, sim_time_override, spin_until
 from std_msgs.msg import String
 
@@ -508,13 +509,14 @@ def test_a_third_signal_while_the_data_are_written_aborts_the_figures_never_the_
             Parameter('scenario', value='teleop'), Parameter('results_dir', value=str(tmp_path)),
             Parameter('show', value=False), Parameter('lockstep', value=False)])
         for k in range(20):
-            plotter._on_odom(make_odometry(stamp(0.02 * k), sim_pose(0.02 * k)))
+            odometry = make_odometry(stamp(0.02 * k), sim_pose(0.02 * k))
+            plotter._on_odom(odometry, serialize_message(odometry))
         signal.raise_signal(signal.SIGINT)  # the first Ctrl-C: the run ends and is saved
         return plotter
 
     assert run_node(plotter_with_a_run, 'path_plotter', ['path_plotter']) == 130
     run = latest_run(tmp_path, 'teleop')
     assert sorted(path.name for path in run.iterdir()) == [
-        'teleop_metrics.json', 'teleop_trajectory.csv']
+        'bag', 'teleop_metrics.json', 'teleop_trajectory.csv']  # no figure
     assert json.loads((run / 'teleop_metrics.json').read_text())['interrupted'] == 'SIGINT'
     assert len((run / 'teleop_trajectory.csv').read_text().splitlines()) == 21

@@ -9,7 +9,7 @@ Every expected line is written out from the run's own formula, not read from the
 import json
 import math
 
-import imageio_ffmpeg
+from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.handin import video
 from p3dx_kinematics.runs.saved_run import load_run
 import pytest
@@ -75,14 +75,15 @@ def test_the_last_frame_reads_the_end_of_the_run_off_the_grid(frames):
 
 
 def test_the_time_label_gives_the_run_duration_not_its_end_time(frames):
-    labels = [text.get_text() for text in frames.info.texts]
-    assert any(label.startswith('s of 2.98 s sim time') for label in labels), labels
+    # The units column beside the numbers: its first line is the time's.
+    columns = [text.get_text() for text in frames.figure.texts]
+    assert any(column.startswith('s of 2.98 s sim time') for column in columns), columns
 
 
 def test_a_late_run_gives_the_frames_of_its_own_duration(tmp_path):
     """Frames at 5.00, 5.05, ... 7.95 s and the end 7.98 s, then the 2 s hold: 61 + 40."""
     result = video.render_run_folder(late_run(tmp_path / 'run'), size_px=SMALL)
-    frames = list(imageio_ffmpeg.read_frames(str(result.path)))
+    frames = list(imageio_ffmpeg().read_frames(str(result.path)))
     meta = frames[0]
     assert len(frames) - 1 == 61 + 40
     assert meta['duration'] == pytest.approx((61 + 40) / 20.0, abs=0.01)

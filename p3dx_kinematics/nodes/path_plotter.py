@@ -457,7 +457,14 @@ class PathPlotterNode(Node):
 
     def _save_if_complete(self):
         if self._stopped_at is None:
-            return
+            if self.sim_state != 'stopped' or not self._recording.final \
+                    or not self.has_unsaved_data:
+                return
+            # The simulation stopped before this run's samples came (a goal reached at the
+            # first sample, while this node did not know the simulator yet): its samples
+            # and its scenario's final word, now in, end it all the same.
+            self._stopped_at = self._steady_clock.now()
+            self._schedule_save()
         with self._lock:
             missing = self._missing_for_save()
         if missing:

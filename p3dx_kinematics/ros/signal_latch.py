@@ -48,6 +48,7 @@ class SignalLatch:
         """Install the handlers (main thread only)."""
         self.received = None
         self.count = 0
+        self._bytes_read = self._handler_calls = 0
         self.abort_count = self.ABORT_COUNT + (LAUNCH_PID_VARIABLE in os.environ)
         self._abortable = 0
         self._sheltered = 0
@@ -105,6 +106,7 @@ class SignalLatch:
 
     def note(self, signal_number):
         """Take ``signal_number`` as if it had come (a launch that is gone: SIGHUP)."""
+        self._bytes_read += 1  # its delivery, which the pipe will not show
         self._on_signal(signal_number, None)
 
     def _delivered(self):
@@ -116,7 +118,13 @@ class SignalLatch:
         return count
 
     def _on_signal(self, signal_number, _frame):
-        self.count += max(1, self._delivered())
+        # One byte a delivery on the wakeup pipe: several signals that came while Python
+        # waited in C run the handler once (same kind) or run it once each after one read
+        # took all their bytes (different kinds). So the count is the bytes read, and never
+        # less than the handler's calls (a wakeup pipe someone else replaced).
+        self._bytes_read += self._delivered()
+        self._handler_calls += 1
+        self.count = max(self._bytes_read, self._handler_calls)
         name = signal.Signals(signal_number).name
         if self.received is None:
             self.received = signal_number

@@ -431,6 +431,11 @@ class SimulatorNode(Node):
                 self.physics.set_wheel_targets(0.0, 0.0)
                 self.get_logger().info(f'lockstep: {commanding}, whose command was in force, '
                                        'is gone: wheels stopped')
+        if self.state == STOPPED:
+            # Stopped before this client was there (a goal reached at the first sample,
+            # before the recorder had joined or known this simulator): the run's last
+            # sample again, so that it is recorded; a repeat replaces, for the others.
+            self._resend_sample()
         if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
             self._waiting_for_clients = False
             self.get_logger().info(
