@@ -208,7 +208,7 @@ def test_without_tf2_msgs_tf_is_off_silently_until_someone_asks_for_it(
     executor = make_executor(ros_context, sim, probe)
     assert spin_until(executor, lambda: len(probe.odoms) >= 5 and descriptions,
                       timeout_s=10.0)
-    assert sim._robot_state.enabled is False
+    assert sim._samples.robot_state.enabled is False
     assert probe.count_publishers('/tf') == 0 and probe.count_publishers('/tf_static') == 0
     # The normal venv run: not a word (a debug line only).
     said = capfd.readouterr().err
@@ -221,7 +221,7 @@ def test_without_tf2_msgs_tf_is_off_silently_until_someone_asks_for_it(
         said.append(capfd.readouterr().err)
         return 'no /tf here' in ''.join(said)
     assert spin_until(executor, warned, timeout_s=10.0)
-    assert sim._robot_state._watch.is_canceled()  # said once: it looks no more
+    assert sim._samples.robot_state._watch.is_canceled()  # said once: it looks no more
     lines = [line for line in ''.join(said).splitlines() if 'no /tf' in line]
     assert len(lines) == 1 and 'WARN' in lines[0]
     assert 'tf2_msgs is not installed' in lines[0] and 'docs/simulator.md' in lines[0]

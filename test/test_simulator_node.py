@@ -75,8 +75,8 @@ def make_sim(ros_context):
         created.append((executor, sim, probe))
         assert spin_until(executor, lambda: probe.cmd_vel.get_subscription_count() > 0
                           and probe.wheel_cmd.get_subscription_count() > 0
-                          and sim._odom_pub.get_subscription_count() > 0
-                          and sim._clock_pub.get_subscription_count() > 0
+                          and sim._samples.odom_pub.get_subscription_count() > 0
+                          and sim._samples.clock_pub.get_subscription_count() > 0
                           and all(c.service_is_ready() for c in probe.clients_by_name.values()),
                           timeout_s=5.0)
         return sim, probe, executor

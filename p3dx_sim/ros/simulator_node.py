@@ -40,35 +40,28 @@ import json
 import math
 import time
 
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist, TwistStamped
-from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
-from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
 from p3dx_kinematics.ros.lockstep import LockstepServer
-from p3dx_kinematics.ros.messages import LATCHED_QOS, make_odometry
-from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.process import run_node
-from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
-from p3dx_sim.physics.pymunk_model import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
+from p3dx_sim.physics.pymunk_model import P3dxPhysics
 from p3dx_sim.physics.robot_description import p3dx_model
-from p3dx_sim.ros.clock_guard import ClockGuard, simulator_identity
-from p3dx_sim.ros.robot_state import declare_frame_parameters, RobotStatePublisher
+from p3dx_sim.ros.clock_guard import ClockGuard
+from p3dx_sim.ros.robot_state import declare_frame_parameters
+from p3dx_sim.ros.sample_publisher import SamplePublisher
+from p3dx_sim.ros.simulator_parameters import declare_simulator_parameters, LIVE_PARAMETERS
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
+from std_msgs.msg import Float32MultiArray, Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
 STATE_QOS = LATCHED_QOS
 """QoS of ``p3dx_sim/state`` and ``p3dx_sim/config``: latched for late joiners."""
-LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
 # Paced runs (real_time_factor > 0) step on a steady timer that fires once per physics
 # step of wall time, but never more often than this [s]: every wake-up costs the executor
 # a wait-set rebuild, shared with every other node in the process.
@@ -78,37 +71,6 @@ MAX_PACED_STEPS_PER_TICK = 50
 # Paced runs that fall further behind than this [s of wall time] drop the backlog.
 MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
-ODOM_TWIST_AT_REST = 1e-9
-"""odom twist components below this [m/s, rad/s] are published as exactly 0."""
-
-# The physical parameters a user may set: ROS name, P3dxPhysicalParameters field,
-# description, range. Their defaults come from the motor_model preset; a ramp of 0 is none.
-MOTOR_PARAMETERS = (
-    ('mass', 'mass_kg', 'Robot mass [kg]', (0.1, 1000.0)),
-    ('max_acceleration', 'max_acceleration_m_s2',
-     'Acceleration at the motor torque limit [m/s^2] (sizes the torque limit)', (0.01, 100.0)),
-    ('friction_coefficient', 'friction_coefficient', 'Tyre-floor friction coefficient mu',
-     (0.01, 5.0)),
-    ('rolling_resistance', 'rolling_resistance', 'Rolling resistance coefficient of the tyres',
-     (0.0, 1.0)),
-    ('trans_accel', 'trans_accel_m_s2',
-     'Firmware ramp of the translation set point while it grows [m/s^2]; 0 = no ramp',
-     (0.0, 100.0)),
-    ('trans_decel', 'trans_decel_m_s2',
-     'Firmware ramp of the translation set point while it shrinks [m/s^2]; 0 = no ramp',
-     (0.0, 100.0)),
-    ('rot_accel', 'rot_accel_rad_s2',
-     'Firmware ramp of the rotation set point while it grows [rad/s^2]; 0 = no ramp',
-     (0.0, 1000.0)),
-    ('rot_decel', 'rot_decel_rad_s2',
-     'Firmware ramp of the rotation set point while it shrinks [rad/s^2]; 0 = no ramp',
-     (0.0, 1000.0)),
-)
-
-
-def ramp_parameter(value):
-    """Return a physical figure as a ROS parameter value: no ramp (inf) is 0.0."""
-    return 0.0 if math.isinf(value) else float(value)
 
 
 class SimulatorNode(Node):
@@ -118,7 +80,7 @@ class SimulatorNode(Node):
         """Declare and validate the parameters, build the physics, start (or wait)."""
         super().__init__('p3dx_sim', **kwargs)
         self._clock_guard = None  # destroy_node may come before it exists (bad parameters)
-        self._declare_parameters()
+        declare_simulator_parameters(self)
         self.frames = declare_frame_parameters(self)
         # One simulator per ROS domain (clock_guard): decided before anything is published,
         # so before any client can join this one.
@@ -135,25 +97,20 @@ class SimulatorNode(Node):
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.physics = P3dxPhysics(self.geometry, self.initial_pose, self.step_size_s,
                                    self.physical_parameters)
-        self._step_ns = int(round(self.step_size_s * 1e9))
         self._last_command_time_s = 0.0
         # The lockstep client whose command is in force (None: an unsynchronised one is).
         self._commanding_client = None
 
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-        self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
-        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
         self._config_pub = self.create_publisher(String, 'p3dx_sim/config', STATE_QOS)
         self._config_pub.publish(String(data=json.dumps(self.config())))
-        self._robot_state = RobotStatePublisher(self, self.frames, p3dx_model(
-            self.geometry, self.physical_parameters, self.frames.base_frame))
+        self._samples = SamplePublisher(
+            self, self.physics, self.frames,
+            p3dx_model(self.geometry, self.physical_parameters, self.frames.base_frame),
+            self.step_size_s, self.vrep_compat)
         self._subscribe_cmd_vel()
         self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
-        self._vrep_pose_pub = self._vrep_time_pub = None
         if self.vrep_compat:
-            self._vrep_pose_pub = self.create_publisher(Twist, '/pioneerPosition', 10)
-            self._vrep_time_pub = self.create_publisher(Float32, '/simulationTime', 10)
             self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel, 10)
         self.create_service(Trigger, 'p3dx_sim/start', self._on_start)
         self.create_service(Trigger, 'p3dx_sim/pause', self._on_pause)
@@ -161,7 +118,6 @@ class SimulatorNode(Node):
         self.create_service(Trigger, 'p3dx_sim/reset', self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self._build_messages()
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = None
         self._stopped_report_pending = False
@@ -172,8 +128,8 @@ class SimulatorNode(Node):
             on_roster=self._on_lockstep_roster)
         self._waiting_for_clients = self.autostart and self.wait_for_clients > 0
         self.state = PAUSED
-        self._publish_clock()
-        self._publish_state_topics()
+        self._samples.publish_clock()
+        self._samples.publish_sample()
         if self.autostart and not self._waiting_for_clients:
             self._set_state(RUNNING)
         else:
@@ -227,83 +183,6 @@ class SimulatorNode(Node):
                 f'already has cmd_vel as geometry_msgs/{other} ({str(error).splitlines()[0]}); '
                 'run the simulator in a process of its own, or give teleop_keyboard the same '
                 'stamped') from None
-
-    def _declare_parameters(self):
-        sim_id = declare_parameter(
-            self, 'sim_id', '',
-            'Identity of this simulator, said on p3dx_sim/config; the clients of a launch '
-            'given the same sim_id work with this simulator only. Empty: a random one',
-            read_only=True).strip()
-        self.identity = simulator_identity(sim_id)
-        defaults = DifferentialDriveGeometry()
-        radius = declare_parameter(self, 'wheel_radius', defaults.wheel_radius_m,
-                                   'Wheel radius r [m]', value_range=(1e-3, 1.0))
-        separation = declare_parameter(self, 'wheel_separation', defaults.wheel_separation_m,
-                                       'Distance 2l between the wheel contact points [m]',
-                                       value_range=(1e-3, 5.0))
-        max_speed = declare_parameter(self, 'max_wheel_speed', defaults.max_wheel_speed_rad_s,
-                                      'Motor speed limit [rad/s]', value_range=(1e-3, 1000.0))
-        pose = declare_parameter(self, 'initial_pose', [0.0, 0.0, 0.0],
-                                 'Pose [x m, y m, theta rad] in odom at start and after reset')
-        self.step_size_s = declare_parameter(self, 'step_size', DEFAULT_STEP_SIZE_S,
-                                             'Physics step [s of sim time]',
-                                             value_range=(1e-4, 0.05))
-        self.publish_rate_hz = declare_parameter(self, 'publish_rate', 50.0,
-                                                 'odom/joint_states rate [Hz of sim time]',
-                                                 value_range=(0.1, 1000.0))
-        self.real_time_factor = declare_parameter(
-            self, 'real_time_factor', 1.0, 'Sim seconds per wall second; 0 = as fast as possible',
-            value_range=(0.0, 1000.0))
-        self.cmd_timeout_s = declare_parameter(
-            self, 'cmd_timeout', 0.5, 'Zero the wheels after this long without a command '
-            '[s of sim time] from an unsynchronised source (cmd_vel, wheel_cmd); a lockstep '
-            "client's command holds until its next answer; 0 disables",
-            value_range=(0.0, 3600.0))
-        self.autostart = declare_parameter(self, 'autostart', True,
-                                           'Start running at once (else wait paused for start)')
-        self.wait_for_clients = declare_parameter(
-            self, 'wait_for_clients', 0,
-            'With autostart: stay paused at time 0 until this many lockstep clients have '
-            'joined (e.g. 2 for path_plotter and a scenario node); 0 runs at once')
-        if self.wait_for_clients < 0:
-            raise InputError(f'parameter wait_for_clients must be >= 0, got '
-                             f'{self.wait_for_clients}')
-        self.lockstep_timeout_s = declare_parameter(
-            self, 'lockstep_timeout', DEFAULT_LOCKSTEP_TIMEOUT_S,
-            'Wall-clock wait [s] for the answer of a lockstep client before it is dropped',
-            value_range=(0.01, 3600.0))
-        self.cmd_vel_stamped = declare_parameter(
-            self, 'cmd_vel_stamped', False,
-            'Take cmd_vel as geometry_msgs/TwistStamped (as diff_drive_controller in Jazzy; '
-            'teleop_keyboard and teleop_twist_keyboard: stamped:=true) instead of Twist',
-            read_only=True)
-        self.vrep_compat = declare_parameter(
-            self, 'vrep_compat', False,
-            'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
-        self.motor_model = declare_parameter(
-            self, 'motor_model', DEFAULT_MOTOR_MODEL,
-            f'Motor preset, one of {", ".join(MOTOR_MODELS)}: the default of the motor and '
-            'ramp parameters below (see docs/simulator.md)')
-        preset = physical_parameters(self.motor_model)
-        figures = {}
-        for name, field, description, value_range in MOTOR_PARAMETERS:
-            value = declare_parameter(self, name, ramp_parameter(getattr(preset, field)),
-                                      description, value_range=value_range)
-            figures[field] = float(value) if field not in RAMP_FIELDS or value > 0.0 \
-                else math.inf
-        self.geometry = DifferentialDriveGeometry(float(radius), float(separation),
-                                                  float(max_speed))
-        if len(pose) != 3 or not all(math.isfinite(value) for value in pose):
-            raise InputError(f'parameter initial_pose must be three finite numbers '
-                             f'[x, y, theta], got {list(pose)!r}')
-        self.initial_pose = [float(value) for value in pose]
-        steps = round(1.0 / (self.publish_rate_hz * self.step_size_s))
-        if steps < 1 or abs(steps * self.step_size_s * self.publish_rate_hz - 1.0) > 1e-6:
-            raise InputError(
-                f'parameter publish_rate: 1/publish_rate must be a whole number of steps of '
-                f'step_size {self.step_size_s} s, got publish_rate {self.publish_rate_hz} Hz')
-        self.steps_per_publish = int(steps)
-        self.physical_parameters = physical_parameters(self.motor_model, **figures)
 
     def _on_set_parameters(self, parameters):
         for parameter in parameters:
@@ -389,14 +268,15 @@ class SimulatorNode(Node):
         for _ in range(steps):
             self._check_command_timeout()
             physics.step()
-            self._publish_clock()
+            self._samples.publish_clock()
             if physics.step_count % self.steps_per_publish == 0 and self._publish_sample():
                 return
 
     def _publish_sample(self):
         """Publish the state topics; return whether lockstep clients must answer first."""
-        self._publish_state_topics()
-        return self.state == RUNNING and self._lockstep.await_sample(self._odom_msg.header.stamp)
+        self._samples.publish_sample()
+        return self.state == RUNNING and self._lockstep.await_sample(
+            self._samples.odom_msg.header.stamp)
 
     # ------------------------------------------------------------------ lockstep
     def _on_lockstep_command(self, left, right, client):
@@ -414,13 +294,7 @@ class SimulatorNode(Node):
                 self._timer.reset()
 
     def _on_lockstep_resend(self):
-        self._resend_sample()
-
-    def _resend_sample(self):
-        # The whole awaited sample: a recorder keeps joint_states' wheel speeds with the
-        # odom of the same stamp (a repeat replaces, so sending it twice changes nothing).
-        self._odom_pub.publish(self._odom_msg)
-        self._joint_pub.publish(self._joint_msg)
+        self._samples.resend_sample()
 
     def _on_lockstep_roster(self):
         commanding = self._commanding_client
@@ -450,52 +324,6 @@ class SimulatorNode(Node):
                 f'no command for {self.cmd_timeout_s:g} s of sim time: wheels stopped',
                 throttle_duration_sec=WARNING_THROTTLE_S)
 
-    # ------------------------------------------------------------------ publishing
-    def _build_messages(self):
-        """Build the messages once; publishing refills them (message construction is slow)."""
-        self._clock_msg = ClockMsg()
-        self._odom_msg = make_odometry(Time(), self.physics.pose, frame_id=self.frames.odom,
-                                       child_frame_id=self.frames.base)
-        self._joint_msg = JointState()
-        self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
-        self._vrep_pose_msg = Twist()
-        self._vrep_time_msg = Float32()
-
-    def _fill_stamp(self, stamp):
-        nanoseconds = self.physics.step_count * self._step_ns
-        stamp.sec, stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
-
-    def _publish_clock(self):
-        self._fill_stamp(self._clock_msg.clock)
-        self._clock_pub.publish(self._clock_msg)
-
-    def _publish_state_topics(self):
-        physics = self.physics
-        x, y, theta, forward, lateral, yaw_rate = physics.state()
-        # A body coming to rest decays towards 0 without reaching it (1e-109 m/s): at rest.
-        forward, lateral, yaw_rate = (0.0 if abs(v) < ODOM_TWIST_AT_REST else v
-                                      for v in (forward, lateral, yaw_rate))
-        odom = self._odom_msg
-        self._fill_stamp(odom.header.stamp)
-        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
-        odom.pose.pose.orientation.z = math.sin(theta / 2.0)
-        odom.pose.pose.orientation.w = math.cos(theta / 2.0)
-        odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
-        odom.twist.twist.angular.z = yaw_rate
-        self._robot_state.publish(odom, physics.wheel_angles)
-        self._odom_pub.publish(odom)
-        joints = self._joint_msg
-        joints.header.stamp = odom.header.stamp
-        joints.position = list(physics.wheel_angles)
-        joints.velocity = list(physics.wheel_speeds)
-        self._joint_pub.publish(joints)
-        if self._vrep_pose_pub is not None:
-            position = self._vrep_pose_msg
-            position.linear.x, position.linear.y, position.angular.z = x, y, theta
-            self._vrep_pose_pub.publish(position)
-            self._vrep_time_msg.data = float(self.sim_time_s)
-            self._vrep_time_pub.publish(self._vrep_time_msg)
-
     def _set_state(self, state):
         """
         Enter ``state`` and report it on ``p3dx_sim/state``.
@@ -516,8 +344,8 @@ class SimulatorNode(Node):
             self._state_pub.publish(String(data=state))
         if state == RUNNING:
             self._waiting_for_clients = False
-            if self._lockstep.await_sample(self._odom_msg.header.stamp):
-                self._resend_sample()
+            if self._lockstep.await_sample(self._samples.odom_msg.header.stamp):
+                self._samples.resend_sample()
         self._restart_stepping()
 
     # ------------------------------------------------------------------ commands
@@ -615,7 +443,7 @@ class SimulatorNode(Node):
         self.physics.reset()
         self._last_command_time_s = 0.0
         self._commanding_client = None
-        self._publish_clock()
+        self._samples.publish_clock()
         self._publish_sample()
 
     def _refuse_to_run(self, message):

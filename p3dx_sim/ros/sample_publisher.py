@@ -1,0 +1,99 @@
+"""
+What the ``p3dx_sim`` node publishes of the physics: ``/clock`` and the odom sample.
+
+``/clock`` at every physics step; the sample (``odom``, ``joint_states``, ``/tf`` through
+``p3dx_sim.ros.robot_state``, and with ``vrep_compat`` ``/pioneerPosition`` and
+``/simulationTime``) when the node says. Every message is built once and refilled at each
+publish (message construction is slow); stamps are the physics' step count times the step,
+in integer nanoseconds of sim time, so that they are exact.
+"""
+
+import math
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from p3dx_kinematics.ros.messages import make_odometry
+from p3dx_sim.ros.robot_state import RobotStatePublisher
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32
+
+ODOM_TWIST_AT_REST = 1e-9
+"""odom twist components below this [m/s, rad/s] are published as exactly 0."""
+
+
+class SamplePublisher:
+    """
+    The publishers of ``/clock`` and of the odom sample of ``physics`` on ``node``.
+
+    ``odom_msg`` is the last odom sample published (its stamp is the awaited one of
+    lockstep).
+    """
+
+    def __init__(self, node, physics, frames, model, step_size_s, vrep_compat):
+        """Create the publishers and messages (frames: RobotFrames; model: a P3dxModel)."""
+        self._physics = physics
+        self._step_ns = int(round(step_size_s * 1e9))
+        self.clock_pub = node.create_publisher(ClockMsg, '/clock', 10)
+        self.odom_pub = node.create_publisher(Odometry, 'odom', 10)
+        self._joint_pub = node.create_publisher(JointState, 'joint_states', 10)
+        self.robot_state = RobotStatePublisher(node, frames, model)
+        self._vrep_pose_pub = self._vrep_time_pub = None
+        if vrep_compat:
+            self._vrep_pose_pub = node.create_publisher(Twist, '/pioneerPosition', 10)
+            self._vrep_time_pub = node.create_publisher(Float32, '/simulationTime', 10)
+        self._clock_msg = ClockMsg()
+        self.odom_msg = make_odometry(Time(), physics.pose, frame_id=frames.odom,
+                                      child_frame_id=frames.base)
+        self._joint_msg = JointState()
+        self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
+        self._vrep_pose_msg = Twist()
+        self._vrep_time_msg = Float32()
+
+    def _fill_stamp(self, stamp):
+        nanoseconds = self._physics.step_count * self._step_ns
+        stamp.sec, stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
+
+    def publish_clock(self):
+        """Publish ``/clock``: the physics' time now."""
+        self._fill_stamp(self._clock_msg.clock)
+        self.clock_pub.publish(self._clock_msg)
+
+    def publish_sample(self):
+        """Publish the odom sample of the physics' state now (odom, joint_states, /tf...)."""
+        physics = self._physics
+        x, y, theta, forward, lateral, yaw_rate = physics.state()
+        # A body coming to rest decays towards 0 without reaching it (1e-109 m/s): at rest.
+        forward, lateral, yaw_rate = (0.0 if abs(v) < ODOM_TWIST_AT_REST else v
+                                      for v in (forward, lateral, yaw_rate))
+        odom = self.odom_msg
+        self._fill_stamp(odom.header.stamp)
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        odom.pose.pose.orientation.z = math.sin(theta / 2.0)
+        odom.pose.pose.orientation.w = math.cos(theta / 2.0)
+        odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
+        odom.twist.twist.angular.z = yaw_rate
+        self.robot_state.publish(odom, physics.wheel_angles)
+        self.odom_pub.publish(odom)
+        joints = self._joint_msg
+        joints.header.stamp = odom.header.stamp
+        joints.position = list(physics.wheel_angles)
+        joints.velocity = list(physics.wheel_speeds)
+        self._joint_pub.publish(joints)
+        if self._vrep_pose_pub is not None:
+            position = self._vrep_pose_msg
+            position.linear.x, position.linear.y, position.angular.z = x, y, theta
+            self._vrep_pose_pub.publish(position)
+            self._vrep_time_msg.data = float(physics.time_s)
+            self._vrep_time_pub.publish(self._vrep_time_msg)
+
+    def resend_sample(self):
+        """
+        Publish the last sample's odom and joint_states again (for lockstep clients).
+
+        The whole awaited sample: a recorder keeps joint_states' wheel speeds with the odom
+        of the same stamp (a repeat replaces, so sending it twice changes nothing).
+        """
+        self.odom_pub.publish(self.odom_msg)
+        self._joint_pub.publish(self._joint_msg)
