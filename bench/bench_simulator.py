@@ -8,10 +8,21 @@ every step and ``odom``/``joint_states`` at 50 Hz, spun by the events executor (
 ``simulator`` executable uses) and by the single-threaded executor (what in-process tests
 and the demo use), (3) the same node with a ``/clock`` and ``odom`` subscriber in the same
 process. At the default step size unless given, wheels commanded to a constant turn.
+
+Paired against another checkout (the first round's code, commit d832d96, say):
+``.venv/bin/python bench/bench_simulator.py --pairs 3 --against /work/bench-d832d96``
+runs that checkout's ``bench/bench_simulator.py`` and this one alternately (old, new, old,
+new, ...), each in a process of its own with this interpreter, and prints every run, each
+row's means and new/old, with the load average before each run. Interleaving shares the
+machine's load between the two sides; the means are still only as steady as that load.
 """
 
+import argparse
 import os
 from pathlib import Path
+import re
+import statistics
+import subprocess
 import sys
 import time
 
@@ -69,10 +80,65 @@ def bench_node(executor_class, sim_seconds, step_size_s, with_subscriber=False):
         rclpy.shutdown(context=context)
 
 
+ROW = re.compile(r'^(?P<row>[^:]+):\s+(?P<factor>[0-9.]+) x real time')
+
+
+def run_once(script, sim_seconds, step):
+    """Run ``script`` (a bench_simulator.py) in a process; return {row: factor}."""
+    result = subprocess.run([sys.executable, str(script), f'{sim_seconds:g}', f'{step:g}'],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                            check=True)
+    rows = {}
+    for line in result.stdout.splitlines():
+        match = ROW.match(line)
+        if match:
+            rows[match['row'].strip()] = float(match['factor'])
+    return rows
+
+
+def paired(against, pairs, sim_seconds, step):
+    """Run ``against``'s benchmark and this one alternately ``pairs`` times; print a table."""
+    scripts = {'old': Path(against).resolve() / 'bench' / 'bench_simulator.py',
+               'new': Path(__file__).resolve()}
+    if not scripts['old'].is_file():
+        raise SystemExit(f'--against {against}: no bench/bench_simulator.py there')
+    runs = {'old': [], 'new': []}
+    print(f'paired: old = {scripts["old"].parent.parent}, new = '
+          f'{scripts["new"].parent.parent}; {pairs} pair(s), {sim_seconds:g} s of sim time, '
+          f'step {step * 1e3:g} ms, {os.cpu_count()} CPUs')
+    for pair in range(1, pairs + 1):
+        for side in ('old', 'new'):
+            load = ' '.join(f'{value:.2f}' for value in os.getloadavg())
+            runs[side].append(run_once(scripts[side], sim_seconds, step))
+            print(f'pair {pair} {side}: load average {load}: '
+                  + ', '.join(f'{factor:.0f}' for factor in runs[side][-1].values()))
+    rows = [row for row in runs['new'][0] if all(row in run for run in runs['old'])]
+    print(f'\n{"x real time (mean)":44s} {"old":>7s} {"new":>7s} {"new/old":>8s}  runs old | new')
+    for row in rows:
+        old = [run[row] for run in runs['old']]
+        new = [run[row] for run in runs['new']]
+        old_mean, new_mean = statistics.mean(old), statistics.mean(new)
+        print(f'{row:44s} {old_mean:7.0f} {new_mean:7.0f} {new_mean / old_mean:8.2f}  '
+              + ' '.join(f'{value:.0f}' for value in old) + ' | '
+              + ' '.join(f'{value:.0f}' for value in new))
+
+
 def main():
-    """Run the benchmarks and print one line each."""
-    sim_seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
-    step = float(sys.argv[2]) if len(sys.argv) > 2 else DEFAULT_STEP_SIZE_S
+    """Run the benchmarks and print one line each (or the paired table, --against)."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
+    parser.add_argument('sim_seconds', nargs='?', type=float, default=60.0,
+                        help='sim time per node run [s] (default 60)')
+    parser.add_argument('step_size', nargs='?', type=float, default=DEFAULT_STEP_SIZE_S,
+                        help=f'physics step [s] (default {DEFAULT_STEP_SIZE_S:g})')
+    parser.add_argument('--against', metavar='DIR',
+                        help='a checkout to run alternately with this one (paired runs)')
+    parser.add_argument('--pairs', type=int, default=3,
+                        help='number of old/new pairs with --against (default 3)')
+    options = parser.parse_args()
+    if options.against:
+        paired(options.against, options.pairs, options.sim_seconds, options.step_size)
+        return
+    sim_seconds, step = options.sim_seconds, options.step_size
     load = os.getloadavg()
     print(f'step size {step * 1e3:g} ms, {sim_seconds:g} s of sim time, '
           f'{os.cpu_count()} CPUs, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}')
