@@ -37,6 +37,7 @@ import time
 
 from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -159,11 +160,15 @@ class LockstepServer:
         self.roster = LockstepRoster()
         self._waiting_since = None
         self._last_send = None
+        self._check_timer = None
+        # No middleware event handlers (rclpy's default two per reader are waitables that
+        # every executor round looks at): a client's writer of incompatible QoS or type is
+        # warned on its own side.
+        quiet = SubscriptionEventCallbacks(use_default_callbacks=False)
         node.create_subscription(String, MEMBERSHIP_TOPIC, self._on_membership,
-                                 MEMBERSHIP_READER_QOS)
-        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, ANSWER_QOS)
-        node.create_timer(CHECK_PERIOD_S, self._on_check,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+                                 MEMBERSHIP_READER_QOS, event_callbacks=quiet)
+        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, ANSWER_QOS,
+                                 event_callbacks=quiet)
 
     @property
     def blocking(self):
@@ -181,6 +186,12 @@ class LockstepServer:
             self._waiting_since = None
             return False
         self._waiting_since = self._last_send = time.monotonic()
+        if self._check_timer is None:
+            # Made at the first wait: without lockstep clients the simulator's executor has
+            # no timer more to look at in every round (each physics step at
+            # real_time_factor 0).
+            self._check_timer = self._node.create_timer(
+                CHECK_PERIOD_S, self._on_check, clock=Clock(clock_type=ClockType.STEADY_TIME))
         return True
 
     def cancel(self):
