@@ -14,7 +14,12 @@ def wrap_angle(angle_rad):
     pi stays pi and -pi becomes pi, so a heading has exactly one representation.
     """
     if np.ndim(angle_rad) == 0:
-        wrapped = math.remainder(float(angle_rad), TWO_PI)
-        return math.pi if wrapped <= -math.pi else wrapped
+        return wrap_float_angle(float(angle_rad))
     wrapped = np.remainder(np.asarray(angle_rad, dtype=float) + math.pi, TWO_PI) - math.pi
     return np.where(wrapped <= -math.pi, math.pi, wrapped)
+
+
+def wrap_float_angle(angle_rad):
+    """Wrap a float angle [rad] into (-pi, pi] as ``wrap_angle`` does, without numpy (fast)."""
+    wrapped = math.remainder(angle_rad, TWO_PI)
+    return math.pi if wrapped <= -math.pi else wrapped

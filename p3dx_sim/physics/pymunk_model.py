@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.kinematics.angles import wrap_angle
+from p3dx_kinematics.kinematics.angles import wrap_float_angle
 from p3dx_kinematics.kinematics.robot_geometry import (
     DifferentialDriveGeometry, P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M)
 from p3dx_sim.physics.tyre_model import solve_step
@@ -292,7 +292,7 @@ class P3dxPhysics:
         frame_angle = angle - omega * self.step_size_s
         c, s = math.cos(frame_angle), math.sin(frame_angle)
         vx, vy = body.velocity
-        return (x, y, wrap_angle(angle), c * vx + s * vy, -s * vx + c * vy, omega)
+        return (x, y, wrap_float_angle(angle), c * vx + s * vy, -s * vx + c * vy, omega)
 
     @property
     def pose(self):

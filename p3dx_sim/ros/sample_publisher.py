@@ -50,14 +50,20 @@ class SamplePublisher:
         self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
         self._vrep_pose_msg = Twist()
         self._vrep_time_msg = Float32()
-
-    def _fill_stamp(self, stamp):
-        nanoseconds = self._physics.step_count * self._step_ns
-        stamp.sec, stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
+        # The parts refilled at every publish, looked up once (each is a property).
+        self._clock_stamp = self._clock_msg.clock
+        self._odom_stamp = self.odom_msg.header.stamp
+        self._joint_msg.header.stamp = self._odom_stamp  # joint_states: odom's stamp object
+        self._odom_position = self.odom_msg.pose.pose.position
+        self._odom_orientation = self.odom_msg.pose.pose.orientation
+        self._odom_linear = self.odom_msg.twist.twist.linear
+        self._odom_angular = self.odom_msg.twist.twist.angular
 
     def publish_clock(self):
         """Publish ``/clock``: the physics' time now."""
-        self._fill_stamp(self._clock_msg.clock)
+        stamp = self._clock_stamp
+        stamp.sec, stamp.nanosec = divmod(self._physics.step_count * self._step_ns,
+                                          1_000_000_000)
         self.clock_pub.publish(self._clock_msg)
 
     def publish_sample(self):
@@ -65,21 +71,22 @@ class SamplePublisher:
         physics = self._physics
         x, y, theta, forward, lateral, yaw_rate = physics.state()
         # A body coming to rest decays towards 0 without reaching it (1e-109 m/s): at rest.
-        forward, lateral, yaw_rate = (0.0 if abs(v) < ODOM_TWIST_AT_REST else v
-                                      for v in (forward, lateral, yaw_rate))
-        odom = self.odom_msg
-        self._fill_stamp(odom.header.stamp)
-        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
-        odom.pose.pose.orientation.z = math.sin(theta / 2.0)
-        odom.pose.pose.orientation.w = math.cos(theta / 2.0)
-        odom.twist.twist.linear.x, odom.twist.twist.linear.y = forward, lateral
-        odom.twist.twist.angular.z = yaw_rate
-        self.robot_state.publish(odom, physics.wheel_angles)
-        self.odom_pub.publish(odom)
+        forward = 0.0 if abs(forward) < ODOM_TWIST_AT_REST else forward
+        lateral = 0.0 if abs(lateral) < ODOM_TWIST_AT_REST else lateral
+        yaw_rate = 0.0 if abs(yaw_rate) < ODOM_TWIST_AT_REST else yaw_rate
+        stamp = self._odom_stamp
+        stamp.sec, stamp.nanosec = divmod(physics.step_count * self._step_ns, 1_000_000_000)
+        position, orientation = self._odom_position, self._odom_orientation
+        position.x, position.y = x, y
+        orientation.z, orientation.w = math.sin(theta / 2.0), math.cos(theta / 2.0)
+        self._odom_linear.x, self._odom_linear.y = forward, lateral
+        self._odom_angular.z = yaw_rate
+        wheel_angles = physics.wheel_angles
+        self.robot_state.publish(self.odom_msg, wheel_angles)
+        self.odom_pub.publish(self.odom_msg)
         joints = self._joint_msg
-        joints.header.stamp = odom.header.stamp
-        joints.position = list(physics.wheel_angles)
-        joints.velocity = list(physics.wheel_speeds)
+        joints.position = wheel_angles  # stored as array('d'): a copy
+        joints.velocity = physics.wheel_speeds
         self._joint_pub.publish(joints)
         if self._vrep_pose_pub is not None:
             position = self._vrep_pose_msg
