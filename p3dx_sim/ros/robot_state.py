@@ -27,10 +27,10 @@ so it is said at debug level only, until someone asks for TF: the first subscrib
 
 import math
 
-from p3dx_kinematics.ros.messages import reliable_qos
+from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
-from p3dx_sim.ros.latched_publisher import create_latched_publisher
+from p3dx_sim.ros.quiet_publisher import create_quiet_publisher
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String
 
@@ -75,7 +75,8 @@ class RobotStatePublisher:
     def __init__(self, node, frames, model):
         """Latch the URDF of ``model`` (a P3dxModel) and the fixed joints on ``node``."""
         self.frames = frames
-        self._description_pub = create_latched_publisher(node, String, 'robot_description')
+        self._description_pub = create_quiet_publisher(node, String, 'robot_description',
+                                                       LATCHED_QOS)
         self._description_pub.publish(String(data=p3dx_urdf(
             model.geometry, model.parameters, model.base_link)))
         try:
@@ -91,7 +92,7 @@ class RobotStatePublisher:
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
             return
         self.enabled = True
-        self._tf_pub = node.create_publisher(TFMessage, '/tf', TF_QOS)
+        self._tf_pub = create_quiet_publisher(node, TFMessage, '/tf', TF_QOS)
         static = [joint for joint in model.joints if joint.kind == 'fixed']
         # The wheels, in the order of joint_states and of the physics' wheel_angles.
         self._wheels = [next(joint for joint in model.joints if joint.name == name)
@@ -107,7 +108,7 @@ class RobotStatePublisher:
             return message
 
         # Stamped at sim time 0, when the simulator starts: a fixed joint holds at any time.
-        static_pub = create_latched_publisher(node, TFMessage, '/tf_static')
+        static_pub = create_quiet_publisher(node, TFMessage, '/tf_static', LATCHED_QOS)
         static_pub.publish(TFMessage(transforms=[
             transform(joint.parent, joint.child, joint.xyz) for joint in static]))
         self._tf_msg = TFMessage(transforms=[transform(frames.odom_frame, frames.base_frame)] + [

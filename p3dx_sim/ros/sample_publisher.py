@@ -14,6 +14,7 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.ros.messages import make_odometry
+from p3dx_sim.ros.quiet_publisher import create_quiet_publisher
 from p3dx_sim.ros.robot_state import RobotStatePublisher
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -35,14 +36,14 @@ class SamplePublisher:
         """Create the publishers and messages (frames: RobotFrames; model: a P3dxModel)."""
         self._physics = physics
         self._step_ns = int(round(step_size_s * 1e9))
-        self.clock_pub = node.create_publisher(ClockMsg, '/clock', 10)
-        self.odom_pub = node.create_publisher(Odometry, 'odom', 10)
-        self._joint_pub = node.create_publisher(JointState, 'joint_states', 10)
+        self.clock_pub = create_quiet_publisher(node, ClockMsg, '/clock', 10)
+        self.odom_pub = create_quiet_publisher(node, Odometry, 'odom', 10)
+        self._joint_pub = create_quiet_publisher(node, JointState, 'joint_states', 10)
         self.robot_state = RobotStatePublisher(node, frames, model)
         self._vrep_pose_pub = self._vrep_time_pub = None
         if vrep_compat:
-            self._vrep_pose_pub = node.create_publisher(Twist, '/pioneerPosition', 10)
-            self._vrep_time_pub = node.create_publisher(Float32, '/simulationTime', 10)
+            self._vrep_pose_pub = create_quiet_publisher(node, Twist, '/pioneerPosition', 10)
+            self._vrep_time_pub = create_quiet_publisher(node, Float32, '/simulationTime', 10)
         self._clock_msg = ClockMsg()
         self.odom_msg = make_odometry(Time(), physics.pose, frame_id=frames.odom,
                                       child_frame_id=frames.base)

@@ -49,7 +49,7 @@ from p3dx_kinematics.ros.process import run_node
 from p3dx_sim.physics.pymunk_model import P3dxPhysics
 from p3dx_sim.physics.robot_description import p3dx_model
 from p3dx_sim.ros.clock_guard import ClockGuard
-from p3dx_sim.ros.latched_publisher import create_latched_publisher
+from p3dx_sim.ros.quiet_publisher import create_quiet_publisher
 from p3dx_sim.ros.robot_state import declare_frame_parameters
 from p3dx_sim.ros.sample_publisher import SamplePublisher
 from p3dx_sim.ros.simulator_parameters import declare_simulator_parameters, LIVE_PARAMETERS
@@ -102,8 +102,8 @@ class SimulatorNode(Node):
         # The lockstep client whose command is in force (None: an unsynchronised one is).
         self._commanding_client = None
 
-        self._state_pub = create_latched_publisher(self, String, 'p3dx_sim/state')
-        self._config_pub = create_latched_publisher(self, String, 'p3dx_sim/config')
+        self._state_pub = create_quiet_publisher(self, String, 'p3dx_sim/state', STATE_QOS)
+        self._config_pub = create_quiet_publisher(self, String, 'p3dx_sim/config', STATE_QOS)
         self._config_pub.publish(String(data=json.dumps(self.config())))
         self._samples = SamplePublisher(
             self, self.physics, self.frames,
