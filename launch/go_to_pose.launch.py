@@ -4,56 +4,32 @@ Assignment point 4: the simulator (start:=, default 0,0,-pi), go_to_pose and pat
 ros2 launch p3dx_kinematics go_to_pose.launch.py x:=40 y:=40 theta:=pi/2 start:=0,0,-pi
 ros2 launch p3dx_kinematics go_to_pose.launch.py k_rho:=3 k_alpha:=8 k_beta:=-1.5
 (go_to_pose refuses gains that are not stable, naming the condition, and the launch ends).
+The arguments, nodes and endings all three launch files share: ros.launch_support.
 """
 
 import math
-import os
 
-from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BETA, \
     DEFAULT_K_RHO
-from p3dx_kinematics.ros.launch_support import bag_argument, end_launch_with, \
-    end_launch_with_simulator, new_sim_id, PLOTTER_SIGTERM_TIMEOUT, process_environment, \
-    rviz_actions, start_pose_argument, start_pose_parameter, video_argument
-
-
-def _argument(name, value_type):
-    """Return launch argument ``name`` as a parameter value of ``value_type``."""
-    return ParameterValue(LaunchConfiguration(name), value_type=value_type)
-
-
-def _display_configured():
-    """Return whether a display is set: the default of ``show``."""
-    return bool(os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY'))
+from p3dx_kinematics.ros.launch_support import launch_parameter, new_sim_id, scenario_launch
 
 
 def generate_launch_description():
     sim_id = new_sim_id()  # the simulator of this launch, which its clients work with
     # The goal goes in as go_to_pose's three positional numbers: a launch list of
     # substitutions would be joined into one string, not a list of doubles.
-    scenario_node = Node(
+    go_to_pose = Node(
         package='p3dx_kinematics', executable='go_to_pose', output='screen',
         arguments=[LaunchConfiguration('x'), LaunchConfiguration('y'),
                    LaunchConfiguration('theta')],
-        parameters=[{'use_sim_time': True, 'sim_id': sim_id, 'k_rho': _argument('k_rho', float),
-                     'k_alpha': _argument('k_alpha', float),
-                     'k_beta': _argument('k_beta', float)}])
-    simulator = Node(
-        package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
-        parameters=[{
-            'initial_pose': start_pose_parameter(),
-            'real_time_factor': _argument('real_time_factor', float),
-            'motor_model': _argument('motor_model', str),
-            # path_plotter and the scenario node: the run starts when both are there.
-            'sim_id': sim_id,
-            'wait_for_clients': 2,
-        }])
-    return LaunchDescription([
-        process_environment(),
+        parameters=[{'use_sim_time': True, 'sim_id': sim_id,
+                     'k_rho': launch_parameter('k_rho', float),
+                     'k_alpha': launch_parameter('k_alpha', float),
+                     'k_beta': launch_parameter('k_beta', float)}])
+    goal_and_gains = [
         DeclareLaunchArgument('x', default_value='40.0', description='goal x [m]'),
         DeclareLaunchArgument('y', default_value='40.0', description='goal y [m]'),
         DeclareLaunchArgument('theta', default_value=repr(math.pi / 2),
@@ -68,42 +44,6 @@ def generate_launch_description():
             'k_beta', default_value=repr(DEFAULT_K_BETA),
             description='go_to_pose gain of omega = k_alpha alpha + k_beta beta [1/s]; < 0 '
                         '(Siegwart sign)'),
-        start_pose_argument('0,0,-pi'),
-        DeclareLaunchArgument(
-            'real_time_factor', default_value='1.0',
-            description='simulation speed: 1.0 real time, 0 as fast as possible'),
-        DeclareLaunchArgument(
-            'motor_model', default_value='vrep',
-            description='simulator motor preset: vrep (wheels follow commands at once, as '
-                        'in V-REP), p3dx (the acceleration ramps of the real robot) or custom'),
-        DeclareLaunchArgument(
-            'results_dir', default_value='',
-            description='where the PNG/CSV/JSON results go (empty: the default results/); '
-                        'each run gets its folder <results_dir>/<scenario>/<time>[_<run_name>]'),
-        DeclareLaunchArgument(
-            'run_name', default_value='',
-            description='suffix of the run folder (letters, digits, ".", "_", "-")'),
-        video_argument(),
-        bag_argument(),
-        DeclareLaunchArgument(
-            'show', default_value='true' if _display_configured() else 'false',
-            description='open the live plot window'),
-        simulator,
-        scenario_node,
-        Node(
-            package='p3dx_kinematics', executable='path_plotter', output='screen',
-            parameters=[{
-                'use_sim_time': True,
-                'sim_id': sim_id,
-                'scenario': 'go_to_pose',
-                'results_dir': _argument('results_dir', str),
-                'run_name': _argument('run_name', str),
-                'show': _argument('show', bool),
-                'video': _argument('video', bool),
-                'bag': _argument('bag', bool),
-            }],
-            sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT),
-        *rviz_actions(),
-        *end_launch_with(scenario_node),
-        end_launch_with_simulator(simulator),
-    ])
+    ]
+    return scenario_launch('go_to_pose', go_to_pose, sim_id=sim_id, start_default='0,0,-pi',
+                           arguments=goal_and_gains)

@@ -1,9 +1,10 @@
 """
 The launch files, checked without the launch package (not installable from PyPI).
 
-Each file is parsed, not run: every Node it starts must be an executable that setup.py
-declares, every parameter it sets must be declared by that node, every node but the
-simulator must run on simulation time, and the arguments the README documents exist.
+Each file is parsed, not run, with the functions of ros/launch_support it reaches (the part
+the three share): every Node it starts must be an executable that setup.py declares, every
+parameter it sets must be declared by that node, every node but the simulator must run on
+simulation time, and the arguments docs/running.md documents exist.
 """
 
 import ast
@@ -28,13 +29,40 @@ def console_scripts():
     return dict(re.findall(r"'(\w+) = ([\w.]+:\w+)'", text))
 
 
+def calls(tree, name):
+    """Return the calls of ``name`` (a plain name, as the launch files write them) in ``tree``."""
+    return [call for call in ast.walk(tree)
+            if isinstance(call, ast.Call) and getattr(call.func, 'id', None) == name]
+
+
+def support_functions():
+    """Return {name: FunctionDef} of launch_support's module-level functions."""
+    return {function.name: function for function in ast.parse(LAUNCH_SUPPORT.read_text()).body
+            if isinstance(function, ast.FunctionDef)}
+
+
+def launch_trees(path):
+    """Return the launch file's tree and those of the launch_support functions it reaches."""
+    functions = support_functions()
+    trees, names, todo = [ast.parse(path.read_text())], set(), [0]
+    while todo:
+        tree = trees[todo.pop()]
+        for call in ast.walk(tree):
+            name = getattr(getattr(call, 'func', None), 'id', None)
+            if isinstance(call, ast.Call) and name in functions and name not in names:
+                names.add(name)
+                trees.append(functions[name])
+                todo.append(len(trees) - 1)
+    return trees
+
+
 def launched_nodes(path):
-    """Return [(executable, parameter names, keyword names)] of every Node(...) call."""
+    """Return [(executable, parameter names, keyword names)] of the package's nodes started."""
     nodes = []
-    for call in ast.walk(ast.parse(path.read_text())):
-        if not (isinstance(call, ast.Call) and getattr(call.func, 'id', None) == 'Node'):
-            continue
+    for call in (call for tree in launch_trees(path) for call in calls(tree, 'Node')):
         keywords = {k.arg: k.value for k in call.keywords}
+        if keywords['package'].value != 'p3dx_kinematics':
+            continue
         parameters = set()
         for entry in getattr(keywords.get('parameters'), 'elts', []):
             parameters |= {key.value for key in entry.keys}
@@ -43,24 +71,9 @@ def launched_nodes(path):
 
 
 def declared_arguments(path):
-    """Return the names of the DeclareLaunchArgument calls."""
-    return {call.args[0].value for call in ast.walk(ast.parse(path.read_text()))
-            if isinstance(call, ast.Call) and getattr(call.func, 'id', None) ==
-            'DeclareLaunchArgument'}
-
-
-def all_declared_arguments(path):
-    """Return the arguments ``path`` declares, also through launch_support's helpers."""
-    helpers = {}
-    for function in ast.parse(LAUNCH_SUPPORT.read_text()).body:
-        if isinstance(function, ast.FunctionDef):
-            helpers[function.name] = {
-                call.args[0].value for call in ast.walk(function)
-                if isinstance(call, ast.Call)
-                and getattr(call.func, 'id', None) == 'DeclareLaunchArgument'}
-    used = {call.func.id for call in ast.walk(ast.parse(path.read_text()))
-            if isinstance(call, ast.Call) and getattr(call.func, 'id', None) in helpers}
-    return declared_arguments(path).union(*(helpers[name] for name in used))
+    """Return the arguments ``path`` declares, also through launch_support's functions."""
+    return {call.args[0].value for tree in launch_trees(path)
+            for call in calls(tree, 'DeclareLaunchArgument')}
 
 
 def documented_arguments():
@@ -99,10 +112,21 @@ def test_launch_file_declares_the_common_arguments(path):
 
 
 @pytest.mark.parametrize('path', LAUNCH_FILES, ids=lambda p: p.name)
+def test_launch_file_holds_its_scenario_and_takes_the_rest_from_launch_support(path):
+    tree = ast.parse(path.read_text())
+    own = {keyword.value.value for call in calls(tree, 'Node') for keyword in call.keywords
+           if keyword.arg == 'executable'}
+    assert len(calls(tree, 'scenario_launch')) == 1
+    assert own and not own & {'simulator', 'path_plotter'}
+    assert {'simulator', 'path_plotter'} < {executable for executable, _, _ in
+                                            launched_nodes(path)}
+
+
+@pytest.mark.parametrize('path', LAUNCH_FILES, ids=lambda p: p.name)
 def test_docs_running_lists_every_argument_the_launch_file_declares(path):
     documented = documented_arguments()
     assert documented.get('all three', set()) | documented.get(path.name, set()) == \
-        all_declared_arguments(path)
+        declared_arguments(path)
 
 
 @pytest.mark.parametrize('path', LAUNCH_FILES, ids=lambda p: p.name)

@@ -20,9 +20,15 @@ XCB_LIBRARIES_HINT = (
     'libxkbcommon-x11-0')
 
 
-def display_available():
-    """Return whether a graphical display is configured (DISPLAY or WAYLAND_DISPLAY)."""
-    return bool(os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY'))
+def display_available(environ=None):
+    """
+    Return whether a graphical display is configured (DISPLAY or WAYLAND_DISPLAY).
+
+    ``environ`` is the environment to look in, ``os.environ`` by default. Launch files ask
+    this for their ``show`` default, so this module imports no Qt.
+    """
+    environ = os.environ if environ is None else environ
+    return bool(environ.get('DISPLAY') or environ.get('WAYLAND_DISPLAY'))
 
 
 @functools.lru_cache(maxsize=None)

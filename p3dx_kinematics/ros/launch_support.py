@@ -1,7 +1,10 @@
 """
 What the package's launch files share (imported by ``launch/*.launch.py`` only).
 
-The product needs no ``launch`` package: only a launch file imports this module.
+A launch file holds its scenario alone: its node, its own arguments and their defaults.
+``scenario_launch`` adds the rest, the same for the three: the common arguments, the
+simulator, path_plotter, rviz2 on request, and the handlers that end the launch. The product
+needs no ``launch`` package: only a launch file imports this module.
 """
 
 import os
@@ -10,6 +13,7 @@ import shutil
 from typing import List
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
+from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, LogInfo, OpaqueFunction, \
     RegisterEventHandler, SetEnvironmentVariable
 from launch.event_handlers import OnProcessExit, OnProcessIO
@@ -19,8 +23,92 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.gui.qt_display import display_available
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LAUNCH_PID_VARIABLE
+
+
+REAL_TIME_FACTOR_DESCRIPTION = 'simulation speed: 1.0 real time, 0 as fast as possible'
+"""What ``real_time_factor`` means, where the scenario does not say more."""
+
+
+def scenario_launch(scenario, scenario_node, *, sim_id, start_default, arguments=(),
+                    checks=(), other_nodes=(), scenario_in_lockstep=True,
+                    real_time_factor_description=REAL_TIME_FACTOR_DESCRIPTION):
+    """
+    Return the LaunchDescription of one scenario: its part and the part all three share.
+
+    ``scenario`` is path_plotter's ``scenario`` (the run folder's name), ``scenario_node``
+    the node whose end ends the launch, ``sim_id`` the one ``new_sim_id`` gave it (the
+    simulator and path_plotter get it too), ``start_default`` the default text of ``start``
+    (e.g. ``'0,0,-pi'``). ``arguments`` are the scenario's own launch arguments, declared
+    first; ``checks`` run before any node starts (they may refuse the launch);
+    ``other_nodes`` start after path_plotter. The simulator holds time 0 until
+    path_plotter has joined its lockstep, and the scenario node too where
+    ``scenario_in_lockstep`` (a node that drives by the samples; not a keyboard).
+    """
+    simulator = Node(
+        package='p3dx_kinematics', executable='simulator', name='p3dx_sim', output='screen',
+        parameters=[{
+            'initial_pose': start_pose_parameter(),
+            'real_time_factor': launch_parameter('real_time_factor', float),
+            'motor_model': launch_parameter('motor_model', str),
+            'sim_id': sim_id,
+            'wait_for_clients': 2 if scenario_in_lockstep else 1,
+        }])
+    path_plotter = Node(
+        package='p3dx_kinematics', executable='path_plotter', output='screen',
+        parameters=[{
+            'use_sim_time': True,
+            'sim_id': sim_id,
+            'scenario': scenario,
+            'results_dir': launch_parameter('results_dir', str),
+            'run_name': launch_parameter('run_name', str),
+            'show': launch_parameter('show', bool),
+            'video': launch_parameter('video', bool),
+            'bag': launch_parameter('bag', bool),
+        }],
+        sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT)
+    return LaunchDescription([
+        process_environment(),
+        *arguments,
+        start_pose_argument(start_default),
+        DeclareLaunchArgument('real_time_factor', default_value='1.0',
+                              description=real_time_factor_description),
+        DeclareLaunchArgument(
+            'motor_model', default_value='vrep',
+            description='simulator motor preset: vrep (wheels follow commands at once, as '
+                        'in V-REP), p3dx (the acceleration ramps of the real robot) or custom'),
+        DeclareLaunchArgument(
+            'results_dir', default_value='',
+            description='where the PNG/CSV/JSON results go (empty: the default results/); '
+                        'each run gets its folder <results_dir>/<scenario>/<time>[_<run_name>]'),
+        DeclareLaunchArgument(
+            'run_name', default_value='',
+            description='suffix of the run folder (letters, digits, ".", "_", "-")'),
+        video_argument(),
+        bag_argument(),
+        DeclareLaunchArgument('show', default_value='true' if display_available() else 'false',
+                              description='open the live plot window'),
+        *checks,
+        simulator,
+        scenario_node,
+        path_plotter,
+        *other_nodes,
+        *rviz_actions(),
+        *end_launch_with(scenario_node),
+        end_launch_with_simulator(simulator),
+    ])
+
+
+def launch_parameter(name, value_type):
+    """
+    Return launch argument ``name`` as a node parameter value of ``value_type``.
+
+    The type is explicit: launch_ros would read a bare value as YAML, so that
+    ``results_dir:=''`` became None and ``profile:=123`` an integer.
+    """
+    return ParameterValue(LaunchConfiguration(name), value_type=value_type)
 
 
 def process_environment():
@@ -118,7 +206,7 @@ def teleop_terminal_problem(prefix, environ=None):
         hint = ' (on Ubuntu: sudo apt install xterm)' if program == 'xterm' else ''
         return (f"prefix:='{prefix}': {words[0]} is not installed{hint}, so teleop_keyboard "
                 f'would have no terminal{instead}')
-    if program in X_TERMINALS and not (environ.get('DISPLAY') or environ.get('WAYLAND_DISPLAY')):
+    if program in X_TERMINALS and not display_available(environ):
         return (f"prefix:='{prefix}': {program} opens a window, and there is no display "
                 f'(DISPLAY and WAYLAND_DISPLAY are not set){instead}')
     return None
