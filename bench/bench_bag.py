@@ -7,7 +7,10 @@ Run from the repository root::
 
 Runs ``p3dx_demo profile go_to_pose real_time_factor:=0 show:=false`` with the bag (the
 default) and with ``bag:=false``, in pairs, alternating which goes first, each in a fresh
-process in its own network namespace (so no other DDS traffic meets it) and results folder.
+process in its own network namespace (so no other DDS traffic meets it) and results folder,
+after one run that is not counted: the first run after a while reads the libraries from
+disk (after an edit, it also writes Python's bytecode caches), a cost
+that would otherwise fall on the first pair's first run, always one with the bag.
 Prints each pair's wall times and CPU times (user + system, of the demo's processes), the
 median of the pairs' wall-time overheads ``(with - without) / without`` (target <= 15 %)
 and of their CPU-time overheads (the steadier figure on a loaded machine), the machine's
@@ -67,6 +70,7 @@ def main():
           '| CPU overhead |')
     print('|---|---|---|---|---|')
     with tempfile.TemporaryDirectory() as scratch:
+        run_demo('true', Path(scratch) / 'warm-up')
         for pair in range(options.pairs):
             times = {}
             for bag in (('true', 'false') if pair % 2 == 0 else ('false', 'true')):
