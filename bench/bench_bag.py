@@ -9,8 +9,8 @@ Runs ``p3dx_demo profile go_to_pose real_time_factor:=0 show:=false`` with the b
 default) and with ``bag:=false``, in pairs, alternating which goes first, each in a fresh
 process in its own network namespace (so no other DDS traffic meets it) and results folder,
 after one run that is not counted: the first run after a while reads the libraries from
-disk (after an edit, it also writes Python's bytecode caches), a cost
-that would otherwise fall on the first pair's first run, always one with the bag.
+disk (after an edit, it also writes Python's bytecode caches), a cost that would otherwise
+fall on the first pair's first run, always one with the bag.
 Prints each pair's wall times and CPU times (user + system, of the demo's processes), the
 median of the pairs' wall-time overheads ``(with - without) / without`` (target <= 15 %)
 and of their CPU-time overheads (the steadier figure on a loaded machine), the machine's

@@ -100,6 +100,7 @@ class BagRecorder:
         self._sim_time = bool(node.get_parameter('use_sim_time').value)
         self._clock_ns = 0
         self._topics = {}
+        self._sample_topics = {}
         self._open_run = None
         self._announced = set()
         self._closed_runs = set()
@@ -147,6 +148,9 @@ class BagRecorder:
         entry.subscription = self._node.create_subscription(msg_type, topic, on_message, qos,
                                                             raw=True)
         self._topics[entry.name] = entry
+        if run_sample:
+            # write_sample's topic as the caller names it: no name resolution per sample.
+            self._sample_topics[topic] = entry
         return entry.subscription
 
     def record(self, msg_type, topic, qos, latched=False):
@@ -195,14 +199,15 @@ class BagRecorder:
 
     def write_sample(self, topic, data, run_index, run_samples):
         """
-        Record the CDR bytes ``data`` of an odom message of ``topic``, sample N of a run.
+        Record the CDR bytes ``data`` of a message of ``topic`` (as given to ``subscribe``).
 
+        The message is sample N of a run (odom, subscribed with ``run_sample``):
         ``run_index`` is the run that holds the sample, ``run_samples`` is N: the run's bag
         opens at its second sample; a message of another run than the open bag's closes
         that bag first. Does nothing when ``data`` is None (not recording).
         """
         if data is not None:
-            self._receive(self._topics[self.topic_name(topic)], data, (run_index, run_samples))
+            self._receive(self._sample_topics[topic], data, (run_index, run_samples))
 
     def _receive(self, topic, data, run=None):
         """Route the CDR bytes ``data`` of a message of ``topic`` to the open bag, or hold it."""
