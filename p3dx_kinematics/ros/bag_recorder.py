@@ -191,10 +191,6 @@ class BagRecorder:
         """Return the sim time [ns] of the last ``/clock`` recorded (0 before the first)."""
         return self._clock_ns
 
-    def topic_name(self, topic):
-        """Return the resolved name of ``topic`` (relative names take the node's namespace)."""
-        return self._node.resolve_topic_name(topic)
-
     # ---- messages -----------------------------------------------------------------------
 
     def write_sample(self, topic, data, run_index, run_samples):
