@@ -9,9 +9,10 @@ import time
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
-from p3dx_kinematics.nodes.speed_gui import (
-    NO_DISPLAY_MESSAGE, RosSpinThread, SpeedGuiController, SpeedGuiNode)
+from p3dx_kinematics.nodes.speed_gui import NO_DISPLAY_MESSAGE, SpeedGuiController, \
+    SpeedGuiNode
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode
+from p3dx_kinematics.ros.spin_thread import SpinThread
 from p3dx_kinematics.teleop.commands import Motion, top_speed_m_s
 from p3dx_kinematics.teleop.keys import QueueKeySource
 from PyQt5.QtCore import Qt
@@ -76,7 +77,7 @@ def gui(ros_context, qt_app):
     rig.executor.add_node(rig.node)
     rig.window = SpeedWindow(TOP_SPEED_M_S, rig.node.target_name)
     rig.controller = SpeedGuiController(rig.node, rig.window)
-    rig.spinner = RosSpinThread(rig.executor).start()
+    rig.spinner = SpinThread(rig.executor).start()
     rig.others = []
 
     def add(node):

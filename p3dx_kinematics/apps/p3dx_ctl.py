@@ -25,10 +25,10 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
 from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
@@ -69,7 +69,7 @@ def parse_command_line(argv):
     return options
 
 
-class ControlNode(Node):
+class ControlNode(ProcessNode):
     """Do one p3dx_ctl command; ``finished`` completes with ``exit_code`` set."""
 
     def __init__(self, options, **kwargs):

@@ -23,6 +23,11 @@ every change. The goal and the ideal twin are drawn on ``goal_markers`` (rviz2).
 
 Usage: ``go_to_pose [x y theta] [--ros-args -p k_rho:=1.0 ...]``; three positional numbers
 override the ``goal`` parameter.
+
+Over 500 lines, for a reason: about 80 of them declare its 20 parameters, each with its
+description and range, and the node's own part is what remains: the control instants,
+the goal changes and the final metrics (the law, the twin, the markers and the end of the
+run are in modules of their own).
 """
 
 import math
@@ -45,23 +50,16 @@ from p3dx_kinematics.kinematics.robot_geometry import (
     P3DX_WHEEL_SEPARATION_M)
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
-from p3dx_kinematics.ros.final_record import FinalRecord
-from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
-from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
-from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
+from p3dx_kinematics.ros.scenario_node import ScenarioNode
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import String
-from std_srvs.srv import Trigger
 
 DEFAULT_GOAL = [40.0, 40.0, math.pi / 2.0]
 SCENARIO = 'go_to_pose'
@@ -70,9 +68,6 @@ IDEAL_MODEL_LABELS = {
     'twin': 'ideal twin: the same controller on the exact model',
     'replay': 'open-loop replay of the commands, ideal kinematics',
 }
-# Wall-clock seconds to wait for the p3dx_sim/stop answer before finishing anyway.
-STOP_SERVICE_WAIT_S = 5.0
-
 GOAL_QOS = reliable_qos(5)
 
 
@@ -93,7 +88,7 @@ def positional_goal(argv):
     return parse_goal(positional, source='the goal on the command line')
 
 
-class GoToPoseNode(Node):
+class GoToPoseNode(ScenarioNode):
     """
     Polar-coordinate go-to-pose controller on sim time (node ``go_to_pose``).
 
@@ -104,8 +99,6 @@ class GoToPoseNode(Node):
     def __init__(self, goal_override=None, **kwargs):
         """Declare and check the parameters, create the topics; raise InputError if bad."""
         super().__init__('go_to_pose', **kwargs)
-        self.finished = Future()
-        self.exit_code = EXIT_OK
         self._declare_parameters(goal_override)
         kinematics = DifferentialDriveKinematics(DifferentialDriveGeometry(
             wheel_radius_m=self._wheel_radius, wheel_separation_m=self._wheel_separation,
@@ -119,12 +112,7 @@ class GoToPoseNode(Node):
         self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
         self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
-        # The process ends once path_plotter holds the final scenario_info (run_node).
-        self.final_record = FinalRecord(self)
-        self._info = ScenarioInfoPublisher(self, SCENARIO,
-                                           exact_label=IDEAL_MODEL_LABELS[self._ideal_model],
-                                           record=self.final_record.record_id)
-        self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
+        self.start_scenario(SCENARIO, exact_label=IDEAL_MODEL_LABELS[self._ideal_model])
         self._odom_sub = self.create_subscription(
             Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
@@ -133,11 +121,9 @@ class GoToPoseNode(Node):
             # would not match it. The node's own latched goal_pose comes back as no change.
             self.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, GOAL_QOS)
         self._markers = GoalMarkers(self)
-        # The simulator of this launch only (ros.sim_identity), when it says which.
-        self.sim_identity = SimulatorIdentity(self)
         refuse_parameter_changes(
             self, 'go_to_pose reads its parameters once, at start: restart it to change them')
-        self.lockstep = LockstepClient(self, enabled=self._lockstep, identity=self.sim_identity)
+        self.join_lockstep(self._lockstep)
 
         self.history = None
         self.twin = None
@@ -147,7 +133,6 @@ class GoToPoseNode(Node):
         self.result = None
         self._last_stamp_s = None
         self._next_control_s = None
-        self._stop_timer = None
         self._last_wheels = (0.0, 0.0)
         self._odom_frame = 'odom'
         self._pending_goal = None
@@ -303,8 +288,9 @@ class GoToPoseNode(Node):
         # to the run it is about.
         # The final word names the last ideal_odom sample: the recorder acknowledges it
         # once that is in (ros.final_record).
-        self._info.publish(self._title(), metrics, final=final, t_s=self._last_stamp_s,
-                           end_s=self._last_stamp_s if final else None)
+        self.scenario_info.publish(self._title(), metrics, final=final,
+                                   t_s=self._last_stamp_s,
+                                   end_s=self._last_stamp_s if final else None)
 
     def _publish_goal_pose(self):
         msg = PoseStamped()
@@ -430,7 +416,7 @@ class GoToPoseNode(Node):
         self.get_logger().error(
             f'{reason} after {stamp_s - self.start_time_s:.2f} s of sim time; robot stopped')
         self._publish_scenario_info(self.result, final=True)
-        self._complete()
+        self.finish()
 
     def _start(self, stamp_s, pose):
         self.start_time_s = stamp_s
@@ -460,10 +446,10 @@ class GoToPoseNode(Node):
         self.last_command = command
         elapsed = stamp_s - self.start_time_s
         if command.done:
-            self._finish(stamp, stamp_s, pose, reached=True)
+            self._end_run(stamp, stamp_s, pose, reached=True)
             return
         if elapsed >= self._timeout:
-            self._finish(stamp, stamp_s, pose, reached=False)
+            self._end_run(stamp, stamp_s, pose, reached=False)
             return
         self.history.set_twist(stamp_s, command.linear_m_s, command.angular_rad_s)
         self._command(stamp, command.linear_m_s, command.angular_rad_s)
@@ -479,9 +465,9 @@ class GoToPoseNode(Node):
                 label = 'approach, driving ' + ('backwards' if command.reverse else 'forwards')
             else:
                 label = 'at the goal position: turn in place to the goal heading'
-            self._info.add_event(stamp_s, label)
+            self.scenario_info.add_event(stamp_s, label)
 
-    def _finish(self, stamp, stamp_s, pose, reached):
+    def _end_run(self, stamp, stamp_s, pose, reached):
         """
         Zero the command at ``stamp``, publish the final figures, stop the simulation.
 
@@ -523,31 +509,16 @@ class GoToPoseNode(Node):
         self._publish_scenario_info(self.result, final=True)
         if not self._stop_sim_when_done:
             self._command(stamp, 0.0, 0.0)
-            self._complete()
-        elif not self._stop_client.service_is_ready():
-            self.get_logger().warning('p3dx_sim/stop is not available; not stopping the sim')
-            self._command(stamp, 0.0, 0.0)
-            self._complete()
-        else:
-            if not self.lockstep.enabled:
-                self._publish_twist(0.0, 0.0)
-            self._stop_client.call_async(Trigger.Request()).add_done_callback(
-                lambda _future: self._complete())
-            # The sim clock stops with the sim: wait on the wall clock for a lost answer.
-            self._stop_timer = self.create_timer(
-                STOP_SERVICE_WAIT_S, self._stop_answer_missing,
-                clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self.finish()
+            return
+        if not self.lockstep.enabled:
+            self._publish_twist(0.0, 0.0)
+        self.stop_simulation(lambda stopped: self._end_after_stop(stamp, stopped))
 
-    def _stop_answer_missing(self):
-        self.get_logger().warning('p3dx_sim/stop did not answer; finishing anyway')
-        self._complete()
-
-    def _complete(self):
-        self.lockstep.leave()
-        if self._stop_timer is not None:
-            self._stop_timer.cancel()
-        if not self.finished.done():
-            self.finished.set_result(self.exit_code)
+    def _end_after_stop(self, stamp, stopped):
+        if not stopped:
+            self._command(stamp, 0.0, 0.0)  # the simulation goes on: with the robot still
+        self.finish()
 
     def interrupt(self, signal_name):
         """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""

@@ -54,6 +54,7 @@ from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
     LockstepClient, WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
     reliable_qos, stamp_to_seconds
+from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import run_node, spin_in_slices, with_sim_time_default
 from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
@@ -61,13 +62,13 @@ from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
 from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, abortable
 from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
+from p3dx_kinematics.ros.spin_thread import SpinThread
 from p3dx_kinematics.runs.folders import RunFolders
 from p3dx_kinematics.runs.recording import RunRecording, sample_gap
 from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
     run_spoken_of
 from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
@@ -103,7 +104,7 @@ class SavedRun:
     metrics: dict = field(default_factory=dict)
 
 
-class PathPlotterNode(Node):
+class PathPlotterNode(ProcessNode):
     """
     Record the simulated and exact paths of a run, plot them, save the results.
 
@@ -626,16 +627,8 @@ class PathPlotterNode(Node):
         if not self.show:
             spin_in_slices(executor, should_stop)
             return
-        window_closed = threading.Event()
-        spinner = threading.Thread(
-            target=spin_in_slices, name='rclpy_spin', daemon=True,
-            args=(executor, lambda: should_stop() or window_closed.is_set()))
-        spinner.start()
-        try:
-            run_live_window(self, lambda: should_stop() or not spinner.is_alive())
-        finally:
-            window_closed.set()
-            spinner.join()
+        with SpinThread(executor) as spinner:
+            run_live_window(self, lambda: should_stop() or not spinner.running)
 
     def interrupt(self, signal_name):
         """

@@ -34,28 +34,18 @@ from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
-from p3dx_kinematics.ros.final_record import FinalRecord
-from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
     pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
-from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
-from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
+from p3dx_kinematics.ros.scenario_node import ScenarioNode
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray, String
-from std_srvs.srv import Trigger
 
 NODE_NAME = 'profile_follower'
 SCENARIO = 'profile'
-# If p3dx_sim/stop does not answer within this wall-clock time, finish anyway: the service
-# call is bookkeeping, not control, so it may not keep the process alive forever.
-STOP_RESPONSE_TIMEOUT_S = 5.0
 # Simulation time has a resolution of 1 ns; a switch time less than that ahead of the clock
 # (a rounding artefact of t0 + d_0 + ... in floating point) is due now, not one tick later.
 CLOCK_RESOLUTION_S = 1e-9
@@ -71,7 +61,7 @@ PROFILE_TABLE_LIMIT = 1000
 """Longest profile [segments] whose table the final metrics hold (``profile_segments``)."""
 
 
-class ProfileFollowerNode(Node):
+class ProfileFollowerNode(ScenarioNode):
     """
     Play a wheel-speed profile on the simulator and publish the exact model beside it.
 
@@ -134,8 +124,6 @@ class ProfileFollowerNode(Node):
         self.start_time_s = None
         self.history = None
         self.segment_starts = []
-        self.finished = Future()
-        self.exit_code = EXIT_OK
         self._switch_times = []
         self._segment_index = None
         self._now_s = 0.0
@@ -145,20 +133,13 @@ class ProfileFollowerNode(Node):
 
         self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
         self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
-        # The process ends once path_plotter holds the final scenario_info (run_node).
-        self.final_record = FinalRecord(self)
-        self._info = ScenarioInfoPublisher(self, SCENARIO, record=self.final_record.record_id)
+        self.start_scenario(SCENARIO)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
-        self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
-        # The simulator of this launch only (ros.sim_identity), when it says which.
-        self.sim_identity = SimulatorIdentity(self)
-        self.lockstep = LockstepClient(self, enabled=self.lockstep_enabled,
-                                       identity=self.sim_identity)
+        self.join_lockstep(self.lockstep_enabled)
         self._last_ideal_s = None
         if not self.lockstep.enabled:
             self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
-        self._stop_timeout_timer = None
         self._last_odom_s = None
         self._period_checked = False
         refuse_parameter_changes(
@@ -249,23 +230,6 @@ class ProfileFollowerNode(Node):
         self._tick(self.get_clock().now().nanoseconds * 1e-9)
         self._publish_command()
 
-    def _on_stop_response(self, future):
-        try:
-            response = future.result()
-        except Exception as error:  # noqa: B902 - a failed call must not keep us running
-            response = Trigger.Response(success=False, message=str(error))
-        if response is None or not response.success:
-            message = 'no response' if response is None else response.message
-            self.get_logger().warning(f'p3dx_sim/stop refused: {message}')
-        else:
-            self.get_logger().info('simulation stopped')
-        self._complete(self.exit_code)
-
-    def _on_stop_timeout(self):
-        self.get_logger().warning(
-            f'p3dx_sim/stop did not answer within {STOP_RESPONSE_TIMEOUT_S:g} s; finishing')
-        self._complete(self.exit_code)
-
     # ---- the profile ------------------------------------------------------------------
 
     def _start(self, time_s, pose):
@@ -308,7 +272,7 @@ class ProfileFollowerNode(Node):
         segment = self.profile[index]
         nominal_s = self._switch_times[index]
         self.segment_starts.append((index, nominal_s, time_s))
-        self._info.add_event(time_s, (
+        self.scenario_info.add_event(time_s, (
             f'line {segment.line_number}: R {segment.right_rad_s:g}, L {segment.left_rad_s:g} '
             f'rad/s for {segment.duration_s:g} s'))
         if index > MAX_LOGGED_SEGMENTS:
@@ -328,7 +292,7 @@ class ProfileFollowerNode(Node):
 
     def _end_profile(self, time_s):
         self.phase = SETTLING
-        self._info.add_event(time_s, 'profile over: wheels at 0')
+        self.scenario_info.add_event(time_s, 'profile over: wheels at 0')
         delays = [actual - nominal for _, nominal, actual in self.segment_starts]
         self._metrics['max_switch_delay_s'] = max(delays + [time_s - self._switch_times[-1]])
         self._publish_command()
@@ -346,26 +310,17 @@ class ProfileFollowerNode(Node):
         if not (stop_sim and self.stop_sim_when_done):
             self._complete(EXIT_OK)
             return
-        if not self._stop_client.service_is_ready():
-            self.get_logger().warning('p3dx_sim/stop is not available; finishing anyway')
-            self._complete(EXIT_OK)
-            return
-        future = self._stop_client.call_async(Trigger.Request())
-        future.add_done_callback(self._on_stop_response)
-        self._stop_timeout_timer = self.create_timer(
-            STOP_RESPONSE_TIMEOUT_S, self._on_stop_timeout,
-            clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # The wheels are at zero since the profile's end: a simulation that goes on
+        # (a refused stop) leaves the robot standing.
+        self.stop_simulation(lambda _stopped: self._complete(EXIT_OK))
 
     def _complete(self, exit_code):
         if self.finished.done():
             return
-        self.lockstep.leave()
         self.phase = DONE
         self.exit_code = exit_code
         self._publish_command()
-        if self._stop_timeout_timer is not None:
-            self._stop_timeout_timer.cancel()
-        self.finished.set_result(exit_code)
+        self.finish()
 
     def interrupt(self, signal_name):
         """Publish the final scenario_info of a run a signal ended: ``interrupted`` names it."""
@@ -405,9 +360,9 @@ class ProfileFollowerNode(Node):
                 {'line': s.line_number, 'right_rad_s': s.right_rad_s,
                  'left_rad_s': s.left_rad_s, 'duration_s': s.duration_s} for s in self.profile]
         started = self.start_time_s is not None
-        self._info.publish(f'profile {self.profile.name}', metrics, final=final,
-                           t_s=self._now_s if started else None,
-                           end_s=self._last_ideal_s if final else None)
+        self.scenario_info.publish(f'profile {self.profile.name}', metrics, final=final,
+                                   t_s=self._now_s if started else None,
+                                   end_s=self._last_ideal_s if final else None)
 
 
 def positional_profile(argv):

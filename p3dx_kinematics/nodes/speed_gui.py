@@ -8,11 +8,11 @@ Trigger services, and for the emergency stop publishes a zero twist on ``cmd_vel
 calls ``<target>/stop`` (so that a held key does not drive on). Every
 call is asynchronous; results come back through plain callbacks, which
 ``SpeedGuiController`` turns into Qt signals so that the window is only touched by the
-GUI thread. rclpy spins in a background thread (``RosSpinThread``): Qt never waits on ROS.
+GUI thread. ``run_node`` runs it like every node; Qt has the main thread and rclpy spins in
+a background thread (``ros.spin_thread``): Qt never waits on ROS.
 """
 
 import os
-import signal
 import sys
 import threading
 import time
@@ -21,23 +21,19 @@ from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
-from p3dx_kinematics.ros.launch_parent import LaunchParentWatch
 from p3dx_kinematics.ros.messages import LATCHED_QOS
-from p3dx_kinematics.ros.parameters import declare_parameter, warn_undeclared_parameters
-from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, init_rclpy, print_error
-from p3dx_kinematics.ros.signal_latch import SignalLatch
+from p3dx_kinematics.ros.node_protocol import ProcessNode
+from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.process import EXIT_USAGE, run_node, SPIN_SLICE_S
+from p3dx_kinematics.ros.spin_thread import SpinThread
 from p3dx_kinematics.teleop.commands import top_speed_m_s
 from PyQt5.QtCore import pyqtSignal, QObject, QTimer
 from PyQt5.QtWidgets import QApplication
 from rcl_interfaces.msg import ParameterEvent, ParameterType
 from rcl_interfaces.srv import GetParameters, SetParameters
-import rclpy
 from rclpy.exceptions import InvalidServiceNameException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_parameter_events
-from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -55,12 +51,13 @@ def _ignore(*_args):
     pass
 
 
-class SpeedGuiNode(Node):
+class SpeedGuiNode(ProcessNode):
     """
     ROS side of the speed GUI; thread-safe to call from the Qt thread.
 
     Results are reported through ``on_speed(speed_m_s)``, ``on_status(text)`` and
-    ``on_sim_state(state)``, called from the executor's thread.
+    ``on_sim_state(state)``, called from the executor's thread. ``run_node`` runs it until
+    its window is closed or a signal comes (``run_in_main_thread``).
     """
 
     def __init__(self, **kwargs):
@@ -99,6 +96,29 @@ class SpeedGuiNode(Node):
                                  qos_profile_parameter_events)
         self.last_sim_state = None
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
+
+    def run_in_main_thread(self, executor, should_stop):
+        """
+        Show the speed window in this thread while ``executor`` spins in another.
+
+        Returns once the window is closed, or within ``SPIN_SLICE_S`` of ``should_stop()``
+        (a signal, the launch gone) or of the end of the spinning.
+        """
+        application = QApplication.instance() or QApplication(sys.argv[:1])
+        controller = open_speed_window(self)
+        with SpinThread(executor) as spinner:
+
+            def quit_if_asked():
+                if should_stop() or not spinner.running:
+                    application.quit()
+            watch = QTimer()  # also lets the SignalLatch's handler run while Qt waits
+            watch.timeout.connect(quit_if_asked)
+            watch.start(int(1000 * SPIN_SLICE_S))
+            try:
+                application.exec_()
+            finally:
+                watch.stop()
+                controller.close()
 
     def _on_sim_state(self, message):
         self.last_sim_state = message.data
@@ -214,31 +234,6 @@ class SpeedGuiNode(Node):
             self.on_status('EMERGENCY STOP: zero twist published on cmd_vel')
 
 
-class RosSpinThread:
-    """Spin an rclpy executor in a daemon thread until ``stop()``."""
-
-    def __init__(self, executor):
-        """Prepare to spin ``executor``."""
-        self.executor = executor
-        self._thread = threading.Thread(target=self._spin, name='rclpy-spin', daemon=True)
-
-    def start(self):
-        """Start spinning."""
-        self._thread.start()
-        return self
-
-    def _spin(self):
-        try:
-            self.executor.spin()
-        except ExternalShutdownException:
-            pass
-
-    def stop(self, timeout_s=2.0):
-        """Stop the executor and wait for the thread to end."""
-        self.executor.shutdown(timeout_sec=timeout_s)
-        self._thread.join(timeout_s)
-
-
 class SpeedGuiController(QObject):
     """
     Wire a SpeedGuiNode to a SpeedWindow; results cross threads as queued Qt signals.
@@ -323,54 +318,7 @@ def main(args=None):
     if window_problem is not None:
         print(f'speed_gui: {window_problem}', file=sys.stderr)
         return EXIT_USAGE
-    latch, made = SignalLatch.obtain()
-    try:
-        return _run_window(args, latch)
-    finally:
-        if made:
-            latch.uninstall()  # an in-process caller: every rclpy object is gone now
-
-
-def _run_window(args, latch):
-    if not init_rclpy(args, 'speed_gui', signal_handler_options=SignalHandlerOptions.NO):
-        return EXIT_USAGE
-    launch = LaunchParentWatch()
-    node = None
-    spinner = None
-    code = EXIT_OK
-    try:
-        node = SpeedGuiNode()
-        warn_undeclared_parameters(node)
-        application = QApplication(sys.argv[:1])
-        controller = open_speed_window(node)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        spinner = RosSpinThread(executor).start()
-
-        def quit_on_signal():
-            if not latch.stop_requested and launch.gone():
-                latch.note(signal.SIGHUP)  # the launch that started it is gone
-            if latch.stop_requested:
-                application.quit()
-        watch = QTimer()  # a signal (SignalLatch) closes the window within 200 ms
-        watch.timeout.connect(quit_on_signal)
-        watch.start(200)
-        code = application.exec_()
-        watch.stop()
-        controller.close()
-    except InputError as error:
-        print_error('speed_gui', error)
-        code = EXIT_USAGE
-    finally:
-        if spinner is not None:
-            spinner.stop()
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            # Its default uninstalls rclpy's signal handlers, which were never installed, by
-            # setting SIGINT and SIGTERM to SIG_DFL for a moment: a signal then kills.
-            rclpy.shutdown(uninstall_handlers=False)
-    return code
+    return run_node(lambda _args: SpeedGuiNode(), 'speed_gui', args)
 
 
 if __name__ == '__main__':

@@ -23,11 +23,10 @@ import time
 from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
-from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
-from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
+from p3dx_kinematics.ros.process import EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.ros.scenario_node import ScenarioNode
 from p3dx_kinematics.ros.signal_latch import hang_up
 from p3dx_kinematics.runs.recording import DRIVER_QUIT
 from p3dx_kinematics.teleop import keys as teleop_keys
@@ -39,9 +38,7 @@ from p3dx_kinematics.teleop.commands import (
 from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -51,8 +48,6 @@ NO_TTY_MESSAGE = (
     'teleop_keyboard needs an interactive terminal (stdin is not a TTY): run '
     '`ros2 run p3dx_kinematics teleop_keyboard` in its own terminal, '
     "or launch it with prefix:='xterm -e'")
-STOP_SIM_WAIT_S = 5.0
-"""Longest wait [s, wall clock] for p3dx_sim/stop's answer after the driver quit."""
 KEY_POLL_PERIOD_S = 0.02
 """Wall-clock period of the keyboard poll: keys must work even while sim time stands still."""
 TURN_RADIUS_RANGE_M = (0.05, 10.0)
@@ -120,7 +115,7 @@ class TerminalKeySource:
         return keys
 
 
-class TeleopKeyboardNode(Node):
+class TeleopKeyboardNode(ScenarioNode):
     """
     Turn key presses from ``key_source`` into ``cmd_vel`` twists.
 
@@ -160,8 +155,6 @@ class TeleopKeyboardNode(Node):
         self._initial_speed_m_s = self._speed_m_s
         self._ended_by = None
         self._clock_s = None  # the newest sim time seen (None: no /clock yet)
-        self.finished = Future()
-        self.exit_code = EXIT_OK
         self._shut_down = False
         self.add_on_set_parameters_callback(self._check_new_parameters)
         self.add_post_set_parameters_callback(self._apply_new_parameters)
@@ -176,11 +169,8 @@ class TeleopKeyboardNode(Node):
             'true); empty by default, as teleop_twist_keyboard', read_only=True)
         self._cmd_vel_publisher = self.create_publisher(
             TwistStamped if self._stamped else Twist, 'cmd_vel', 10)
-        # The process ends once path_plotter holds the final scenario_info (run_node).
-        self.final_record = FinalRecord(self)
-        self._info = ScenarioInfoPublisher(self, 'teleop', record=self.final_record.record_id)
-        self._stop_sim_client = self.create_client(Trigger, 'p3dx_sim/stop')
-        self._stop_sim_timer = None
+        # Unsynchronised on cmd_vel: no lockstep, no sim_id.
+        self.start_scenario('teleop', answers_samples=False)
         self._publish_scenario_info()
         # The speed GUI's emergency stop calls this, so a held or latched key cannot
         # override its zero twist a moment later.
@@ -359,27 +349,19 @@ class TeleopKeyboardNode(Node):
 
         The final ``scenario_info`` says the user ended it; with ``stop_sim_when_done`` the
         simulation is stopped (path_plotter then saves the run) before ``finished``
-        completes, at the latest ``STOP_SIM_WAIT_S`` later.
+        completes (``ScenarioNode.stop_simulation``).
         """
         self._hold.stop()
         self._publish_twist(0.0, 0.0)
         self._show_status()
-        if self.finished.done() or self._stop_sim_timer is not None:
-            return
+        if self._ended_by is not None:
+            return  # quit already
         self._ended_by = DRIVER_QUIT
         self._publish_scenario_info(final=True)
-        if not (self._stop_sim_when_done and self._stop_sim_client.service_is_ready()):
-            self.finished.set_result(self.exit_code)
-            return
-        self._stop_sim_client.call_async(Trigger.Request()).add_done_callback(
-            lambda _answer: self._finish())
-        self._stop_sim_timer = self.create_timer(STOP_SIM_WAIT_S, self._finish,
-                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
-
-    def _finish(self):
-        self._stop_sim_timer.cancel()
-        if not self.finished.done():
-            self.finished.set_result(self.exit_code)
+        if self._stop_sim_when_done:
+            self.stop_simulation(lambda _stopped: self.finish())
+        else:
+            self.finish()
 
     def _on_stop_service(self, _request, response):
         if self._hold.stop():
@@ -452,7 +434,7 @@ class TeleopKeyboardNode(Node):
 
     def _add_event(self, label):
         """Record a moment of the run at the node's sim time (a key, a speed, the e-stop)."""
-        self._info.add_event(self._now_s(), label, *self._scenario_word())
+        self.scenario_info.add_event(self._now_s(), label, *self._scenario_word())
 
     def _start_new_run(self):
         """Count the speeds afresh: a new run began (Start after Stop, a reset)."""
@@ -477,8 +459,8 @@ class TeleopKeyboardNode(Node):
         # It speaks at the sim time seen last, so that a recorder gives a word that comes
         # around a reset to the run it is about. Only the quit is final: a run the speed
         # window stops is saved without waiting.
-        self._info.publish(*self._scenario_word(), final=True if final else None,
-                           t_s=self._clock_s)
+        self.scenario_info.publish(*self._scenario_word(), final=True if final else None,
+                                   t_s=self._clock_s)
 
     def _scenario_word(self):
         """Return the title and the metrics of this run's ``scenario_info``."""

@@ -13,6 +13,7 @@ import sys
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LaunchParentWatch
+from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
 from p3dx_kinematics.ros.signal_latch import EXIT_INTERRUPTED, say, SignalLatch
 import rclpy
@@ -92,27 +93,27 @@ def run_node(node_factory, program, args=None, executor_factory=make_executor):
     """
     Run one node the ROS 2 way and return the process exit code.
 
-    ``node_factory(args)`` builds the node (after ``rclpy.init``); ``program`` (the
-    executable's name) starts its error lines. A node with a
-    ``finished`` attribute (an rclpy Future) is spun until that future is done and the
-    process exits with the node's ``exit_code``, once the node's ``final_record`` (a
-    ``ros.final_record.FinalRecord``), if it has one, is acknowledged; other nodes spin
-    until a signal. A node
-    with a ``run_in_main_thread(executor, should_stop)`` method (a GUI) runs it instead of
-    the spin loop.
+    ``node_factory(args)`` builds the node (after ``rclpy.init``): a ``ProcessNode``
+    (``ros.node_protocol``, whose docstring is the protocol: ``finished``, ``exit_code``,
+    ``refusal``, ``final_record``, ``run_in_main_thread``, ``interrupt``, ``shutdown``);
+    anything else is a programming error (TypeError). ``program`` (the executable's name)
+    starts its error lines. A node whose ``finished`` is a Future is spun until it is done
+    and its ``final_record``, if any, acknowledged, and the process exits with its
+    ``exit_code``; other nodes spin until a signal. A ``run_in_main_thread`` callable (a
+    GUI) runs instead of the spin loop.
 
     An ``InputError`` raised while building or spinning the node is a user mistake: one
     error line, exit code 2, no traceback; so are ROS arguments that rcl cannot parse, and
-    so is a node's ``refusal`` attribute (an InputError) once set, which ends the spinning.
+    so is a node's ``refusal`` once set, which ends the spinning.
     SIGINT (Ctrl-C), SIGTERM and SIGHUP (the terminal closed) end it quietly through the
     process's ``SignalLatch`` (``p3dx_kinematics.ros.signal_latch``): the executor spins in
     slices of ``SPIN_SLICE_S`` and looks for the signal between them, so it is seen within
     that time whatever the node is waiting for (sim time standing still, a paused
     simulator). So is the end of the launch that started the node (``launch_parent``): as
-    SIGHUP. The node's ``shutdown()`` method, if it has one, then runs with the ROS context
-    still alive (to publish a zero command, leave lockstep, save results) before the node
-    is destroyed. A node with a ``finished`` future that a signal interrupts exits 128 + the
-    signal's number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), or 0 under the
+    SIGHUP. The node's ``interrupt(signal_name)`` then ``shutdown()`` run with the ROS
+    context still alive (to publish a zero command, leave lockstep, save results) before the
+    node is destroyed. A node with a ``finished`` future that a signal interrupts exits 128
+    + the signal's number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), or 0 under the
     package's launch files, where its log line says it was interrupted; one whose
     ``shutdown()`` a third signal aborts exits 128 + the first signal's number.
     Once built, the node warns about every parameter it was given but does not declare.
@@ -133,11 +134,14 @@ def _run_node(node_factory, program, args, executor_factory, latch):
     code = EXIT_OK
     try:
         node = node_factory(args)
+        if not isinstance(node, ProcessNode):
+            built, node = node, None  # nothing of the protocol to call at the end
+            raise TypeError(f'{program}: run_node needs a ProcessNode '
+                            f'(p3dx_kinematics.ros.node_protocol), got {type(built).__name__}')
         warn_undeclared_parameters(node)
         executor = executor_factory()
         executor.add_node(node)
-        foreground = getattr(node, 'run_in_main_thread', None)
-        finished = getattr(node, 'finished', None)
+        finished = node.finished
 
         def should_stop():
             if not latch.stop_requested and launch.gone():
@@ -145,17 +149,16 @@ def _run_node(node_factory, program, args, executor_factory, latch):
                     f'the launch that started this node (pid {launch.pid}) is gone: ending '
                     'as on SIGHUP')
                 latch.note(signal.SIGHUP)
-            return latch.stop_requested or getattr(node, 'refusal', None) is not None
+            return latch.stop_requested or node.refusal is not None
 
-        if callable(foreground):
-            foreground(executor, should_stop)
+        if node.run_in_main_thread is not None:
+            node.run_in_main_thread(executor, should_stop)
         else:
             spin_in_slices(executor, should_stop, finished)
-        final_record = getattr(node, 'final_record', None)
-        if final_record is not None and finished is not None and finished.done():
+        if node.final_record is not None and finished is not None and finished.done():
             # Not before the recorder holds the task's final word (ros.final_record).
-            spin_in_slices(executor, should_stop, final_record.acknowledgement())
-        if getattr(node, 'refusal', None) is not None:
+            spin_in_slices(executor, should_stop, node.final_record.acknowledgement())
+        if node.refusal is not None:
             raise node.refusal
         if latch.stop_requested:
             interrupt_node(node, latch.received)
@@ -176,20 +179,16 @@ def _run_node(node_factory, program, args, executor_factory, latch):
 
 
 def interrupt_node(node, signal_number):
-    """Tell ``node`` (its ``interrupt(name)`` method, if any) that a signal ends its run."""
-    interrupt = getattr(node, 'interrupt', None)
-    if callable(interrupt):
-        interrupt(signal.Signals(signal_number).name)
+    """Tell ``node`` (a ProcessNode) that the signal ``signal_number`` ends its run."""
+    node.interrupt(signal.Signals(signal_number).name)
 
 
 def _shut_down_node(node, executor, latch, code):
     """Run ``node.shutdown()``, destroy the node and shut rclpy down; return the exit code."""
     try:
         if node is not None:
-            shutdown = getattr(node, 'shutdown', None)
-            if callable(shutdown):
-                shutdown()  # a third signal may end it only in its abortable() figures
-            code = getattr(node, 'exit_code', code) if code == EXIT_OK else code
+            node.shutdown()  # a third signal may end it only in its abortable() figures
+            code = node.exit_code if code == EXIT_OK else code
     except KeyboardInterrupt:
         say(f'{signal.Signals(latch.received).name} x{latch.count}: aborted (the data files '
             'of a run being saved are written; its figures may be missing)')

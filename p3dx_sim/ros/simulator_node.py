@@ -49,6 +49,7 @@ from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
 from p3dx_kinematics.ros.lockstep import LockstepServer
 from p3dx_kinematics.ros.messages import LATCHED_QOS, make_odometry
+from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import run_node
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
@@ -59,7 +60,6 @@ from p3dx_sim.ros.robot_state import declare_frame_parameters, RobotStatePublish
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.impl.implementation_singleton import rclpy_implementation
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
@@ -111,7 +111,7 @@ def ramp_parameter(value):
     return 0.0 if math.isinf(value) else float(value)
 
 
-class SimulatorNode(Node):
+class SimulatorNode(ProcessNode):
     """The P3-DX physics simulation as a ROS 2 node named ``p3dx_sim``."""
 
     def __init__(self, **kwargs):
