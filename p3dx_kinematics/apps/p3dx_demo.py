@@ -24,7 +24,6 @@ import contextlib
 import math
 import secrets
 import sys
-import threading
 import time
 
 from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BETA, \
@@ -45,6 +44,7 @@ from p3dx_kinematics.ros.parameters import declared_parameter_names, ros_argumen
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, \
     init_rclpy, interrupt_node, make_executor, SPIN_SLICE_S
 from p3dx_kinematics.ros.signal_latch import SignalLatch
+from p3dx_kinematics.ros.spin_thread import SpinThread
 from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.ros.simulator_node import SimulatorNode
@@ -386,10 +386,8 @@ class Scenario:
         for node in (self.task, self.plotter, self.simulator, self.speed_gui):
             if node is None:
                 continue
-            shutdown = getattr(node, 'shutdown', None)
             try:
-                if callable(shutdown):
-                    shutdown()
+                node.shutdown()  # each one a ProcessNode (ros.node_protocol)
             except KeyboardInterrupt as abort:
                 aborted = abort
             node.destroy_node()
@@ -413,45 +411,33 @@ def _task_node(name, options, context, key_source, screen, parameters, sim_id):
         parameter_overrides=parameters(speed=options.speed, use_sim_time=True))
 
 
-class _ScenarioSpinner(threading.Thread):
-    """Spin the scenario's executor until it is over (or the wall-clock limit passes)."""
+class _ScenarioWatch:
+    """Say when a scenario's spinning must end: it is over, refused, or out of time."""
 
-    def __init__(self, scenario, executor, timeout_s):
-        super().__init__(name=f'p3dx_demo {scenario.name}', daemon=True)
-        self.scenario, self.executor, self.timeout_s = scenario, executor, timeout_s
+    def __init__(self, scenario, timeout_s):
+        """Watch ``scenario`` for ``timeout_s`` [s, wall clock] from now."""
+        self.scenario = scenario
+        self.deadline_s = time.monotonic() + timeout_s
+        self.completed = False  # the scenario ended by itself (not by a signal)
         self.timed_out = False
-        self.completed = False  # the scenario ended by itself (not by stop())
-        self.error = None
-        self._stop_requested = threading.Event()
+        self.refusal = None
 
-    def stop(self):
-        """Ask the thread to return after its current spin, and wait for it."""
-        self._stop_requested.set()
-        self.join()
-
-    def run(self):
-        deadline = time.monotonic() + self.timeout_s
-        try:
-            while not self._stop_requested.is_set():
-                if self.scenario.is_over():
-                    self.completed = True
-                    return
-                if self.scenario.simulator.refusal is not None:
-                    self.error = self.scenario.simulator.refusal
-                    return
-                if time.monotonic() > deadline:
-                    self.timed_out = True
-                    return
-                self.executor.spin_once(timeout_sec=0.05)
-        except Exception as error:  # noqa: B902 - reported by the main thread
-            self.error = error
+    def __call__(self):
+        """Return whether to stop spinning (called between two spin slices)."""
+        if self.scenario.is_over():
+            self.completed = True
+        elif self.scenario.simulator.refusal is not None:
+            self.refusal = self.scenario.simulator.refusal
+        elif time.monotonic() > self.deadline_s:
+            self.timed_out = True
+        return self.completed or self.refusal is not None or self.timed_out
 
 
 def run_scenario(name, options, context, latch, key_source=None, screen=None):
     """
     Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
 
-    One executor (``make_executor``) spins the scenario's nodes in a worker thread; the main
+    One executor (``make_executor``) spins the scenario's nodes in a ``SpinThread``; the main
     thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).
     The simulator waits for its lockstep clients (path_plotter and the scenario node)
     before it starts and before every step, so the run gives the same samples as under
@@ -464,13 +450,14 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
     scenario = Scenario(name, options, context, key_source, screen)
     for node in scenario.nodes:
         executor.add_node(node)
-    spinner = _ScenarioSpinner(scenario, executor, options.timeout)
+    watch = _ScenarioWatch(scenario, options.timeout)
+    spinner = SpinThread(executor, should_stop=watch, name=f'p3dx_demo {name}')
 
     def should_quit():
-        return latch.stop_requested or not spinner.is_alive()
+        return latch.stop_requested or not spinner.running
 
     def run_over():
-        return not spinner.is_alive()
+        return not spinner.running
 
     try:
         spinner.start()
@@ -491,22 +478,23 @@ def run_scenario(name, options, context, latch, key_source=None, screen=None):
             executor.shutdown()
             # A signal after the task ended by itself (its run being saved, its video
             # rendered, its window held) changes neither the run nor the exit code.
-            interrupted = latch.stop_requested and not spinner.completed \
+            interrupted = latch.stop_requested and not watch.completed \
                 and not scenario.task.finished.done()
             if interrupted:
                 scenario.task.get_logger().info(f'{name}: interrupted, saving what was recorded')
                 for node in scenario.nodes:
                     interrupt_node(node, latch.received)
         scenario.destroy()
+    error = spinner.error or watch.refusal
     if interrupted or latch.abort_requested:
         code = latch.exit_code
-    elif isinstance(spinner.error, InputError):
-        print(f'p3dx_demo: error: {spinner.error}', file=sys.stderr)
+    elif isinstance(error, InputError):
+        print(f'p3dx_demo: error: {error}', file=sys.stderr)
         code = EXIT_USAGE
-    elif spinner.error is not None:
-        print(f'p3dx_demo: {name} failed: {spinner.error!r}', file=sys.stderr)
+    elif error is not None:
+        print(f'p3dx_demo: {name} failed: {error!r}', file=sys.stderr)
         code = EXIT_FAILURE
-    elif spinner.timed_out:
+    elif watch.timed_out:
         print(f'p3dx_demo: {name} not over after {options.timeout:g} s of wall-clock time',
               file=sys.stderr)
         code = EXIT_FAILURE
