@@ -11,11 +11,11 @@ import time
 
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.nodes.teleop_keyboard import (
-    NO_TTY_MESSAGE, TeleopKeyboardNode, TerminalKeySource)
+from p3dx_kinematics.nodes.teleop_keyboard import NO_TTY_MESSAGE, TeleopKeyboardNode
 from p3dx_kinematics.ros.process import with_sim_time_default
 from p3dx_kinematics.teleop.commands import Motion
 from p3dx_kinematics.teleop.keys import KEY_CTRL_C, KEY_LEFT, KEY_UP, QueueKeySource
+from p3dx_kinematics.teleop.terminal import TerminalKeySource
 import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node

@@ -36,7 +36,7 @@ from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.nodes.path_plotter import PathPlotterNode, run_live_window
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
 from p3dx_kinematics.nodes.speed_gui import open_speed_window, SpeedGuiNode
-from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode, TerminalKeySource
+from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.parameter_names import closest_name, undeclared_names
@@ -46,6 +46,7 @@ from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK,
 from p3dx_kinematics.ros.signal_latch import SignalLatch
 from p3dx_kinematics.ros.spin_thread import SpinThread
 from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
+from p3dx_kinematics.teleop.terminal import TerminalKeySource
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS
 from p3dx_sim.ros.simulator_node import SimulatorNode
 import rclpy

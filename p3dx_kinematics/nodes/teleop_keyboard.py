@@ -7,18 +7,15 @@ lasts while its key repeats and ends ``key_timeout`` seconds (node clock: simula
 single press, ``repeat_timeout`` after the last one of a repeating key. The node follows
 the simulator's ``p3dx_sim/state``: while it is paused or stopped, motion keys are
 ignored (with a note) and a motion in force is stopped, so no old key acts after Start.
-The terminal reader (``TerminalKeySource``) and the screen (``p3dx_kinematics.teleop.screen``) are
-separate from the node, so tests and in-process demos give the node any object with a
-non-blocking ``poll()``.
+The terminal reader (``p3dx_kinematics.teleop.terminal``) and the screen
+(``p3dx_kinematics.teleop.screen``) are separate from the node, so tests and in-process
+demos give the node any object with a non-blocking ``poll()``.
 """
 
 import contextlib
 import json
-import os
-import select
 import sys
 import termios
-import time
 
 from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
@@ -36,6 +33,7 @@ from p3dx_kinematics.teleop.commands import (
     speed_event_label, status_line, stepped_speeds, top_speed_m_s, turning_rate,
     twist_for_motion)
 from p3dx_kinematics.teleop.screen import StderrThroughScreen, TeleopScreen
+from p3dx_kinematics.teleop.terminal import TerminalKeySource
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
@@ -54,65 +52,6 @@ TURN_RADIUS_RANGE_M = (0.05, 10.0)
 DRIVING_STATES = ('running', None)
 """Simulator states in which motion keys act (None: no ``p3dx_sim/state`` seen, e.g. a
 robot or simulator without that topic)."""
-
-
-class TerminalKeySource:
-    """
-    The keyboard of the controlling terminal, read without blocking.
-
-    Use it as a context manager: entering puts the terminal in raw mode (no echo, no
-    line buffering, Ctrl-C arrives as a key instead of a signal), leaving restores the
-    saved settings whatever happens in between. Raises ``termios.error`` if the stream
-    is not a terminal.
-    """
-
-    def __init__(self, stream=None, esc_timeout_s=teleop_keys.DEFAULT_ESC_TIMEOUT_S):
-        """Read from ``stream`` (default ``sys.stdin``)."""
-        self._stream = stream if stream is not None else sys.stdin
-        self._fd = None
-        self._saved_attributes = None
-        self._decoder = teleop_keys.KeyDecoder(esc_timeout_s)
-
-    def __enter__(self):
-        """Save the terminal settings and switch to raw input; return self."""
-        self._fd = self._stream.fileno()
-        self._saved_attributes = termios.tcgetattr(self._fd)
-        raw = termios.tcgetattr(self._fd)
-        raw[0] &= ~(termios.IXON | termios.ICRNL | termios.INLCR | termios.IGNCR)
-        raw[3] &= ~(termios.ICANON | termios.ECHO | termios.ISIG | termios.IEXTEN)
-        raw[6][termios.VMIN] = 0
-        raw[6][termios.VTIME] = 0
-        # Output processing stays on: '\n' still returns the cursor to column 0.
-        termios.tcsetattr(self._fd, termios.TCSADRAIN, raw)
-        return self
-
-    def __exit__(self, *exc_info):
-        """Restore the saved terminal settings."""
-        self.restore()
-        return False
-
-    def restore(self):
-        """Put the terminal back as it was (safe to call more than once, and once it closed)."""
-        if self._saved_attributes is not None:
-            saved, self._saved_attributes = self._saved_attributes, None
-            # A terminal that closed (SIGHUP) has no settings left to restore: EIO.
-            with contextlib.suppress(termios.error, OSError):
-                termios.tcsetattr(self._fd, termios.TCSADRAIN, saved)
-
-    def poll(self):
-        """Return the key names typed since the last call; never blocks."""
-        keys = []
-        while select.select([self._fd], [], [], 0.0)[0]:
-            try:
-                data = os.read(self._fd, 1024)
-            except OSError:  # EIO: the terminal closed
-                data = b''
-            if not data:  # readable but empty: the terminal hung up
-                keys.append(teleop_keys.KEY_EOF)
-                break
-            keys.extend(self._decoder.feed(data, time.monotonic()))
-        keys.extend(self._decoder.flush(time.monotonic()))
-        return keys
 
 
 class TeleopKeyboardNode(ScenarioNode):
