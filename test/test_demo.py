@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 from optional_imports import imageio_ffmpeg
-from p3dx_kinematics.apps import p3dx_demo as demo
+from p3dx_kinematics.apps import demo_arguments, p3dx_demo as demo
 from p3dx_kinematics.teleop.keys import KEY_CTRL_C, KEY_UP
 import pytest
 import rclpy
@@ -88,14 +88,14 @@ class ScriptedKeys:
 
 
 def test_launch_style_arguments_are_kept_away_from_rcl():
-    own, ros = demo.split_ros_arguments(
+    own, ros = demo_arguments.split_ros_arguments(
         ['p3dx_demo', 'go_to_pose', 'x:=10', '--ros-args', '-p', 'k_rho:=1.0', '--',
          'y:=5'])
     assert own == ['go_to_pose', 'x:=10', 'y:=5']
     assert ros == ['--ros-args', '-p', 'k_rho:=1.0', '--']
-    options = demo.build_argument_parser().parse_args(
-        demo.launch_style_to_options(own + ['--theta', '1.5']))
-    demo.check_options(options)  # the goal's texts become numbers
+    options = demo_arguments.build_argument_parser().parse_args(
+        demo_arguments.launch_style_to_options(own + ['--theta', '1.5']))
+    demo_arguments.check_options(options)  # the goal's texts become numbers
     assert (options.x, options.y, options.theta) == (10.0, 5.0, 1.5)
 
 
@@ -230,9 +230,9 @@ def test_an_unwritable_results_dir_exits_2_before_anything_runs(tmp_path, capsys
 
 
 def test_goal_and_start_take_number_expressions_and_errors_name_the_argument(capsys):
-    options = demo.build_argument_parser().parse_args(demo.launch_style_to_options(
+    options = demo_arguments.build_argument_parser().parse_args(demo_arguments.launch_style_to_options(
         ['go_to_pose', 'theta:=-3*pi/4', 'x:=2', 'start:=1,-0.5,pi']))
-    demo.check_options(options)
+    demo_arguments.check_options(options)
     assert (options.x, options.y, options.theta) == pytest.approx((2.0, 40.0, -3 * math.pi / 4))
     assert options.start == pytest.approx((1.0, -0.5, math.pi))
     assert demo.main(['p3dx_demo', 'go_to_pose', 'theta:=pj', 'show:=false']) == 2

@@ -2,7 +2,7 @@
 
 import json
 
-from p3dx_kinematics.apps import p3dx_demo as demo
+from p3dx_kinematics.apps import demo_arguments, p3dx_demo as demo
 from p3dx_kinematics.control.polar_control import DEFAULT_K_ALPHA, DEFAULT_K_BETA
 import pytest
 from ros_harness import latest_run
@@ -41,9 +41,9 @@ def test_unstable_gains_are_refused_with_the_stability_conditions(capsys, argume
 
 
 def test_gains_take_number_expressions_and_a_bad_one_is_named_as_typed(capsys):
-    options = demo.build_argument_parser().parse_args(demo.launch_style_to_options(
+    options = demo_arguments.build_argument_parser().parse_args(demo_arguments.launch_style_to_options(
         ['go_to_pose', 'k_rho:=3', 'k_alpha:=8', 'k_beta:=-3/2']))
-    demo.check_options(options)
+    demo_arguments.check_options(options)
     assert options.gains == {'k_rho': 3.0, 'k_alpha': 8.0, 'k_beta': -1.5}
     assert demo.main(['p3dx_demo', 'go_to_pose', 'k_alpha:=eight']) == demo.EXIT_USAGE
     assert 'k_alpha:=eight' in error_line(capsys)
