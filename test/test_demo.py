@@ -230,8 +230,9 @@ def test_an_unwritable_results_dir_exits_2_before_anything_runs(tmp_path, capsys
 
 
 def test_goal_and_start_take_number_expressions_and_errors_name_the_argument(capsys):
-    options = demo_arguments.build_argument_parser().parse_args(demo_arguments.launch_style_to_options(
-        ['go_to_pose', 'theta:=-3*pi/4', 'x:=2', 'start:=1,-0.5,pi']))
+    options = demo_arguments.build_argument_parser().parse_args(
+        demo_arguments.launch_style_to_options(
+            ['go_to_pose', 'theta:=-3*pi/4', 'x:=2', 'start:=1,-0.5,pi']))
     demo_arguments.check_options(options)
     assert (options.x, options.y, options.theta) == pytest.approx((2.0, 40.0, -3 * math.pi / 4))
     assert options.start == pytest.approx((1.0, -0.5, math.pi))

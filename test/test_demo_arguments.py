@@ -41,8 +41,9 @@ def test_unstable_gains_are_refused_with_the_stability_conditions(capsys, argume
 
 
 def test_gains_take_number_expressions_and_a_bad_one_is_named_as_typed(capsys):
-    options = demo_arguments.build_argument_parser().parse_args(demo_arguments.launch_style_to_options(
-        ['go_to_pose', 'k_rho:=3', 'k_alpha:=8', 'k_beta:=-3/2']))
+    options = demo_arguments.build_argument_parser().parse_args(
+        demo_arguments.launch_style_to_options(
+            ['go_to_pose', 'k_rho:=3', 'k_alpha:=8', 'k_beta:=-3/2']))
     demo_arguments.check_options(options)
     assert options.gains == {'k_rho': 3.0, 'k_alpha': 8.0, 'k_beta': -1.5}
     assert demo.main(['p3dx_demo', 'go_to_pose', 'k_alpha:=eight']) == demo.EXIT_USAGE

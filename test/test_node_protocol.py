@@ -8,7 +8,7 @@ The node protocol (ros.node_protocol) and the scenario nodes' one rule for p3dx_
 
 from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.process import run_node
-from p3dx_kinematics.ros.scenario_node import STOP_SERVICE, STOP_WAIT_S, ScenarioNode
+from p3dx_kinematics.ros.scenario_node import ScenarioNode, STOP_SERVICE, STOP_WAIT_S
 import pytest
 from rclpy.clock import ClockType, ROSClock
 from rclpy.node import Node
