@@ -261,10 +261,11 @@ class SpeedParameterTarget(Node):
         return response
 
 
-def test_the_executable_connects_to_its_target_and_ctrl_c_closes_it(ros_context):
-    """End to end: the console script, offscreen, reads its target's speed; SIGINT: exit 0."""
+@pytest.mark.parametrize('ending', [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_the_executable_connects_to_its_target_and_a_signal_closes_it(ros_context, ending):
+    """End to end: the console script, offscreen, reads its target's speed; a signal: 0."""
     script = os.path.join(os.path.dirname(sys.executable), 'speed_gui')
-    namespace = '/speed_gui_process'
+    namespace = f'/speed_gui_process_{ending.name.lower()}'
     target = SpeedParameterTarget(namespace, context=ros_context)
     executor = make_executor(ros_context, target)
     env = dict(os.environ, QT_QPA_PLATFORM='offscreen')
@@ -276,8 +277,8 @@ def test_the_executable_connects_to_its_target_and_ctrl_c_closes_it(ros_context)
                           30.0)
         assert target.requests[0] == ['speed'], process.stderr.read()
         assert process.poll() is None
-        os.killpg(process.pid, signal.SIGINT)
-        assert process.wait(timeout=10) == 0
+        os.killpg(process.pid, ending)
+        assert process.wait(timeout=10) == 0  # run_node: a node without a task, stopped
         assert 'Traceback' not in process.stderr.read()
     finally:
         if process.poll() is None:
