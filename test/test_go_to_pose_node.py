@@ -59,6 +59,7 @@ class FakeSimulator(Node):
         self.create_subscription(String, 'scenario_info',
                                  lambda msg: self.infos.append(json.loads(msg.data)), LATCHED)
         self.create_subscription(PoseStamped, 'goal_pose', self.goal_poses.append, LATCHED)
+        self.serve_stop = serve_stop  # True, False (no service) or 'refuse'
         if serve_stop:
             self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
 
@@ -74,8 +75,11 @@ class FakeSimulator(Node):
                           WHEEL_RADIUS_M * (right - left) / WHEEL_SEPARATION_M)
 
     def _on_stop(self, request, response):
-        # As p3dx_sim/stop does: the wheels' set points are zeroed.
         self.stop_calls += 1
+        if self.serve_stop == 'refuse':
+            response.success, response.message = False, 'not now'  # and the robot drives on
+            return response
+        # As p3dx_sim/stop does: the wheels' set points are zeroed.
         self.twist = (0.0, 0.0)
         response.success = True
         return response
@@ -251,6 +255,20 @@ def test_missing_stop_service_only_warns_and_finishes(ros_context):
                                             'namespace': 'no_sim_stop'}, serve_stop=False)
     assert node.finished.done() and node.exit_code == 0
     assert fake.infos[-1]['metrics']['goal_reached'] is True
+
+
+def test_a_refused_stop_is_a_warning_and_the_robot_is_left_standing(ros_context, capfd):
+    # Out of time while driving: the last command is not zero.
+    overrides = [Parameter('goal', Parameter.Type.DOUBLE_ARRAY, [5.0, 0.0, 0.0]),
+                 Parameter('timeout', Parameter.Type.DOUBLE, 0.5)]
+    node, fake = run_scenario(ros_context, {'parameter_overrides': overrides,
+                                            'namespace': 'refused_sim_stop'},
+                              serve_stop='refuse')
+    assert fake.stop_calls == 1
+    assert node.finished.done() and node.exit_code == 1
+    # The simulation goes on: the answer to the last sample is the zero command.
+    assert fake.twist == (0.0, 0.0)
+    assert 'p3dx_sim/stop refused: not now; finishing anyway' in capfd.readouterr().err
 
 
 def test_positional_goal_overrides_the_parameter(ros_context):
