@@ -45,6 +45,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.lockstep import LockstepServer
 from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.process import run_node
 from p3dx_sim.physics.pymunk_model import P3dxPhysics
 from p3dx_sim.physics.robot_description import p3dx_model
@@ -56,7 +57,6 @@ from p3dx_sim.ros.simulator_parameters import declare_simulator_parameters, LIVE
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.impl.implementation_singleton import rclpy_implementation
-from rclpy.node import Node
 from std_msgs.msg import Float32MultiArray, Float64MultiArray, String
 from std_srvs.srv import Trigger
 
@@ -74,7 +74,7 @@ MAX_BACKLOG_S = 1.0
 WARNING_THROTTLE_S = 2.0
 
 
-class SimulatorNode(Node):
+class SimulatorNode(ProcessNode):
     """The P3-DX physics simulation as a ROS 2 node named ``p3dx_sim``."""
 
     def __init__(self, **kwargs):
