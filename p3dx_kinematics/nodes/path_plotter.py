@@ -452,14 +452,16 @@ class PathPlotterNode(ProcessNode):
         if recording.has_exact and recording.exact.last_time_s < recording.sim.last_time_s:
             missing.append(f'ideal_odom up to {recording.sim.last_time_s:.3f} s (has '
                            f'{recording.exact.last_time_s:.3f} s)')
-        if recording.final is False:
+        # teleop gives no final word when the speed window stops the run; the other
+        # scenarios always do, and it may come after the simulator's 'stopped'.
+        if recording.final is False or (recording.final is None and self.scenario != 'teleop'):
             missing.append('the final scenario_info')
         return missing
 
     def _save_if_complete(self):
         if self._stopped_at is None:
             if self.sim_state != 'stopped' or not self._recording.final \
-                    or not self.has_unsaved_data:
+                    or self._saved_version or not self.has_unsaved_data:
                 return
             # The simulation stopped before this run's samples came (a goal reached at the
             # first sample, while this node did not know the simulator yet): its samples

@@ -122,6 +122,7 @@ class SimulatorNode(ProcessNode):
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = None
         self._stopped_report_pending = False
+        self._lockstep_members = set()
         self._lockstep = LockstepServer(
             self, self.lockstep_timeout_s, self.identity['sim_id'],
             on_command=self._on_lockstep_command,
@@ -306,11 +307,13 @@ class SimulatorNode(ProcessNode):
                 self.physics.set_wheel_targets(0.0, 0.0)
                 self.get_logger().info(f'lockstep: {commanding}, whose command was in force, '
                                        'is gone: wheels stopped')
-        if self.state == STOPPED:
+        members = set(self._lockstep.roster.members)
+        joined, self._lockstep_members = members - self._lockstep_members, members
+        if joined and self.state == STOPPED:
             # Stopped before this client was there (a goal reached at the first sample,
             # before the recorder had joined or known this simulator): the run's last
             # sample again, so that it is recorded; a repeat replaces, for the others.
-            self._resend_sample()
+            self._samples.resend_sample()
         if self._waiting_for_clients and len(self._lockstep.roster) >= self.wait_for_clients:
             self._waiting_for_clients = False
             self.get_logger().info(
