@@ -18,9 +18,9 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.apps import p3dx_demo as demo
-from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, PathPlotterNode
-from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, reliable_qos, \
-    yaw_to_quaternion
+from p3dx_kinematics.nodes.path_plotter import PathPlotterNode
+from p3dx_kinematics.ros.messages import make_odometry, yaw_to_quaternion
+from p3dx_kinematics.ros.qos import IDEAL_ODOM_QOS, LATCHED_QOS, reliable_qos
 from p3dx_kinematics.runs.bag_writer import is_bag_folder
 from p3dx_kinematics.runs.saved_run import load_run
 import pytest

@@ -17,16 +17,14 @@ import sys
 
 from nav_msgs.msg import Odometry
 import numpy as np
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.runs.folders import latest_run_folder
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import latest_run, make_executor, spin_until
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 BIN = Path(sys.executable).parent
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SHORT_PROFILE = '3\n4 2 0.5\n-1 1 0.3   # a pivot\n6 6 0.2\n'
 pytestmark = pytest.mark.e2e
 
@@ -82,7 +80,7 @@ class Observer:
         self.states = []
         self.odom_count = 0
         self.node.create_subscription(String, 'p3dx_sim/state',
-                                      lambda msg: self.states.append(msg.data), LATCHED)
+                                      lambda msg: self.states.append(msg.data), LATCHED_QOS)
         self.node.create_subscription(Odometry, 'odom', self._on_odom, 50)
         self.executor = make_executor(context, self.node)
 

@@ -12,8 +12,8 @@ import json
 
 from p3dx_kinematics.ros.final_record import ACK_TOPIC, FinalRecord, FinalRecordReceipt
 from p3dx_kinematics.ros.launch_support import teleop_terminal_problem
-from p3dx_kinematics.ros.lockstep import LockstepClient, MEMBERSHIP_QOS, MEMBERSHIP_TOPIC
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.lockstep import LockstepClient, MEMBERSHIP_TOPIC
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfo
 from p3dx_kinematics.ros.sim_identity import CONFIG_TOPIC, SimulatorIdentity
 from p3dx_sim.ros.domain_lock import DomainLock
@@ -99,7 +99,7 @@ def test_a_simulator_waits_only_for_clients_that_name_it(ros_context):
         Parameter('sim_id', value='abc123'), Parameter('wait_for_clients', value=1),
         Parameter('real_time_factor', value=0.0)])
     stranger = Node('stranger', context=ros_context)
-    membership = stranger.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
+    membership = stranger.create_publisher(String, MEMBERSHIP_TOPIC, LATCHED_QOS)
     executor = make_executor(ros_context, sim, stranger)
     membership.publish(String(data='join /stranger ffff00'))  # a client of another one
     assert spin_until(executor, lambda: '/stranger' in sim._lockstep._foreign)

@@ -14,10 +14,10 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode, main, positional_goal
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import end_process, latest_run, make_executor, sim_time_override, \
     spin_until
 from rosgraph_msgs.msg import Clock
@@ -25,8 +25,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STEP_S = 0.02
 WHEEL_RADIUS_M, WHEEL_SEPARATION_M = 0.0975, 0.33
 
@@ -51,14 +49,14 @@ class FakeSimulator(Node):
         self.goal_poses = []
         self._clock_pub = self.create_publisher(Clock, '/clock', 10)
         self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
-        self.state_pub = self.create_publisher(String, 'p3dx_sim/state', LATCHED)
+        self.state_pub = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
         self.answers = 0
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
         self.create_subscription(JointState, 'p3dx_sim/lockstep/answer', self._on_answer, 100)
         self.create_subscription(Odometry, 'ideal_odom', self.ideal.append, 10)
         self.create_subscription(String, 'scenario_info',
-                                 lambda msg: self.infos.append(json.loads(msg.data)), LATCHED)
-        self.create_subscription(PoseStamped, 'goal_pose', self.goal_poses.append, LATCHED)
+                                 lambda msg: self.infos.append(json.loads(msg.data)), LATCHED_QOS)
+        self.create_subscription(PoseStamped, 'goal_pose', self.goal_poses.append, LATCHED_QOS)
         if serve_stop:
             self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
 

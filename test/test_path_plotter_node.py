@@ -13,20 +13,20 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes import path_plotter
-from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, main, PathPlotterNode
-from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, yaw_to_quaternion
+from p3dx_kinematics.nodes.path_plotter import main, PathPlotterNode
+from p3dx_kinematics.ros.messages import make_odometry, yaw_to_quaternion
 from p3dx_kinematics.ros.process import run_node
+from p3dx_kinematics.ros.qos import IDEAL_ODOM_QOS, LATCHED_QOS, reliable_qos
 from p3dx_kinematics.runs.recording import CSV_COLUMNS
 from p3dx_kinematics.runs.writer import ResultsWriter
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_harness import latest_run, make_executor, sim_time_override, spin_until
 from std_msgs.msg import String
 
 GOAL = (2.0, 1.5, math.pi / 2)
-STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+STREAM_QOS = reliable_qos(1000)
 
 
 def exact_pose(t):

@@ -19,19 +19,17 @@ from p3dx_kinematics.nodes.profile_follower import main, positional_profile, \
     ProfileFollowerNode
 from p3dx_kinematics.package_paths import resources_directory
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
-from p3dx_kinematics.ros.scenario_info import decode, SCENARIO_INFO_QOS
+from p3dx_kinematics.ros.qos import LATCHED_QOS, SCENARIO_INFO_QOS
+from p3dx_kinematics.ros.scenario_info import decode
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from reference_kinematics import pose_after_segments, WheelSpeedLog
 from ros_harness import latest_run, make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import Trigger
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SHORT_PROFILE = '3\n4 2 0.5\n-1 1 0.3   # a pivot\n6 6 0.2\n'
 SHORT_SEGMENTS = [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)]
 
@@ -50,7 +48,7 @@ class FakeSimulator(Node):
         self.initial_pose = initial_pose
         self.robot = WheelSpeedLog(initial_pose, 0.0)
         self.clock_publisher = self.create_publisher(Clock, '/clock', 10)
-        self.state_publisher = self.create_publisher(String, 'p3dx_sim/state', LATCHED)
+        self.state_publisher = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
         self.odom_publisher = self.create_publisher(Odometry, 'odom', 10)
         self.wheel_commands = []
         self.ideal = []
@@ -58,7 +56,7 @@ class FakeSimulator(Node):
         self.stop_calls = 0
         self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 50)
         self.create_subscription(Odometry, 'ideal_odom', self._on_ideal, 50)
-        self.create_subscription(String, 'scenario_info', self._on_info, LATCHED)
+        self.create_subscription(String, 'scenario_info', self._on_info, LATCHED_QOS)
         if serve_stop:
             self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
 

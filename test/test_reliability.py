@@ -17,8 +17,8 @@ import subprocess
 import sys
 import time
 
-from p3dx_kinematics.ros.lockstep import MEMBERSHIP_QOS, MEMBERSHIP_TOPIC
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.lockstep import MEMBERSHIP_TOPIC
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_sim.ros.clock_guard import WINDOW_S
 import pytest
 import rclpy
@@ -200,7 +200,7 @@ def test_standalone_path_plotter_saves_the_data_whatever_signals_come(
     plotter = start(processes, tmp_path, 'path_plotter', *ros, '-p', 'scenario:=teleop',
                     '-p', f'results_dir:={results}', '-p', 'show:=false')
     membership = Listener(ros_context, String, f'{namespace}/{MEMBERSHIP_TOPIC}',
-                          MEMBERSHIP_QOS)
+                          LATCHED_QOS)
     wait_for_sim_time(ros_context, UNDER_WAY_S)
     # Its shutdown leaves lockstep, then saves: the state the second signal is meant for.
     send_signals(plotter, signals, lambda: membership.wait_for(

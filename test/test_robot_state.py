@@ -14,8 +14,8 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.profile_follower import ProfileFollowerNode
 from p3dx_kinematics.ros.lockstep import LockstepClient
+from p3dx_kinematics.ros.qos import LATCHED_QOS, TF_QOS
 from p3dx_sim.physics.robot_description import p3dx_urdf
-from p3dx_sim.ros.robot_state import LATCHED_QOS, TF_QOS
 from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest
 from rclpy.node import Node

@@ -373,7 +373,7 @@ def test_a_number_beyond_what_the_calculation_carries_is_one_error_line_and_exit
 def test_a_goal_pose_at_1e308_is_ignored_with_one_line_and_the_run_goes_on(
         start, tmp_path, ros_context):
     from geometry_msgs.msg import PoseStamped
-    from p3dx_kinematics.ros.messages import LATCHED_QOS
+    from p3dx_kinematics.ros.qos import LATCHED_QOS
     import rclpy
     from ros_harness import make_executor, spin_until
 

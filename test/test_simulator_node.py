@@ -14,8 +14,9 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_sim.ros import simulator_node
-from p3dx_sim.ros.simulator_node import SimulatorNode, STATE_QOS
+from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest
 import rclpy
 from rclpy.node import Node
@@ -39,7 +40,7 @@ class Probe(Node):
         self.create_subscription(Odometry, 'odom', self.odoms.append, 100)
         self.create_subscription(Clock, '/clock', self.clocks.append, 1000)
         self.create_subscription(String, 'p3dx_sim/state',
-                                 lambda msg: self.states.append(msg.data), STATE_QOS)
+                                 lambda msg: self.states.append(msg.data), LATCHED_QOS)
         self.cmd_vel = self.create_publisher(Twist, 'cmd_vel', 10)
         self.wheel_cmd = self.create_publisher(Float64MultiArray, 'wheel_cmd', 10)
         if vrep:
@@ -296,7 +297,7 @@ def test_late_subscriber_still_receives_the_state(make_sim, ros_context):
     late = Node('late', context=ros_context)
     received = []
     late.create_subscription(String, 'p3dx_sim/state', lambda m: received.append(m.data),
-                             STATE_QOS)
+                             LATCHED_QOS)
     executor.add_node(late)
     try:
         assert spin_until(executor, lambda: received == ['running'], 5.0)
@@ -319,7 +320,7 @@ def test_config_topic_says_the_motor_model_and_its_parameters_to_late_joiners(
     late = Node('late_config', context=ros_context)
     received = []
     late.create_subscription(String, 'p3dx_sim/config',
-                             lambda m: received.append(json.loads(m.data)), STATE_QOS)
+                             lambda m: received.append(json.loads(m.data)), LATCHED_QOS)
     executor.add_node(late)
     try:
         assert spin_until(executor, lambda: received, 5.0)

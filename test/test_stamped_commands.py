@@ -8,7 +8,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.teleop.keys import KEY_UP, QueueKeySource
 from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest

@@ -14,13 +14,13 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.teleop_keyboard import (
     NO_TTY_MESSAGE, TeleopKeyboardNode, TerminalKeySource)
 from p3dx_kinematics.ros.process import with_sim_time_default
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.teleop.commands import Motion
 from p3dx_kinematics.teleop.keys import KEY_CTRL_C, KEY_LEFT, KEY_UP, QueueKeySource
 import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import end_process, make_executor, sim_time_override, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
@@ -35,11 +35,9 @@ class Driver(Node):
         self.infos = []
         self._clock = self.create_publisher(Clock, '/clock', 10)
         self.create_subscription(Twist, 'cmd_vel', self.twists.append, 10)
-        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(String, 'scenario_info',
-                                 lambda msg: self.infos.append(json.loads(msg.data)), qos)
-        self.sim_state = self.create_publisher(String, 'p3dx_sim/state', qos)
+                                 lambda msg: self.infos.append(json.loads(msg.data)), LATCHED_QOS)
+        self.sim_state = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
         self.set_parameters_client = self.create_client(
             SetParameters, 'teleop_keyboard/set_parameters')
 

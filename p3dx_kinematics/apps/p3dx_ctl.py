@@ -24,13 +24,13 @@ import sys
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.number_expressions import parse_number
-from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
+from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, LATCHED_QOS
 from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import String
@@ -88,7 +88,7 @@ class ControlNode(Node):
         elif command == 'state':
             self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
         elif command == 'odom':
-            self.create_subscription(Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
+            self.create_subscription(Odometry, 'odom', self._on_odom, CONTROLLER_ODOM_QOS)
         else:
             self._client = self.create_client(
                 SetParameters, f'{options.target.lstrip("/")}/set_parameters')

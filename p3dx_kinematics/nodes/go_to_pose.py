@@ -47,17 +47,18 @@ from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
 from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
-from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
-    pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
+from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw, \
+    stamp_to_seconds, yaw_to_quaternion
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
+from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, GOAL_QOS, IDEAL_ODOM_QOS, LATCHED_QOS, \
+    STREAM_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import String
@@ -72,8 +73,6 @@ IDEAL_MODEL_LABELS = {
 }
 # Wall-clock seconds to wait for the p3dx_sim/stop answer before finishing anyway.
 STOP_SERVICE_WAIT_S = 5.0
-
-GOAL_QOS = reliable_qos(5)
 
 
 def positional_goal(argv):
@@ -116,7 +115,7 @@ class GoToPoseNode(Node):
         if self.controller.warning:
             self.get_logger().warning(self.controller.warning)
 
-        self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
+        self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', STREAM_QOS)
         self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
         # The process ends once path_plotter holds the final scenario_info (run_node).
@@ -126,11 +125,10 @@ class GoToPoseNode(Node):
                                            record=self.final_record.record_id)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         self._odom_sub = self.create_subscription(
-            Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
+            Odometry, 'odom', self._on_odom, CONTROLLER_ODOM_QOS)
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
         if self._accept_goal_pose:
-            # Volatile: rviz2's goal tool publishes volatile, and a transient-local reader
-            # would not match it. The node's own latched goal_pose comes back as no change.
+            # The node's own latched goal_pose comes back as no change.
             self.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, GOAL_QOS)
         self._markers = GoalMarkers(self)
         # The simulator of this launch only (ros.sim_identity), when it says which.

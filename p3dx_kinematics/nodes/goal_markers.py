@@ -13,7 +13,8 @@ would cost a lockstep run time for nobody.
 """
 
 from p3dx_kinematics.kinematics.robot_geometry import P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M
-from p3dx_kinematics.ros.messages import LATCHED_QOS, yaw_to_quaternion
+from p3dx_kinematics.ros.messages import yaw_to_quaternion
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from visualization_msgs.msg import Marker, MarkerArray
 
 FOOTPRINT_M = (P3DX_CHASSIS_LENGTH_M, P3DX_CHASSIS_WIDTH_M)

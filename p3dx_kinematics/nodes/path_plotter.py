@@ -50,14 +50,14 @@ from p3dx_kinematics.kinematics.limits import pose_problem
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.bag_recorder import BagRecorder
 from p3dx_kinematics.ros.final_record import FinalRecordReceipt
-from p3dx_kinematics.ros.lockstep import ANSWER_HISTORY_QOS, ANSWER_TOPIC, \
-    LockstepClient, WHEEL_JOINTS
-from p3dx_kinematics.ros.messages import LATCHED_QOS, pose_from_odometry, quaternion_to_yaw, \
-    reliable_qos, stamp_to_seconds
+from p3dx_kinematics.ros.lockstep import ANSWER_TOPIC, LockstepClient, WHEEL_JOINTS
+from p3dx_kinematics.ros.messages import pose_from_odometry, quaternion_to_yaw, \
+    stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import run_node, spin_in_slices, with_sim_time_default
-from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info, \
-    SCENARIO_INFO_QOS
+from p3dx_kinematics.ros.qos import BAG_STREAM_QOS, BAG_TF_STATIC_QOS, LATCHED_QOS, \
+    LOCKSTEP_ANSWER_HISTORY_QOS, RECORDER_IDEAL_ODOM_QOS, RECORDER_ODOM_QOS, SCENARIO_INFO_QOS
+from p3dx_kinematics.ros.scenario_info import decode as decode_scenario_info
 from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested, abort_polled, \
     abort_requested, abortable
 from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
@@ -83,13 +83,6 @@ COMPLETE_CHECK_PERIOD_S = 0.05
 MAX_PENDING_EXACT = 10000
 # The saves that end a run, and so complete its bag.
 RUN_ENDING_SAVES = ('stopped', 'reset', 'shutdown')
-
-# Reliable, with a deep queue that keeps every sample when the executor is briefly busy
-# (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
-ODOM_QOS = reliable_qos(5000)
-IDEAL_QOS = reliable_qos(5000, latched=True)
-# The streams only the bag reads (clock, TF, commands): reliable, as they are published.
-BAG_STREAM_QOS = reliable_qos(100)
 
 
 @dataclass
@@ -196,18 +189,19 @@ class PathPlotterNode(Node):
         # bag also has the robot model, TF, the clock and the commands.
         self.bag_recorder = BagRecorder(self, self.run_folders.folder, enabled=bag)
         subscribe = self.bag_recorder.subscribe
-        subscribe(Odometry, 'odom', self._on_odom, ODOM_QOS, run_sample=True)
-        subscribe(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
+        subscribe(Odometry, 'odom', self._on_odom, RECORDER_ODOM_QOS, run_sample=True)
+        subscribe(Odometry, 'ideal_odom', self._on_ideal_odom, RECORDER_IDEAL_ODOM_QOS)
         subscribe(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS, latched=True)
         subscribe(String, 'scenario_info', self._on_scenario_info, SCENARIO_INFO_QOS,
                   latched=True)
         subscribe(String, 'p3dx_sim/config', self._on_simulator_config, LATCHED_QOS,
                   latched=True)
         subscribe(PoseStamped, 'goal_pose', self._on_goal, LATCHED_QOS, latched=True)
-        subscribe(JointState, 'joint_states', self._on_joint_states, ODOM_QOS)
+        subscribe(JointState, 'joint_states', self._on_joint_states, RECORDER_ODOM_QOS)
         # The scenario node's lockstep answers carry its wheel command for each sample;
         # the writers keep them, so a late discovery loses none.
-        subscribe(JointState, ANSWER_TOPIC, self._on_lockstep_answer, ANSWER_HISTORY_QOS)
+        subscribe(JointState, ANSWER_TOPIC, self._on_lockstep_answer,
+                  LOCKSTEP_ANSWER_HISTORY_QOS)
         _record_bag_only_topics(self.bag_recorder)
         # The simulator of this launch only (ros.sim_identity), when it says which.
         self.sim_identity = SimulatorIdentity(self)
@@ -689,7 +683,7 @@ def _record_bag_only_topics(recorder):
     except ImportError:
         return
     recorder.record(TFMessage, '/tf', BAG_STREAM_QOS)
-    recorder.record(TFMessage, '/tf_static', reliable_qos(10, latched=True), latched=True)
+    recorder.record(TFMessage, '/tf_static', BAG_TF_STATIC_QOS, latched=True)
 
 
 def run_live_window(node, should_quit, run_over=None):

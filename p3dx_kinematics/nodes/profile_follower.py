@@ -36,16 +36,15 @@ from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry,
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
-from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
-    pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
+from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, IDEAL_ODOM_QOS, LATCHED_QOS, STREAM_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray, String
@@ -59,10 +58,6 @@ STOP_RESPONSE_TIMEOUT_S = 5.0
 # Simulation time has a resolution of 1 ns; a switch time less than that ahead of the clock
 # (a rounding artefact of t0 + d_0 + ... in floating point) is due now, not one tick later.
 CLOCK_RESOLUTION_S = 1e-9
-
-# Best effort matches a reliable and a sensor-style (best-effort) odom publisher alike.
-ODOM_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 WAITING, RUNNING, SETTLING, STOPPING, DONE = 'waiting', 'running', 'settling', 'stopping', 'done'
 MAX_LOGGED_SEGMENTS = 20
@@ -143,13 +138,13 @@ class ProfileFollowerNode(Node):
                          'segments': len(self.profile),
                          'profile_duration_s': self.profile.total_duration_s}
 
-        self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
+        self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', STREAM_QOS)
         self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         # The process ends once path_plotter holds the final scenario_info (run_node).
         self.final_record = FinalRecord(self)
         self._info = ScenarioInfoPublisher(self, SCENARIO, record=self.final_record.record_id)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
-        self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, CONTROLLER_ODOM_QOS)
         self._stop_client = self.create_client(Trigger, 'p3dx_sim/stop')
         # The simulator of this launch only (ros.sim_identity), when it says which.
         self.sim_identity = SimulatorIdentity(self)

@@ -22,9 +22,9 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
 from p3dx_kinematics.ros.launch_parent import LaunchParentWatch
-from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter, warn_undeclared_parameters
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, init_rclpy, print_error
+from p3dx_kinematics.ros.qos import LATCHED_QOS, PARAMETER_EVENTS_QOS, STREAM_QOS
 from p3dx_kinematics.ros.signal_latch import SignalLatch
 from p3dx_kinematics.teleop.commands import top_speed_m_s
 from PyQt5.QtCore import pyqtSignal, QObject, QTimer
@@ -36,7 +36,6 @@ from rclpy.exceptions import InvalidServiceNameException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_parameter_events
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -94,9 +93,9 @@ class SpeedGuiNode(Node):
         self._teleop_stop_client = self.create_client(Trigger, f'{self.target_name}/stop')
         self._sim_clients = {name: self.create_client(Trigger, f'p3dx_sim/{name}')
                              for name in SIM_SERVICES}
-        self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
+        self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', STREAM_QOS)
         self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
-                                 qos_profile_parameter_events)
+                                 PARAMETER_EVENTS_QOS)
         self.last_sim_state = None
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
 

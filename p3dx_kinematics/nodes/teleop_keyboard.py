@@ -24,9 +24,9 @@ from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.ros.final_record import FinalRecord
-from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_OK, EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.ros.qos import LATCHED_QOS, STREAM_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
 from p3dx_kinematics.ros.signal_latch import hang_up
 from p3dx_kinematics.runs.recording import DRIVER_QUIT
@@ -175,7 +175,7 @@ class TeleopKeyboardNode(Node):
             self, 'frame_id', '', 'header.frame_id of the TwistStamped commands (stamped '
             'true); empty by default, as teleop_twist_keyboard', read_only=True)
         self._cmd_vel_publisher = self.create_publisher(
-            TwistStamped if self._stamped else Twist, 'cmd_vel', 10)
+            TwistStamped if self._stamped else Twist, 'cmd_vel', STREAM_QOS)
         # The process ends once path_plotter holds the final scenario_info (run_node).
         self.final_record = FinalRecord(self)
         self._info = ScenarioInfoPublisher(self, 'teleop', record=self.final_record.record_id)

@@ -23,7 +23,7 @@ import os
 import secrets
 
 from p3dx_kinematics.ros.launch_parent import LAUNCH_PID_VARIABLE
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from rclpy.clock import Clock, ClockType
 from rclpy.task import Future
 from std_msgs.msg import String

@@ -35,7 +35,8 @@ working beside it; one robot should have at most one lockstep controller.
 
 import time
 
-from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
+from p3dx_kinematics.ros.qos import LATCHED_QOS, LOCKSTEP_ANSWER_HISTORY_QOS, \
+    LOCKSTEP_ANSWER_QOS, LOCKSTEP_MEMBERSHIP_READER_QOS
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -50,17 +51,6 @@ RESEND_PERIOD_S = 0.2
 """Wall-clock period [s] at which a waiting simulator publishes the awaited sample again."""
 CHECK_PERIOD_S = 0.05
 """Wall-clock period [s] of the simulator's check for late members."""
-
-# Each client keeps its last word for a simulator that comes later; the simulator's reader
-# keeps many, because its history is shared by all the clients' writers.
-MEMBERSHIP_QOS = LATCHED_QOS
-MEMBERSHIP_READER_QOS = reliable_qos(100, latched=True)
-ANSWER_QOS = reliable_qos(100)
-# The clients' writers keep their recent answers for a recorder that discovers them late
-# (path_plotter reads the scenario node's commands from them): at 50 Hz, 100 s of sim
-# time, more than any discovery delay at any real-time factor. The simulator's reader is
-# volatile (ANSWER_QOS): it never sees old answers.
-ANSWER_HISTORY_QOS = reliable_qos(5000, latched=True)
 
 
 def stamp_to_nanoseconds(stamp):
@@ -160,8 +150,8 @@ class LockstepServer:
         self._waiting_since = None
         self._last_send = None
         node.create_subscription(String, MEMBERSHIP_TOPIC, self._on_membership,
-                                 MEMBERSHIP_READER_QOS)
-        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, ANSWER_QOS)
+                                 LOCKSTEP_MEMBERSHIP_READER_QOS)
+        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, LOCKSTEP_ANSWER_QOS)
         node.create_timer(CHECK_PERIOD_S, self._on_check,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -279,8 +269,9 @@ class LockstepClient:
         self._left = False
         if not self.enabled:
             return
-        self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
-        self._answers = node.create_publisher(JointState, ANSWER_TOPIC, ANSWER_HISTORY_QOS)
+        self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, LATCHED_QOS)
+        self._answers = node.create_publisher(JointState, ANSWER_TOPIC,
+                                              LOCKSTEP_ANSWER_HISTORY_QOS)
         self._answer = JointState()
         self._answer.header.frame_id = self.client_id
         if identity is None or not identity.expected:

@@ -1,28 +1,9 @@
-"""Message helpers and QoS: odometry, quaternions, stamps, reliable (and latched) profiles."""
+"""Message helpers: odometry, quaternions, stamps (the QoS profiles are in ros/qos)."""
 
 import math
 
 from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-
-def reliable_qos(depth, latched=False):
-    """
-    Return the reliable QoS that keeps the last ``depth`` messages.
-
-    ``latched``: transient local, so that a reader that matches late still gets them.
-    """
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
-                                  else DurabilityPolicy.VOLATILE))
-
-
-LATCHED_QOS = reliable_qos(1, latched=True)
-"""QoS of state that late joiners need (sim state and config, scenario_info, goal_pose)."""
-IDEAL_ODOM_QOS = reliable_qos(500, latched=True)
-"""QoS of ``ideal_odom``: a recorder matched a moment late still gets the first samples."""
 
 
 def yaw_to_quaternion(yaw_rad):

@@ -32,14 +32,10 @@ import json
 import math
 import uuid
 
-from p3dx_kinematics.ros.messages import reliable_qos
+from p3dx_kinematics.ros.qos import SCENARIO_INFO_QOS
 from std_msgs.msg import String
 
 TOPIC = 'scenario_info'
-SCENARIO_INFO_DEPTH = 1000
-"""Messages kept by writer and reader: a recorder busy for a while loses none of the events."""
-SCENARIO_INFO_QOS = reliable_qos(SCENARIO_INFO_DEPTH, latched=True)
-"""Reliable and transient local: a recorder matched late still gets the last messages."""
 
 
 @dataclass

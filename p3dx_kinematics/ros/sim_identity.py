@@ -12,8 +12,8 @@ so when the config names another one (a second simulator, or a new one).
 
 import json
 
-from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from std_msgs.msg import String
 
 CONFIG_TOPIC = 'p3dx_sim/config'

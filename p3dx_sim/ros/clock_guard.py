@@ -29,7 +29,7 @@ import secrets
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_sim.ros.domain_lock import DomainLock
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String

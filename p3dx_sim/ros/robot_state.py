@@ -27,14 +27,12 @@ so it is said at debug level only, until someone asks for TF: the first subscrib
 
 import math
 
-from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
 from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.qos import LATCHED_QOS, TF_QOS
 from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String
 
-TF_QOS = reliable_qos(100)
-"""QoS of ``/tf`` (as tf2_ros's TransformBroadcaster)."""
 NO_TF_MESSAGE = ('no /tf here: tf2_msgs is not installed (rviz2 needs it; see '
                  'docs/simulator.md, "Without tf2_msgs")')
 TF_WATCH_PERIOD_S = 1.0

@@ -48,9 +48,10 @@ from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
 from p3dx_kinematics.ros.lockstep import LockstepServer
-from p3dx_kinematics.ros.messages import LATCHED_QOS, make_odometry
+from p3dx_kinematics.ros.messages import make_odometry
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import run_node
+from p3dx_kinematics.ros.qos import LATCHED_QOS, STREAM_QOS
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
 from p3dx_sim.physics.pymunk_model import DEFAULT_STEP_SIZE_S, P3dxPhysics, RAMP_FIELDS
 from p3dx_sim.physics.robot_description import p3dx_model
@@ -66,8 +67,6 @@ from std_msgs.msg import Float32, Float32MultiArray, Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
-STATE_QOS = LATCHED_QOS
-"""QoS of ``p3dx_sim/state`` and ``p3dx_sim/config``: latched for late joiners."""
 LIVE_PARAMETERS = ('real_time_factor', 'cmd_timeout')
 # Paced runs (real_time_factor > 0) step on a steady timer that fires once per physics
 # step of wall time, but never more often than this [s]: every wake-up costs the executor
@@ -140,21 +139,22 @@ class SimulatorNode(Node):
         # The lockstep client whose command is in force (None: an unsynchronised one is).
         self._commanding_client = None
 
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-        self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
-        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
-        self._state_pub = self.create_publisher(String, 'p3dx_sim/state', STATE_QOS)
-        self._config_pub = self.create_publisher(String, 'p3dx_sim/config', STATE_QOS)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', STREAM_QOS)
+        self._odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)
+        self._joint_pub = self.create_publisher(JointState, 'joint_states', STREAM_QOS)
+        self._state_pub = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
+        self._config_pub = self.create_publisher(String, 'p3dx_sim/config', LATCHED_QOS)
         self._config_pub.publish(String(data=json.dumps(self.config())))
         self._robot_state = RobotStatePublisher(self, self.frames, p3dx_model(
             self.geometry, self.physical_parameters, self.frames.base_frame))
         self._subscribe_cmd_vel()
-        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
+        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, STREAM_QOS)
         self._vrep_pose_pub = self._vrep_time_pub = None
         if self.vrep_compat:
-            self._vrep_pose_pub = self.create_publisher(Twist, '/pioneerPosition', 10)
-            self._vrep_time_pub = self.create_publisher(Float32, '/simulationTime', 10)
-            self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel, 10)
+            self._vrep_pose_pub = self.create_publisher(Twist, '/pioneerPosition', STREAM_QOS)
+            self._vrep_time_pub = self.create_publisher(Float32, '/simulationTime', STREAM_QOS)
+            self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel,
+                                     STREAM_QOS)
         self.create_service(Trigger, 'p3dx_sim/start', self._on_start)
         self.create_service(Trigger, 'p3dx_sim/pause', self._on_pause)
         self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
@@ -217,7 +217,7 @@ class SimulatorNode(Node):
         """Subscribe ``cmd_vel``: Twist, or TwistStamped (``cmd_vel_stamped``) as diff_drive."""
         command_type = TwistStamped if self.cmd_vel_stamped else Twist
         try:
-            self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, 10)
+            self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, STREAM_QOS)
         except rclpy_implementation.RCLError as error:
             # DDS keeps one type per topic in a process: p3dx_demo's own teleop_keyboard or
             # go_to_pose publish Twist there.

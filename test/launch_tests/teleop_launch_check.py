@@ -29,14 +29,12 @@ import launch_testing
 import launch_testing.actions
 import launch_testing.asserts
 from nav_msgs.msg import Odometry
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
 NAMESPACE = 'teleop_launch'
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RESULTS = {'teleop_trajectory.png', 'teleop_trajectory.csv', 'teleop_metrics.json', 'bag'}
 
 
@@ -83,7 +81,7 @@ class TestDrivingWithoutTheTeleopNode(unittest.TestCase):
     def test_the_robot_drives_on_cmd_vel_and_the_speed_gui_is_up(self):
         states, positions = [], []
         self.node.create_subscription(String, 'p3dx_sim/state',
-                                      lambda msg: states.append(msg.data), LATCHED)
+                                      lambda msg: states.append(msg.data), LATCHED_QOS)
         self.node.create_subscription(Odometry, 'odom',
                                       lambda msg: positions.append(msg.pose.pose.position), 10)
         cmd_vel = self.node.create_publisher(Twist, 'cmd_vel', 10)
