@@ -237,7 +237,7 @@ def test_parameters_cannot_change_after_start(ros_context):
     node = GoToPoseNode(context=ros_context, parameter_overrides=[sim_time_override()])
     for name, value in (('k_rho', -5.0), ('goal', [1.0, 2.0, 3.0]), ('use_sim_time', False)):
         result = node.set_parameters([Parameter(name, value=value)])[0]
-        assert not result.successful and 'restart' in result.reason
+        assert not result.successful and 'read-only' in result.reason
     assert node.get_parameter('k_rho').value == pytest.approx(node.gains.k_rho)
     node.destroy_node()
 

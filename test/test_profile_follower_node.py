@@ -366,7 +366,7 @@ def test_parameters_cannot_change_after_start(rig):
     for name, value in (('command_rate', 5.0), ('use_sim_time', False),
                         ('profile', 'square_profile.txt')):
         result = follower.set_parameters([Parameter(name, value=value)])[0]
-        assert not result.successful and 'restart' in result.reason
+        assert not result.successful and 'read-only' in result.reason
     assert follower.get_parameter('use_sim_time').value is True
 
 

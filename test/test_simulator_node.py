@@ -433,7 +433,7 @@ def test_invalid_parameters_raise_input_error(ros_context, name, value):
 def test_live_parameters_change_and_the_others_are_refused(make_sim):
     sim, probe, executor = make_sim()
     refused = sim.set_parameters([Parameter('step_size', value=0.01)])[0]
-    assert not refused.successful and 'cannot change' in refused.reason
+    assert not refused.successful and 'read-only' in refused.reason
     assert sim.step_size_s == 0.02
     assert not sim.set_parameters([Parameter('cmd_timeout', value=-1.0)])[0].successful
     assert sim.set_parameters([Parameter('cmd_timeout', value=2.0)])[0].successful

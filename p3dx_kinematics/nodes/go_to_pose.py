@@ -40,16 +40,14 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.limits import pose_problem
-from p3dx_kinematics.kinematics.robot_geometry import (
-    DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
-    P3DX_WHEEL_SEPARATION_M)
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
 from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw, \
     stamp_to_seconds, yaw_to_quaternion
-from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
+from p3dx_kinematics.ros.parameters import declare_geometry_parameters, declare_parameter, \
+    make_read_only
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
 from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, GOAL_QOS, IDEAL_ODOM_QOS, LATCHED_QOS, \
     STREAM_QOS
@@ -106,10 +104,7 @@ class GoToPoseNode(Node):
         self.finished = Future()
         self.exit_code = EXIT_OK
         self._declare_parameters(goal_override)
-        kinematics = DifferentialDriveKinematics(DifferentialDriveGeometry(
-            wheel_radius_m=self._wheel_radius, wheel_separation_m=self._wheel_separation,
-            max_wheel_speed_rad_s=self._max_wheel_speed))
-        self.kinematics = kinematics
+        self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.gains = PolarGains(self._k_rho, self._k_alpha, self._k_beta)
         self.controller = self._make_controller()
         if self.controller.warning:
@@ -133,8 +128,8 @@ class GoToPoseNode(Node):
         self._markers = GoalMarkers(self)
         # The simulator of this launch only (ros.sim_identity), when it says which.
         self.sim_identity = SimulatorIdentity(self)
-        refuse_parameter_changes(
-            self, 'go_to_pose reads its parameters once, at start: restart it to change them')
+        # Every parameter is read once, at start (declared read-only), the clock too.
+        make_read_only(self, 'use_sim_time')
         self.lockstep = LockstepClient(self, enabled=self._lockstep, identity=self.sim_identity)
 
         self.history = None
@@ -183,75 +178,70 @@ class GoToPoseNode(Node):
                 description='goal pose [x m, y m, theta rad] in the odom frame; three '
                             'positional numbers on the command line override it',
                 # So that goal:=[10, 5, 0] (integers) works too; parse_goal checks it.
-                dynamic_typing=True)).value
+                dynamic_typing=True, read_only=True)).value
         gain_range = (-1000.0, 1000.0)
         self._k_rho = declare_parameter(
             self, 'k_rho', DEFAULT_K_RHO, 'v = k_rho rho [1/s]; must be > 0',
-            value_range=gain_range)
+            value_range=gain_range, read_only=True)
         self._k_alpha = declare_parameter(
             self, 'k_alpha', DEFAULT_K_ALPHA,
             'omega = k_alpha alpha + k_beta beta [1/s]; k_alpha - k_rho must be > 0',
-            value_range=gain_range)
+            value_range=gain_range, read_only=True)
         self._k_beta = declare_parameter(
             self, 'k_beta', DEFAULT_K_BETA,
             'omega = k_alpha alpha + k_beta beta [1/s], Siegwart sign; must be < 0',
-            value_range=gain_range)
+            value_range=gain_range, read_only=True)
         self._max_linear_speed = declare_parameter(
             self, 'max_linear_speed', DEFAULT_MAX_LINEAR_SPEED_M_S,
-            'limit of |v| [m/s]; v and omega are scaled together', value_range=(0.001, 10.0))
+            'limit of |v| [m/s]; v and omega are scaled together', value_range=(0.001, 10.0),
+            read_only=True)
         self._max_angular_speed = declare_parameter(
             self, 'max_angular_speed', DEFAULT_MAX_ANGULAR_SPEED_RAD_S,
             'limit of |omega| [rad/s]; v and omega are scaled together',
-            value_range=(0.001, 50.0))
+            value_range=(0.001, 50.0), read_only=True)
         self._position_tolerance = declare_parameter(
             self, 'position_tolerance', DEFAULT_POSITION_TOLERANCE_M,
             'distance to the goal [m] below which the robot turns in place to theta_goal',
-            value_range=(0.001, 10.0))
+            value_range=(0.001, 10.0), read_only=True)
         self._heading_tolerance = declare_parameter(
             self, 'heading_tolerance', DEFAULT_HEADING_TOLERANCE_RAD,
             'heading error [rad] at which the goal is reached (default 2 deg)',
-            value_range=(0.0001, math.pi))
+            value_range=(0.0001, math.pi), read_only=True)
         self._turn_gain = declare_parameter(
             self, 'turn_gain', DEFAULT_TURN_GAIN,
             'omega = turn_gain * heading error [1/s] when turning in place at the goal',
-            value_range=(0.01, 100.0))
+            value_range=(0.01, 100.0), read_only=True)
         self._allow_reverse = declare_parameter(
             self, 'allow_reverse', True,
-            'drive backwards when the goal is behind the robot (|alpha| > pi/2)')
+            'drive backwards when the goal is behind the robot (|alpha| > pi/2)', read_only=True)
         self._control_rate = declare_parameter(
             self, 'control_rate', 50.0,
             'control rate [Hz, sim time]; the law runs on odom messages, at most this often',
-            value_range=(0.1, 1000.0))
+            value_range=(0.1, 1000.0), read_only=True)
         self._timeout = declare_parameter(
             self, 'timeout', 600.0,
-            'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6))
+            'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6),
+            read_only=True)
         self._ideal_model = declare_parameter(
             self, 'ideal_model', 'twin',
             'what ideal_odom is: twin (the same controller driving the exact kinematic '
-            'model) or replay (these commands replayed open loop on the exact model)')
+            'model) or replay (these commands replayed open loop on the exact model)',
+            read_only=True)
         if self._ideal_model not in IDEAL_MODEL_LABELS:
             raise InputError(f'parameter ideal_model must be one of '
                              f'{", ".join(IDEAL_MODEL_LABELS)}, got {self._ideal_model!r}')
         self._lockstep = declare_parameter(
             self, 'lockstep', True,
             'answer every odom sample with the command (lockstep client of the simulator); '
-            'false: publish cmd_vel unsynchronised')
+            'false: publish cmd_vel unsynchronised', read_only=True)
         self._accept_goal_pose = declare_parameter(
             self, 'accept_goal_pose', True,
             'take a new goal from the goal_pose topic (rviz2 "2D Goal Pose") while running; '
-            'the run continues to it and the metrics record every change')
+            'the run continues to it and the metrics record every change', read_only=True)
         self._stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
-            'call p3dx_sim/stop when the goal is reached or the timeout runs out')
-        self._wheel_radius = declare_parameter(
-            self, 'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]',
-            value_range=(0.001, 10.0))
-        self._wheel_separation = declare_parameter(
-            self, 'wheel_separation', P3DX_WHEEL_SEPARATION_M,
-            'distance between the wheels 2 l [m]', value_range=(0.001, 10.0))
-        self._max_wheel_speed = declare_parameter(
-            self, 'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
-            'limit of each wheel speed [rad/s]', value_range=(0.001, 1000.0))
+            'call p3dx_sim/stop when the goal is reached or the timeout runs out', read_only=True)
+        self.geometry = declare_geometry_parameters(self)
 
     # -- messages -----------------------------------------------------------------------
 
@@ -261,9 +251,9 @@ class GoToPoseNode(Node):
                 'limits': {
                     'max_linear_speed_m_s': self._max_linear_speed,
                     'max_angular_speed_rad_s': self._max_angular_speed,
-                    'max_wheel_speed_rad_s': self._max_wheel_speed,
-                    'wheel_radius_m': self._wheel_radius,
-                    'wheel_separation_m': self._wheel_separation,
+                    'max_wheel_speed_rad_s': self.geometry.max_wheel_speed_rad_s,
+                    'wheel_radius_m': self.geometry.wheel_radius_m,
+                    'wheel_separation_m': self.geometry.wheel_separation_m,
                     'position_tolerance_m': self._position_tolerance,
                     'heading_tolerance_rad': self._heading_tolerance,
                     'turn_gain_1_s': self._turn_gain,

@@ -31,13 +31,12 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.control.profiles import load_profile, segment_index_in
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
-from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
-    P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
-from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
+from p3dx_kinematics.ros.parameters import declare_geometry_parameters, declare_parameter, \
+    make_read_only
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
 from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, IDEAL_ODOM_QOS, LATCHED_QOS, STREAM_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfoPublisher
@@ -84,43 +83,37 @@ class ProfileFollowerNode(Node):
         ``profile_override`` (a file name or path, e.g. from the command line) replaces
         the ``profile`` parameter.
         """
+        if profile_override is not None:
+            # Over -p profile:=... too: the node's own overrides win over the command line's.
+            kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', ()), Parameter(
+                'profile', Parameter.Type.STRING, str(profile_override))]
         super().__init__(NODE_NAME, **kwargs)
         self._use_simulation_time()
         profile_name = declare_parameter(
             self, 'profile', 'taller2_profile.txt',
-            'wheel-speed profile: a file name in the package resources/, or a path')
+            'wheel-speed profile: a file name in the package resources/, or a path',
+            read_only=True)
         self.command_rate_hz = declare_parameter(
             self, 'command_rate', 20.0,
             'rate [Hz, simulation time] at which wheel_cmd is republished; keep it above '
-            '1/cmd_timeout of the simulator', value_range=(1.0, 1000.0))
+            '1/cmd_timeout of the simulator', value_range=(1.0, 1000.0), read_only=True)
         self.settle_time_s = declare_parameter(
             self, 'settle_time', 1.0,
             'simulation time [s] to wait at zero command after the last segment before '
-            'stopping the simulation', value_range=(0.0, 3600.0))
+            'stopping the simulation', value_range=(0.0, 3600.0), read_only=True)
         self.lockstep_enabled = declare_parameter(
             self, 'lockstep', True,
             'answer every odom sample with the wheel command (lockstep client of the '
-            'simulator); false: republish wheel_cmd unsynchronised at command_rate')
+            'simulator); false: republish wheel_cmd unsynchronised at command_rate',
+            read_only=True)
         self.stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
-            'call p3dx_sim/stop when the profile is over (path_plotter then saves results)')
-        wheel_radius = declare_parameter(
-            self, 'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]',
-            value_range=(1e-3, 10.0))
-        wheel_separation = declare_parameter(
-            self, 'wheel_separation', P3DX_WHEEL_SEPARATION_M,
-            'distance 2l between the wheel contact points [m]', value_range=(1e-3, 10.0))
-        max_wheel_speed = declare_parameter(
-            self, 'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
-            'wheel speed limit [rad/s]; profile values beyond it are refused',
-            value_range=(1e-3, 1000.0))
-        if profile_override is not None:
-            profile_name = str(profile_override)
-            self.set_parameters([Parameter('profile', Parameter.Type.STRING, profile_name)])
+            'call p3dx_sim/stop when the profile is over (path_plotter then saves results)',
+            read_only=True)
+        self.geometry = declare_geometry_parameters(self)
         if not isinstance(profile_name, str) or not profile_name.strip():
             raise InputError(
                 f'parameter profile must be a file name or path, got {profile_name!r}')
-        self.geometry = DifferentialDriveGeometry(wheel_radius, wheel_separation, max_wheel_speed)
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.profile = load_profile(profile_name.strip(), self.geometry.max_wheel_speed_rad_s)
 
@@ -156,9 +149,8 @@ class ProfileFollowerNode(Node):
         self._stop_timeout_timer = None
         self._last_odom_s = None
         self._period_checked = False
-        refuse_parameter_changes(
-            self, 'profile_follower reads its parameters once, at start: restart it to '
-                  'change them')
+        # Every parameter is read once, at start (declared read-only), the clock too.
+        make_read_only(self, 'use_sim_time')
         self._publish_scenario_info()
         self.get_logger().info(
             f'profile {self.profile.source}: {len(self.profile)} segment(s), '

@@ -1,8 +1,15 @@
-"""Declared parameters: descriptions, ranges, whole numbers for decimals, misspellings warned."""
+"""
+Declared parameters: descriptions, ranges, whole numbers for decimals, misspellings warned.
+
+A parameter a node reads once, at start, is declared ``read_only``: ``ros2 param describe``
+shows it, and rclpy refuses every later set with "Trying to set a read-only parameter".
+"""
 
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
+    P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
 from p3dx_kinematics.ros.parameter_names import undeclared_message, undeclared_names
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -95,12 +102,35 @@ def warn_undeclared_parameters(node):
     return unknown
 
 
-def refuse_parameter_changes(node, reason):
-    """
-    Make every later ``ros2 param set`` on ``node`` fail with ``reason``.
+GEOMETRY_PARAMETERS = (
+    ('wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]', (0.001, 1.0)),
+    ('wheel_separation', P3DX_WHEEL_SEPARATION_M,
+     'distance 2l between the wheel contact points [m]', (0.001, 5.0)),
+    ('max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S, 'limit of each wheel speed [rad/s]',
+     (0.001, 1000.0)),
+)
+"""``(name, default, description, range)`` of the robot's geometry, the P3-DX by default."""
 
-    For nodes that read their parameters once, at start: an accepted set that changes
-    nothing would make ``ros2 param get`` report values the node does not use.
+
+def declare_geometry_parameters(node):
     """
-    node.add_on_set_parameters_callback(
-        lambda _parameters: SetParametersResult(successful=False, reason=reason))
+    Declare ``wheel_radius``, ``wheel_separation`` and ``max_wheel_speed``, read once.
+
+    Every node that models the robot (the simulator, go_to_pose, profile_follower) declares
+    them here, with one range each. Returns the DifferentialDriveGeometry they give.
+    """
+    values = [declare_parameter(node, name, default, description, value_range=value_range,
+                                read_only=True)
+              for name, default, description, value_range in GEOMETRY_PARAMETERS]
+    return DifferentialDriveGeometry(*(float(value) for value in values))
+
+
+def make_read_only(node, name):
+    """
+    Make the declared parameter ``name`` read-only from now on.
+
+    For a parameter rclpy declares itself (``use_sim_time``) that a node reads once.
+    """
+    descriptor = node.describe_parameter(name)
+    descriptor.read_only = True
+    node.set_descriptor(name, descriptor)

@@ -45,13 +45,13 @@ def declare_frame_parameters(node):
     return RobotFrames(
         odom_frame=declare_parameter(node, 'odom_frame', defaults.odom_frame,
                                      'Odometry frame (odom.header.frame_id, TF parent), '
-                                     'before frame_prefix'),
+                                     'before frame_prefix', read_only=True),
         base_frame=declare_parameter(node, 'base_frame', defaults.base_frame,
                                      'Robot base frame (odom.child_frame_id, the URDF root '
-                                     'link), before frame_prefix'),
+                                     'link), before frame_prefix', read_only=True),
         frame_prefix=declare_parameter(node, 'frame_prefix', defaults.frame_prefix,
                                        'Prepended to every TF frame id, e.g. robot1/ for a '
-                                       'namespaced robot; empty for none'))
+                                       'namespaced robot; empty for none', read_only=True))
 
 
 def _axis_angle_quaternion(quaternion, axis, angle_rad):

@@ -44,12 +44,11 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
 from p3dx_kinematics.ros.lockstep import LockstepServer
 from p3dx_kinematics.ros.messages import make_odometry
-from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.parameters import declare_geometry_parameters, declare_parameter
 from p3dx_kinematics.ros.process import run_node
 from p3dx_kinematics.ros.qos import LATCHED_QOS, STREAM_QOS
 from p3dx_sim.physics.motor_models import DEFAULT_MOTOR_MODEL, MOTOR_MODELS, physical_parameters
@@ -235,22 +234,16 @@ class SimulatorNode(Node):
             'given the same sim_id work with this simulator only. Empty: a random one',
             read_only=True).strip()
         self.identity = simulator_identity(sim_id)
-        defaults = DifferentialDriveGeometry()
-        radius = declare_parameter(self, 'wheel_radius', defaults.wheel_radius_m,
-                                   'Wheel radius r [m]', value_range=(1e-3, 1.0))
-        separation = declare_parameter(self, 'wheel_separation', defaults.wheel_separation_m,
-                                       'Distance 2l between the wheel contact points [m]',
-                                       value_range=(1e-3, 5.0))
-        max_speed = declare_parameter(self, 'max_wheel_speed', defaults.max_wheel_speed_rad_s,
-                                      'Motor speed limit [rad/s]', value_range=(1e-3, 1000.0))
+        self.geometry = declare_geometry_parameters(self)
         pose = declare_parameter(self, 'initial_pose', [0.0, 0.0, 0.0],
-                                 'Pose [x m, y m, theta rad] in odom at start and after reset')
+                                 'Pose [x m, y m, theta rad] in odom at start and after reset',
+                                 read_only=True)
         self.step_size_s = declare_parameter(self, 'step_size', DEFAULT_STEP_SIZE_S,
                                              'Physics step [s of sim time]',
-                                             value_range=(1e-4, 0.05))
+                                             value_range=(1e-4, 0.05), read_only=True)
         self.publish_rate_hz = declare_parameter(self, 'publish_rate', 50.0,
                                                  'odom/joint_states rate [Hz of sim time]',
-                                                 value_range=(0.1, 1000.0))
+                                                 value_range=(0.1, 1000.0), read_only=True)
         self.real_time_factor = declare_parameter(
             self, 'real_time_factor', 1.0, 'Sim seconds per wall second; 0 = as fast as possible',
             value_range=(0.0, 1000.0))
@@ -260,18 +253,19 @@ class SimulatorNode(Node):
             "client's command holds until its next answer; 0 disables",
             value_range=(0.0, 3600.0))
         self.autostart = declare_parameter(self, 'autostart', True,
-                                           'Start running at once (else wait paused for start)')
+                                           'Start running at once (else wait paused for start)',
+                                           read_only=True)
         self.wait_for_clients = declare_parameter(
             self, 'wait_for_clients', 0,
             'With autostart: stay paused at time 0 until this many lockstep clients have '
-            'joined (e.g. 2 for path_plotter and a scenario node); 0 runs at once')
+            'joined (e.g. 2 for path_plotter and a scenario node); 0 runs at once', read_only=True)
         if self.wait_for_clients < 0:
             raise InputError(f'parameter wait_for_clients must be >= 0, got '
                              f'{self.wait_for_clients}')
         self.lockstep_timeout_s = declare_parameter(
             self, 'lockstep_timeout', DEFAULT_LOCKSTEP_TIMEOUT_S,
             'Wall-clock wait [s] for the answer of a lockstep client before it is dropped',
-            value_range=(0.01, 3600.0))
+            value_range=(0.01, 3600.0), read_only=True)
         self.cmd_vel_stamped = declare_parameter(
             self, 'cmd_vel_stamped', False,
             'Take cmd_vel as geometry_msgs/TwistStamped (as diff_drive_controller in Jazzy; '
@@ -279,20 +273,19 @@ class SimulatorNode(Node):
             read_only=True)
         self.vrep_compat = declare_parameter(
             self, 'vrep_compat', False,
-            'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)')
+            'Also /pioneerPosition, /simulationTime and /motorsVel (the V-REP scene)',
+            read_only=True)
         self.motor_model = declare_parameter(
             self, 'motor_model', DEFAULT_MOTOR_MODEL,
             f'Motor preset, one of {", ".join(MOTOR_MODELS)}: the default of the motor and '
-            'ramp parameters below (see docs/simulator.md)')
+            'ramp parameters below (see docs/simulator.md)', read_only=True)
         preset = physical_parameters(self.motor_model)
         figures = {}
         for name, field, description, value_range in MOTOR_PARAMETERS:
             value = declare_parameter(self, name, ramp_parameter(getattr(preset, field)),
-                                      description, value_range=value_range)
+                                      description, value_range=value_range, read_only=True)
             figures[field] = float(value) if field not in RAMP_FIELDS or value > 0.0 \
                 else math.inf
-        self.geometry = DifferentialDriveGeometry(float(radius), float(separation),
-                                                  float(max_speed))
         if len(pose) != 3 or not all(math.isfinite(value) for value in pose):
             raise InputError(f'parameter initial_pose must be three finite numbers '
                              f'[x, y, theta], got {list(pose)!r}')
@@ -306,14 +299,10 @@ class SimulatorNode(Node):
         self.physical_parameters = physical_parameters(self.motor_model, **figures)
 
     def _on_set_parameters(self, parameters):
+        # The others are read once, at start: declared read-only, rclpy refuses them.
         for parameter in parameters:
-            if parameter.name == 'use_sim_time':
-                continue
             if parameter.name not in LIVE_PARAMETERS:
-                return SetParametersResult(
-                    successful=False,
-                    reason=f'{parameter.name} cannot change while the simulator runs; '
-                           f'only {", ".join(LIVE_PARAMETERS)} can (restart the node)')
+                continue
             value = parameter.value
             if not isinstance(value, (int, float)) or isinstance(value, bool) \
                     or not math.isfinite(value) or value < 0.0:
