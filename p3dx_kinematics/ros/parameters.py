@@ -5,6 +5,8 @@ A parameter a node reads once, at start, is declared ``read_only``: ``ros2 param
 shows it, and rclpy refuses every later set with "Trying to set a read-only parameter".
 """
 
+import copy
+
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
     P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
@@ -131,6 +133,7 @@ def make_read_only(node, name):
 
     For a parameter rclpy declares itself (``use_sim_time``) that a node reads once.
     """
-    descriptor = node.describe_parameter(name)
+    # describe_parameter returns the node's own descriptor: change a copy, not it.
+    descriptor = copy.deepcopy(node.describe_parameter(name))
     descriptor.read_only = True
     node.set_descriptor(name, descriptor)
