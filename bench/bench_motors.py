@@ -36,7 +36,8 @@ from p3dx_kinematics.control.profiles import load_profile  # noqa: E402
 from p3dx_kinematics.kinematics.angles import wrap_angle  # noqa: E402
 from p3dx_kinematics.kinematics.command_history import CommandHistory  # noqa: E402
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry  # noqa: E402
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics  # noqa: E402
+from p3dx_kinematics.kinematics.wheel_model import (  # noqa: E402
+    DifferentialDriveKinematics, WheelSpeeds)
 from p3dx_kinematics.package_paths import resources_directory  # noqa: E402
 from p3dx_sim.physics.motor_models import MOTOR_MODELS, physical_parameters  # noqa: E402
 from p3dx_sim.physics.pymunk_model import P3dxPhysics  # noqa: E402
@@ -87,7 +88,7 @@ def step_response(motor_model, left, right):
         samples[k] = (physics.time_s, forward, yaw_rate, x, y, theta)
     times_s, v, omega = samples[:, 0], samples[:, 1], samples[:, 2]
     exact = CommandHistory((0.0, 0.0, 0.0), 0.0, DifferentialDriveKinematics(GEOMETRY))
-    exact.set_wheel_speeds(0.0, right, left)
+    exact.set_wheel_speeds(0.0, WheelSpeeds(left=left, right=right))
     exact_pose = exact.pose_at(times_s[-1])
     final = samples[-1, 3:]
     figures = {

@@ -104,8 +104,8 @@ def euler_errors(profile, kinematics, times, fixed_step_s=None):
     max_error = 0.0
     for now in times:
         dt = fixed_step_s if fixed_step_s is not None else now - previous
-        right, left = profile.wheel_speeds_at(now)
-        pose = pose + inverse_rotation_matrix(pose[2]) @ kinematics.body_velocity(right, left) * dt
+        wheels = profile.wheel_speeds_at(now)
+        pose = pose + inverse_rotation_matrix(pose[2]) @ kinematics.body_velocity(wheels) * dt
         previous = now
         max_error = max(max_error, float(np.hypot(*(pose[:2] - history.pose_at(now)[:2]))))
     final = float(np.hypot(*(pose[:2] - history.pose_at(times[-1])[:2])))
@@ -122,8 +122,7 @@ def closed_form_errors(profile, kinematics, times):
     for now in times:
         # Feed each command, as a node would, once its switch time has passed.
         while fed < len(switches) and switches[fed] <= now:
-            right, left = profile.wheel_speeds_at(switches[fed])
-            history.set_wheel_speeds(switches[fed], right, left)
+            history.set_wheel_speeds(switches[fed], profile.wheel_speeds_at(switches[fed]))
             fed += 1
         worst = max(worst, float(np.hypot(*(history.pose_at(now)[:2]
                                             - reference.pose_at(now)[:2]))))

@@ -58,8 +58,8 @@ def run_on(motor_model, key_timeout_s, repeat_timeout_s):
             hold.press(Motion.FORWARD, presses.pop(0))
         hold.expire(now)
         linear, angular = twist_for_motion(hold.motion, SPEED_M_S, geometry=geometry)
-        right, left = kinematics.wheel_speeds_from_twist(linear, angular)
-        physics.set_wheel_targets(left, right)
+        wheels = kinematics.wheel_speeds_from_twist(linear, angular)
+        physics.set_wheel_targets(wheels.left, wheels.right)
         if start_x is None and now >= last_press - 1e-9:
             start_x = physics.pose[0]
         physics.step()

@@ -84,9 +84,8 @@ def simulate_physics(controller, start_pose, control_rate_hz=50.0, timeout_s=600
         if command.done:
             reached = True
             break
-        right, left = kinematics.wheel_speeds_from_twist(command.linear_m_s,
-                                                         command.angular_rad_s)
-        physics.set_wheel_targets(left, right)
+        wheels = kinematics.wheel_speeds_from_twist(command.linear_m_s, command.angular_rad_s)
+        physics.set_wheel_targets(wheels.left, wheels.right)
         physics.advance(period)
         previous, pose = pose, [float(value) for value in physics.pose]
         path_length += math.hypot(pose[0] - previous[0], pose[1] - previous[1])

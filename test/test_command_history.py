@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.wheel_model import WheelSpeeds
 import pytest
 from reference_kinematics import arc_end_pose, HALF_AXLE_M, integrate_rk4, WHEEL_RADIUS_M
 
@@ -15,9 +16,9 @@ def table_1_history(start_time_s=0.0):
     history = CommandHistory((0.0, 0.0, 0.0), start_time_s)
     t = start_time_s
     for right, left, duration in TABLE_1:
-        history.set_wheel_speeds(t, right, left)
+        history.set_wheel_speeds(t, WheelSpeeds(left=left, right=right))
         t += duration
-    history.set_wheel_speeds(t, 0.0, 0.0)
+    history.set_wheel_speeds(t, WheelSpeeds(0.0, 0.0))
     return history
 
 
@@ -55,7 +56,7 @@ def test_table_1_agrees_with_a_fine_numerical_integration_at_every_switch():
 
 def test_an_arc_from_a_moved_start_is_the_closed_form_circle():
     history = CommandHistory((0.5, -1.0, 2.0), start_time_s=1.0)
-    history.set_wheel_speeds(1.0, 5.0, -3.0)
+    history.set_wheel_speeds(1.0, WheelSpeeds(left=-3.0, right=5.0))
     expected = arc_end_pose((0.5, -1.0, 2.0), 5.0, -3.0, 2.5)
     assert history.pose_at(3.5) == pytest.approx(expected, abs=1e-12)
 

@@ -11,7 +11,8 @@ from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.se2 import (
     arc_coefficients, inverse_rotation_matrix, pose_after_constant_global_velocity,
     pose_after_constant_twist, rotation_matrix)
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, FixedStandardWheel
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, \
+    FixedStandardWheel, WheelSpeeds
 import pytest
 from reference_kinematics import integrate_rk4
 
@@ -144,11 +145,11 @@ def test_wheel_model_equals_closed_form_differential_drive():
     model = DifferentialDriveKinematics()
     r, half = 0.0975, 0.165
     for right, left in ((7.0, 0.0), (2.0, 1.0), (-4.0, -2.0), (3.0, -3.0)):
-        vx, vy, w = model.body_velocity(right, left)
+        vx, vy, w = model.body_velocity(WheelSpeeds(left=left, right=right))
         assert vx == pytest.approx(r * (right + left) / 2)
         assert vy == pytest.approx(0.0, abs=1e-15)
         assert w == pytest.approx(r * (right - left) / (2 * half))
-        assert model.twist_from_wheel_speeds(right, left) == pytest.approx((vx, w))
+        assert model.twist_from_wheel_speeds(WheelSpeeds(left, right)) == pytest.approx((vx, w))
 
 
 def test_wheel_rows_follow_siegwart_for_the_p3dx_placement():
@@ -185,18 +186,20 @@ def test_inverse_after_forward_kinematics_is_the_identity():
     model = DifferentialDriveKinematics()
     for theta in (-3.0, -0.4, 0.0, 1.2, math.pi):
         for right, left in ((7.0, 0.0), (-4.0, -2.0), (1.5, 6.0)):
-            global_velocity = model.global_velocity(theta, right, left)
-            assert model.wheel_speeds_for_global_velocity(theta, global_velocity) == \
-                pytest.approx((right, left))
-    assert model.wheel_speeds_from_twist(*model.twist_from_wheel_speeds(2.0, 1.0)) == \
-        pytest.approx((2.0, 1.0))
+            wheels = WheelSpeeds(left=left, right=right)
+            global_velocity = model.global_velocity(theta, wheels)
+            inverse = model.wheel_speeds_for_global_velocity(theta, global_velocity)
+            assert isinstance(inverse, WheelSpeeds)
+            assert (inverse.left, inverse.right) == pytest.approx((left, right))
+    wheels = model.wheel_speeds_from_twist(*model.twist_from_wheel_speeds(WheelSpeeds(1.0, 2.0)))
+    assert (wheels.left, wheels.right) == pytest.approx((1.0, 2.0))
 
 
 def test_global_velocity_rotates_body_velocity_by_the_heading():
     model = DifferentialDriveKinematics()
     v = 0.0975 * 5.0
-    assert model.global_velocity(math.pi / 2, 5.0, 5.0) == pytest.approx([0.0, v, 0.0],
-                                                                         abs=1e-15)
+    assert model.global_velocity(math.pi / 2, WheelSpeeds(5.0, 5.0)) == pytest.approx(
+        [0.0, v, 0.0], abs=1e-15)
 
 
 @pytest.mark.parametrize('field', ['wheel_radius_m', 'wheel_separation_m',
@@ -209,3 +212,13 @@ def test_geometry_refuses_non_positive_or_non_finite_values(field, value):
 
 def test_p3dx_top_speed_is_about_1_2_m_s():
     assert DifferentialDriveGeometry().max_linear_speed_m_s == pytest.approx(1.2, abs=0.005)
+
+
+def test_wheel_speeds_are_left_then_right_by_name_and_by_position():
+    # A turn to the left (omega > 0) on the spot: the right wheel forward, the left back,
+    # r phi_dot = v +- l omega with r = 0.0975 m, l = 0.165 m.
+    wheels = DifferentialDriveKinematics().wheel_speeds_from_twist(0.0, 1.0)
+    assert wheels.right == pytest.approx(0.165 / 0.0975)
+    assert wheels.left == pytest.approx(-0.165 / 0.0975)
+    assert wheels == WheelSpeeds(wheels.left, wheels.right) == tuple(wheels)
+    assert WheelSpeeds(1.0, 2.0) == WheelSpeeds(left=1.0, right=2.0)

@@ -5,6 +5,7 @@ import math
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.wheel_model import WheelSpeeds
 from p3dx_sim.physics.motor_models import MOTOR_MODELS, physical_parameters
 from p3dx_sim.physics.pymunk_model import P3dxPhysicalParameters, P3dxPhysics
 from p3dx_sim.physics.velocity_ramp import ramp_toward, RampRates, WheelSetPointRamp
@@ -158,7 +159,7 @@ def test_vrep_follows_table_1_within_the_measured_bounds():
     history = CommandHistory((0.0, 0.0, 0.0))
     worst, time_s = 0.0, 0.0
     for right, left, duration in ((7, 0, 8), (2, 1, 10), (6, 2, 10), (-4, -2, 10), (0, 0, 1)):
-        history.set_wheel_speeds(time_s, right, left)
+        history.set_wheel_speeds(time_s, WheelSpeeds(left=left, right=right))
         physics.set_wheel_targets(left, right)
         for _ in range(int(round(duration / physics.step_size_s))):
             physics.step()

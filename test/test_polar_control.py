@@ -69,9 +69,10 @@ def test_saturation_keeps_the_curvature_and_meets_every_limit():
     limits = TwistLimits(1.2, 2.0, kinematics)
     for v, w in ((5.0, 1.0), (0.5, 10.0), (-3.0, -4.0), (1.19, 1.5), (0.0, 7.0)):
         sv, sw = limits.saturate(v, w)
-        right, left = kinematics.wheel_speeds_from_twist(sv, sw)
+        wheels = kinematics.wheel_speeds_from_twist(sv, sw)
         assert abs(sv) <= 1.2 + 1e-12 and abs(sw) <= 2.0 + 1e-12
-        assert max(abs(right), abs(left)) <= kinematics.geometry.max_wheel_speed_rad_s + 1e-9
+        assert max(abs(speed) for speed in wheels) <= \
+            kinematics.geometry.max_wheel_speed_rad_s + 1e-9
         assert sv * w == pytest.approx(sw * v)  # same omega / v
         assert sv * v >= 0.0 and sw * w >= 0.0
     # (1.19, 1.5) is within the speed limits but not the wheel limit: 1.19 + 0.165 * 1.5.
@@ -222,9 +223,8 @@ def test_default_gains_converge_on_the_physics_core_without_overshoot(start, goa
         command = controller.update(robot.pose, *robot.body_twist)
         if command.done:
             break
-        right, left = kinematics.wheel_speeds_from_twist(command.linear_m_s,
-                                                         command.angular_rad_s)
-        robot.set_wheel_targets(left, right)
+        wheels = kinematics.wheel_speeds_from_twist(command.linear_m_s, command.angular_rad_s)
+        robot.set_wheel_targets(wheels.left, wheels.right)
         robot.advance(0.02)
         min_rho = min(min_rho, command.rho_m)
         overshoot = max(overshoot, command.rho_m - min_rho)

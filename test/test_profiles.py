@@ -9,7 +9,7 @@ import numpy as np
 from p3dx_kinematics.control.profiles import load_profile, parse_profile
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WheelSpeeds
 from p3dx_kinematics.package_paths import resources_directory
 import pytest
 from reference_kinematics import pose_after_segments
@@ -249,8 +249,8 @@ def test_segment_at_follows_the_cumulative_durations():
     assert profile.segment_index_at(11.25, t0) == 1
     assert profile.segment_at(30.0, t0).line_number == 4
     assert profile.segment_index_at(41.25, t0) is None
-    assert profile.wheel_speeds_at(35.0, t0) == (-4.0, -2.0)
-    assert profile.wheel_speeds_at(50.0, t0) == (0.0, 0.0)
+    assert profile.wheel_speeds_at(35.0, t0) == WheelSpeeds(left=-2.0, right=-4.0)
+    assert profile.wheel_speeds_at(50.0, t0) == WheelSpeeds(0.0, 0.0)
 
 
 def test_the_timeline_starts_at_time_0_by_default():
@@ -258,9 +258,9 @@ def test_the_timeline_starts_at_time_0_by_default():
     assert profile.switch_times() == [0.0, 8.0, 18.0]
     assert profile.segment_index_at(0.0) == 0 and profile.segment_index_at(-0.5) is None
     assert profile.segment_at(17.9).line_number == 3 and profile.segment_at(18.0) is None
-    assert profile.wheel_speeds_at(7.99) == (7.0, 0.0)
-    assert profile.wheel_speeds_at(8.5) == (2.0, 1.0)
-    assert profile.wheel_speeds_at(-0.01) == (0.0, 0.0)
+    assert profile.wheel_speeds_at(7.99) == WheelSpeeds(left=0.0, right=7.0)
+    assert profile.wheel_speeds_at(8.5) == WheelSpeeds(left=1.0, right=2.0)
+    assert profile.wheel_speeds_at(-0.01) == WheelSpeeds(0.0, 0.0)
 
 
 def test_segments_are_read_only():

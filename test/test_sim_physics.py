@@ -6,6 +6,7 @@ import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.kinematics.wheel_model import WheelSpeeds
 from p3dx_sim.physics.pymunk_model import P3dxPhysicalParameters, P3dxPhysics
 import pytest
 
@@ -19,7 +20,7 @@ def run_table_1(physics):
     history = CommandHistory(physics.pose)
     time_s = 0.0
     for right, left, duration in TABLE_1:
-        history.set_wheel_speeds(time_s, right, left)
+        history.set_wheel_speeds(time_s, WheelSpeeds(left=left, right=right))
         physics.set_wheel_targets(left, right)
         physics.advance(duration)
         time_s += duration

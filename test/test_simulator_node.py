@@ -12,6 +12,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.wheel_model import WheelSpeeds
 from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
 from p3dx_kinematics.ros.qos import LATCHED_QOS
@@ -373,7 +374,7 @@ def test_table_1_open_loop_through_the_node_is_close_to_the_exact_pose(make_sim)
     history = CommandHistory((0.0, 0.0, 0.0))
     start = 0.0
     for right, left, duration in table:
-        history.set_wheel_speeds(start, right, left)
+        history.set_wheel_speeds(start, WheelSpeeds(left=left, right=right))
         start += duration
     run_until(executor, sim, 38.0, timeout_s=20.0)
     call(executor, probe, 'pause')

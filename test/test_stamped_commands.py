@@ -31,9 +31,9 @@ def subscription_types(node, topic):
 
 def expected_wheel_targets(linear_m_s, angular_rad_s):
     """Return (left, right) [rad/s] of a twist, from the kinematics (r phi = v -+ l omega)."""
-    right, left = DifferentialDriveKinematics(DifferentialDriveGeometry()) \
+    wheels = DifferentialDriveKinematics(DifferentialDriveGeometry()) \
         .wheel_speeds_from_twist(linear_m_s, angular_rad_s)
-    return left, right
+    return wheels.left, wheels.right
 
 
 @pytest.mark.parametrize('stamped, taken', [(True, TwistStamped), (False, Twist)])

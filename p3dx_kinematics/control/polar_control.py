@@ -165,12 +165,12 @@ class TwistLimits:
 
     def saturation_factor(self, linear_m_s, angular_rad_s):
         """Return the largest s in (0, 1] such that (s v, s omega) respects every limit."""
-        right, left = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
+        wheels = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
         max_wheel = self.kinematics.geometry.max_wheel_speed_rad_s
         factor = 1.0
         for value, limit in ((linear_m_s, self.max_linear_speed_m_s),
                              (angular_rad_s, self.max_angular_speed_rad_s),
-                             (right, max_wheel), (left, max_wheel)):
+                             (wheels.right, max_wheel), (wheels.left, max_wheel)):
             if abs(value) > limit:
                 factor = min(factor, limit / abs(value))
         return factor

@@ -23,6 +23,7 @@ import re
 
 from p3dx_kinematics.errors import InputError, quote_input
 from p3dx_kinematics.kinematics.robot_geometry import P3DX_MAX_WHEEL_SPEED_RAD_S
+from p3dx_kinematics.kinematics.wheel_model import WheelSpeeds
 from p3dx_kinematics.package_paths import available_resources, find_resource
 
 COMMENT_MARK = '#'
@@ -44,6 +45,11 @@ class ProfileSegment:
     duration_s: float
     start_s: float
     line_number: int
+
+    @property
+    def wheels(self):
+        """Return the segment's WheelSpeeds [rad/s]."""
+        return WheelSpeeds(left=self.left_rad_s, right=self.right_rad_s)
 
     @property
     def end_s(self):
@@ -117,9 +123,9 @@ class WheelSpeedProfile:
         return None if index is None else self.segments[index]
 
     def wheel_speeds_at(self, time_s, start_time_s=0.0):
-        """Return ``(right, left)`` [rad/s] commanded at ``time_s``: zero outside the profile."""
+        """Return the WheelSpeeds [rad/s] commanded at ``time_s``: zero outside the profile."""
         segment = self.segment_at(time_s, start_time_s)
-        return (0.0, 0.0) if segment is None else (segment.right_rad_s, segment.left_rad_s)
+        return WheelSpeeds(0.0, 0.0) if segment is None else segment.wheels
 
     def schedule_on(self, history, start_time_s):
         """
@@ -130,8 +136,8 @@ class WheelSpeedProfile:
         """
         switches = self.switch_times(start_time_s)
         for segment, switch_s in zip(self.segments, switches):
-            history.set_wheel_speeds(switch_s, segment.right_rad_s, segment.left_rad_s)
-        history.set_wheel_speeds(switches[-1], 0.0, 0.0)
+            history.set_wheel_speeds(switch_s, segment.wheels)
+        history.set_wheel_speeds(switches[-1], WheelSpeeds(0.0, 0.0))
         return history
 
 

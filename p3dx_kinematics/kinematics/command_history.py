@@ -61,9 +61,9 @@ class CommandHistory:
         """Hold the unicycle twist (v [m/s], omega [rad/s]) from ``time_s`` on."""
         self.set_body_velocity(time_s, (linear_m_s, 0.0, angular_rad_s))
 
-    def set_wheel_speeds(self, time_s, right_rad_s, left_rad_s):
-        """Hold the wheel speeds [rad/s] from ``time_s`` on, through the wheel model."""
-        self.set_body_velocity(time_s, self.kinematics.body_velocity(right_rad_s, left_rad_s))
+    def set_wheel_speeds(self, time_s, wheels):
+        """Hold the WheelSpeeds ``wheels`` [rad/s] from ``time_s`` on, through the wheel model."""
+        self.set_body_velocity(time_s, self.kinematics.body_velocity(wheels))
 
     def body_velocity_at(self, time_s):
         """Return the commanded body velocity in force at ``time_s``."""

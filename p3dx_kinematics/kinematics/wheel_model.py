@@ -18,11 +18,29 @@ completes the square system
 
 from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.se2 import inverse_rotation_matrix, rotation_matrix
+
+
+class WheelSpeeds(NamedTuple):
+    """
+    A wheel-speed pair [rad/s], positive when the wheel drives the robot forward.
+
+    Left first, as on every ROS interface of the package (``wheel_cmd``, ``joint_states``,
+    the lockstep answers) and in the simulator; the names make the order a type, not a
+    convention: ``WheelSpeeds(left=..., right=...)``, ``wheels.right``.
+    """
+
+    left: float
+    right: float
+
+
+WHEEL_JOINTS = ('left_wheel_joint', 'right_wheel_joint')
+"""The wheels' joint names (URDF, ``joint_states``, lockstep answers), in WheelSpeeds order."""
 
 
 @dataclass(frozen=True)
@@ -48,9 +66,10 @@ class FixedStandardWheel:
 
 class DifferentialDriveKinematics:
     """
-    Forward and inverse kinematics of a two-wheel differential drive (right, left).
+    Forward and inverse kinematics of a two-wheel differential drive.
 
-    Wheel speeds are in rad/s, positive when the wheel drives the robot forward. Body
+    Wheel speeds are WheelSpeeds [rad/s]; the matrices keep Siegwart's order (row 1 the
+    right wheel, row 2 the left). Body
     velocities are ``[x_dot_R, y_dot_R, theta_dot]`` in the robot frame [m/s, m/s, rad/s];
     global velocities ``[x_dot_I, y_dot_I, theta_dot]`` in the inertial frame.
     """
@@ -74,40 +93,42 @@ class DifferentialDriveKinematics:
         """Return the square 3x3 matrix [J_1; C_1] (a copy)."""
         return self._constraints.copy()
 
-    def body_velocity(self, right_rad_s, left_rad_s):
-        """Return xi_dot_R = [J_1; C_1]^-1 [r phi_dot_right, r phi_dot_left, 0]."""
+    def body_velocity(self, wheels):
+        """Return xi_dot_R = [J_1; C_1]^-1 [r phi_dot_right, r phi_dot_left, 0] (WheelSpeeds)."""
         r = self.geometry.wheel_radius_m
-        return self._constraints_inverse @ np.array([r * right_rad_s, r * left_rad_s, 0.0])
+        return self._constraints_inverse @ np.array([r * wheels.right, r * wheels.left, 0.0])
 
-    def global_velocity(self, theta_rad, right_rad_s, left_rad_s):
-        """Return xi_dot_I = R(theta)^-1 xi_dot_R for the given wheel speeds and heading."""
-        return inverse_rotation_matrix(theta_rad) @ self.body_velocity(right_rad_s, left_rad_s)
+    def global_velocity(self, theta_rad, wheels):
+        """Return xi_dot_I = R(theta)^-1 xi_dot_R for WheelSpeeds ``wheels`` and a heading."""
+        return inverse_rotation_matrix(theta_rad) @ self.body_velocity(wheels)
 
     def wheel_speeds_for_body_velocity(self, body_velocity):
         """
-        Return ``(right, left)`` [rad/s] that realise ``body_velocity`` (its y_dot_R ignored).
+        Return the WheelSpeeds that realise ``body_velocity`` (its y_dot_R ignored).
 
         phi_dot = J_1 xi_dot_R / r; a lateral velocity cannot be produced by this robot.
         """
         r = self.geometry.wheel_radius_m
         right, left = self.rolling_constraints @ np.asarray(body_velocity, dtype=float) / r
-        return float(right), float(left)
+        return WheelSpeeds(left=float(left), right=float(right))
 
     def wheel_speeds_for_global_velocity(self, theta_rad, global_velocity):
-        """Return ``(right, left)`` [rad/s] for a wanted xi_dot_I: J_1 R(theta) xi_dot_I / r."""
+        """Return the WheelSpeeds for a wanted xi_dot_I: J_1 R(theta) xi_dot_I / r."""
         body = rotation_matrix(theta_rad) @ np.asarray(global_velocity, dtype=float)
         return self.wheel_speeds_for_body_velocity(body)
 
-    def twist_from_wheel_speeds(self, right_rad_s, left_rad_s):
-        """Return ``(v [m/s], omega [rad/s])``: v = r(R + L)/2, omega = r(R - L)/(2l)."""
+    def twist_from_wheel_speeds(self, wheels):
+        """Return ``(v [m/s], omega [rad/s])`` of ``wheels``: v = r(R + L)/2, w = r(R - L)/(2l)."""
         r, half = self.geometry.wheel_radius_m, self.geometry.half_separation_m
-        return r * (right_rad_s + left_rad_s) / 2.0, r * (right_rad_s - left_rad_s) / (2.0 * half)
+        right, left = wheels.right, wheels.left
+        return r * (right + left) / 2.0, r * (right - left) / (2.0 * half)
 
     def wheel_speeds_from_twist(self, linear_m_s, angular_rad_s):
         """
-        Return ``(right, left)`` [rad/s] for a twist (v [m/s], omega [rad/s]).
+        Return the WheelSpeeds for a twist (v [m/s], omega [rad/s]).
 
         r phi_dot_right = v + l omega and r phi_dot_left = v - l omega.
         """
         r, half = self.geometry.wheel_radius_m, self.geometry.half_separation_m
-        return (linear_m_s + half * angular_rad_s) / r, (linear_m_s - half * angular_rad_s) / r
+        return WheelSpeeds(left=(linear_m_s - half * angular_rad_s) / r,
+                           right=(linear_m_s + half * angular_rad_s) / r)

@@ -40,7 +40,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.limits import pose_problem
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WheelSpeeds
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
 from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
@@ -141,7 +141,7 @@ class GoToPoseNode(Node):
         self._last_stamp_s = None
         self._next_control_s = None
         self._stop_timer = None
-        self._last_wheels = (0.0, 0.0)
+        self._last_wheels = WheelSpeeds(0.0, 0.0)
         self._odom_frame = 'odom'
         self._pending_goal = None
         self.goal_changes = []
@@ -308,8 +308,7 @@ class GoToPoseNode(Node):
         if not self.lockstep.enabled:
             self._publish_twist(linear_m_s, angular_rad_s)
             return
-        right, left = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
-        self._last_wheels = (left, right)
+        self._last_wheels = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
         self.lockstep.answer(stamp, self._last_wheels)
 
     def _publish_twist(self, linear_m_s, angular_rad_s):

@@ -47,10 +47,11 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.kinematics.limits import pose_problem
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS
 from p3dx_kinematics.package_paths import default_results_directory
 from p3dx_kinematics.ros.bag_recorder import BagRecorder
 from p3dx_kinematics.ros.final_record import FinalRecordReceipt
-from p3dx_kinematics.ros.lockstep import ANSWER_TOPIC, LockstepClient, WHEEL_JOINTS
+from p3dx_kinematics.ros.lockstep import ANSWER_TOPIC, LockstepClient
 from p3dx_kinematics.ros.messages import pose_from_odometry, quaternion_to_yaw, \
     stamp_to_seconds
 from p3dx_kinematics.ros.parameters import declare_parameter

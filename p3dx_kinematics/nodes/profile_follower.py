@@ -31,7 +31,7 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.control.profiles import load_profile, segment_index_in
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WheelSpeeds
 from p3dx_kinematics.ros.final_record import FinalRecord
 from p3dx_kinematics.ros.lockstep import LockstepClient
 from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
@@ -305,8 +305,7 @@ class ProfileFollowerNode(Node):
                 f'segments after the {MAX_LOGGED_SEGMENTS}th are not logged (the profile has '
                 f'{len(self.profile)}); the events of the run list every one')
             return
-        linear, angular = self.kinematics.twist_from_wheel_speeds(
-            segment.right_rad_s, segment.left_rad_s)
+        linear, angular = self.kinematics.twist_from_wheel_speeds(segment.wheels)
         self.get_logger().info(
             f'segment {index + 1}/{len(self.profile)} (line {segment.line_number}): '
             f'right {segment.right_rad_s:g} rad/s, left {segment.left_rad_s:g} rad/s -> '
@@ -371,11 +370,11 @@ class ProfileFollowerNode(Node):
     # ---- outputs ----------------------------------------------------------------------
 
     def _wheel_command(self):
-        """Return the command ``(left, right)`` [rad/s] in force: the segment's, or zero."""
+        """Return the WheelSpeeds [rad/s] in force: the segment's, or zero."""
         if self.phase == RUNNING and self._segment_index is not None:
             segment = self.profile[self._segment_index]
-            return float(segment.left_rad_s), float(segment.right_rad_s)
-        return 0.0, 0.0
+            return WheelSpeeds(float(segment.left_rad_s), float(segment.right_rad_s))
+        return WheelSpeeds(0.0, 0.0)
 
     def _publish_command(self):
         # In lockstep the command travels in the answer to each odom sample instead.

@@ -35,6 +35,7 @@ working beside it; one robot should have at most one lockstep controller.
 
 import time
 
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS, WheelSpeeds
 from p3dx_kinematics.ros.qos import LATCHED_QOS, LOCKSTEP_ANSWER_HISTORY_QOS, \
     LOCKSTEP_ANSWER_QOS, LOCKSTEP_MEMBERSHIP_READER_QOS
 from rclpy.clock import Clock, ClockType
@@ -43,7 +44,6 @@ from std_msgs.msg import String
 
 MEMBERSHIP_TOPIC = 'p3dx_sim/lockstep/membership'
 ANSWER_TOPIC = 'p3dx_sim/lockstep/answer'
-WHEEL_JOINTS = ('left_wheel_joint', 'right_wheel_joint')
 JOIN, LEAVE = 'join', 'leave'
 DEFAULT_TIMEOUT_S = 5.0
 """Default ``lockstep_timeout``: wall-clock wait [s] for a member before it is dropped."""
@@ -130,7 +130,7 @@ class LockstepServer:
     """
     The simulator's side: the roster, the wait for answers, the timeout and the resends.
 
-    ``on_command(left_rad_s, right_rad_s, client)`` applies a command carried by an answer;
+    ``on_command(wheels, client)`` applies a command (WheelSpeeds) carried by an answer;
     ``on_release()`` is called when the awaited sample has every answer (or the late members
     were dropped); ``on_resend()`` publishes the awaited sample again; ``on_roster()`` is
     called when a client joins or leaves.
@@ -222,7 +222,7 @@ class LockstepServer:
                     f'and two velocities [rad/s], got {list(msg.name)} / '
                     f'{list(msg.velocity)}; command ignored', throttle_duration_sec=2.0)
             else:
-                self._on_command(msg.velocity[0], msg.velocity[1], client)
+                self._on_command(WheelSpeeds(*msg.velocity), client)
         self._release_if_answered()
 
     def _release_if_answered(self):
@@ -290,7 +290,7 @@ class LockstepClient:
         """
         Answer the odom sample stamped ``stamp`` (a builtin_interfaces Time).
 
-        ``wheel_speeds_rad_s`` is the command ``(left, right)`` [rad/s] that acts from that
+        ``wheel_speeds_rad_s`` is the command (WheelSpeeds [rad/s]) that acts from that
         sim time on; None sends a receipt only.
         """
         if not self._joined:
@@ -300,8 +300,8 @@ class LockstepClient:
         if wheel_speeds_rad_s is None:
             answer.name, answer.velocity = [], []
         else:
-            left, right = wheel_speeds_rad_s
-            answer.name, answer.velocity = list(WHEEL_JOINTS), [float(left), float(right)]
+            answer.name = list(WHEEL_JOINTS)
+            answer.velocity = [float(wheel_speeds_rad_s.left), float(wheel_speeds_rad_s.right)]
         self._answers.publish(answer)
 
     def leave(self):

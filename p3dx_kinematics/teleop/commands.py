@@ -225,8 +225,7 @@ def twist_for_motion(motion, speed_m_s, turn_radius_m=DEFAULT_TURN_RADIUS_M, geo
     max_wheel = kinematics.geometry.max_wheel_speed_rad_s
     linear = motion.linear_sign * speed_m_s
     angular = motion.angular_sign * turning_rate(speed_m_s, turn_radius_m)
-    right, left = kinematics.wheel_speeds_from_twist(linear, angular)
-    fastest = max(abs(right), abs(left))
+    fastest = max(abs(speed) for speed in kinematics.wheel_speeds_from_twist(linear, angular))
     if fastest > max_wheel:
         scale = max_wheel / fastest
         linear, angular = linear * scale, angular * scale

@@ -37,6 +37,7 @@ from xml.sax.saxutils import quoteattr
 
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS
 from p3dx_sim.physics.pymunk_model import P3dxPhysicalParameters
 
 ROBOT_NAME = 'p3dx'
@@ -146,11 +147,12 @@ def p3dx_model(geometry=None, parameters=None, base_link=DEFAULT_BASE_LINK):
     geometry = geometry or DifferentialDriveGeometry()
     parameters = parameters or P3dxPhysicalParameters()
     radius, half_track = geometry.wheel_radius_m, geometry.half_separation_m
+    left_joint, right_joint = WHEEL_JOINTS
     joints = (
         Joint('chassis_joint', 'fixed', base_link, 'chassis', (0.0, 0.0, 0.0)),
-        Joint('left_wheel_joint', 'continuous', base_link, 'left_wheel',
+        Joint(left_joint, 'continuous', base_link, 'left_wheel',
               (0.0, half_track, radius), (0.0, 1.0, 0.0)),
-        Joint('right_wheel_joint', 'continuous', base_link, 'right_wheel',
+        Joint(right_joint, 'continuous', base_link, 'right_wheel',
               (0.0, -half_track, radius), (0.0, 1.0, 0.0)),
         Joint('caster_joint', 'fixed', base_link, 'caster',
               (-parameters.caster_offset_m, 0.0, CASTER_RADIUS_M)),

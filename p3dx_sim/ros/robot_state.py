@@ -27,6 +27,7 @@ so it is said at debug level only, until someone asks for TF: the first subscrib
 
 import math
 
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.qos import LATCHED_QOS, TF_QOS
 from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
@@ -93,7 +94,7 @@ class RobotStatePublisher:
         static = [joint for joint in model.joints if joint.kind == 'fixed']
         # The wheels, in the order of joint_states and of the physics' wheel_angles.
         self._wheels = [next(joint for joint in model.joints if joint.name == name)
-                        for name in ('left_wheel_joint', 'right_wheel_joint')]
+                        for name in WHEEL_JOINTS]
 
         def transform(parent, child, xyz=(0.0, 0.0, 0.0)):
             message = TransformStamped()

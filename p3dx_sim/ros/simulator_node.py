@@ -44,7 +44,8 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WHEEL_JOINTS, \
+    WheelSpeeds
 from p3dx_kinematics.ros.lockstep import DEFAULT_TIMEOUT_S as DEFAULT_LOCKSTEP_TIMEOUT_S
 from p3dx_kinematics.ros.lockstep import LockstepServer
 from p3dx_kinematics.ros.messages import make_odometry
@@ -388,8 +389,8 @@ class SimulatorNode(Node):
         return self.state == RUNNING and self._lockstep.await_sample(self._odom_msg.header.stamp)
 
     # ------------------------------------------------------------------ lockstep
-    def _on_lockstep_command(self, left, right, client):
-        if self._apply_wheel_command(left, right, f'lockstep command of {client}'):
+    def _on_lockstep_command(self, wheels, client):
+        if self._apply_wheel_command(wheels, f'lockstep command of {client}'):
             self._commanding_client = client
 
     def _on_lockstep_release(self):
@@ -446,7 +447,7 @@ class SimulatorNode(Node):
         self._odom_msg = make_odometry(Time(), self.physics.pose, frame_id=self.frames.odom,
                                        child_frame_id=self.frames.base)
         self._joint_msg = JointState()
-        self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
+        self._joint_msg.name = list(WHEEL_JOINTS)
         self._vrep_pose_msg = Twist()
         self._vrep_time_msg = Float32()
 
@@ -510,14 +511,14 @@ class SimulatorNode(Node):
         self._restart_stepping()
 
     # ------------------------------------------------------------------ commands
-    def _apply_wheel_command(self, left, right, source):
-        """Set the wheel targets [rad/s] from ``source``; return whether they were taken."""
+    def _apply_wheel_command(self, wheels, source):
+        """Set the wheel targets (WheelSpeeds [rad/s]) from ``source``; return if taken."""
         try:
-            self.physics.set_wheel_targets(left, right)
+            self.physics.set_wheel_targets(wheels.left, wheels.right)
         except (TypeError, ValueError):
             self.get_logger().warning(
-                f'dropped a {source} command with non-finite values: left={left!r}, '
-                f'right={right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+                f'dropped a {source} command with non-finite values: left={wheels.left!r}, '
+                f'right={wheels.right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
             return False
         self._last_command_time_s = self.sim_time_s
         self._commanding_client = None
@@ -531,8 +532,8 @@ class SimulatorNode(Node):
                 f'dropped a cmd_vel with non-finite values: linear.x={linear!r}, '
                 f'angular.z={angular!r}', throttle_duration_sec=WARNING_THROTTLE_S)
             return
-        right, left = self.kinematics.wheel_speeds_from_twist(linear, angular)
-        self._apply_wheel_command(left, right, 'cmd_vel')
+        self._apply_wheel_command(self.kinematics.wheel_speeds_from_twist(linear, angular),
+                                  'cmd_vel')
 
     def _wheel_pair(self, msg, topic):
         if len(msg.data) != 2:
@@ -540,7 +541,7 @@ class SimulatorNode(Node):
                 f'dropped a {topic} command of length {len(msg.data)}: expected 2 values '
                 '[left, right] in rad/s', throttle_duration_sec=WARNING_THROTTLE_S)
             return
-        self._apply_wheel_command(msg.data[0], msg.data[1], topic)
+        self._apply_wheel_command(WheelSpeeds(*msg.data), topic)
 
     def _on_wheel_cmd(self, msg):
         self._wheel_pair(msg, 'wheel_cmd')
