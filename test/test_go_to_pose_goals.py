@@ -2,6 +2,7 @@
 
 import math
 
+from fakes import FakeSimulator, STEP_S
 from geometry_msgs.msg import PoseStamped
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode
 from p3dx_kinematics.ros.messages import quaternion_to_yaw, stamp_to_seconds, yaw_to_quaternion
@@ -10,7 +11,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_harness import make_executor, sim_time_override, spin_until
-from test_go_to_pose_node import FakeSimulator, STEP_S
 from visualization_msgs.msg import Marker, MarkerArray
 
 # What rviz2's "2D Goal Pose" tool offers by default: reliable, volatile, depth 5.
@@ -38,7 +38,7 @@ class Viewer(Node):
 
 def rig(ros_context, **parameters):
     """Return (node, fake, viewer, executor), the node driving to FIRST_GOAL."""
-    fake = FakeSimulator((0.0, 0.0, 0.0), context=ros_context)
+    fake = FakeSimulator(ros_context)
     overrides = [sim_time_override(), Parameter('goal', value=FIRST_GOAL)]
     overrides += [Parameter(name, value=value) for name, value in parameters.items()]
     node = GoToPoseNode(context=ros_context, parameter_overrides=overrides)

@@ -8,96 +8,21 @@ import subprocess
 import sys
 import time
 
-from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
+from fakes import FakeSimulator, STEP_S
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.kinematics.se2 import pose_after_constant_twist
 from p3dx_kinematics.nodes.go_to_pose import GoToPoseNode, main, positional_goal
-from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw
-from p3dx_kinematics.ros.qos import LATCHED_QOS
+from p3dx_kinematics.ros.messages import pose_from_odometry, quaternion_to_yaw
 import pytest
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from ros_harness import end_process, latest_run, make_executor, sim_time_override, \
     spin_until
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
-from std_msgs.msg import String
-from std_srvs.srv import Trigger
-
-STEP_S = 0.02
-WHEEL_RADIUS_M, WHEEL_SEPARATION_M = 0.0975, 0.33
-
-
-class FakeSimulator(Node):
-    """
-    Integrates the commands exactly (one step per ``step()``), publishes /clock and odom.
-
-    Commands are those of the lockstep answers (wheel speeds, turned into a twist with the
-    P3-DX figures written out here) and of cmd_vel.
-    """
-
-    def __init__(self, initial_pose, serve_stop=True, **kwargs):
-        super().__init__('fake_sim', **kwargs)
-        self.pose = list(initial_pose)
-        self.twist = (0.0, 0.0)
-        self.time_s = 0.0
-        self.stop_calls = 0
-        self.cmd_count = 0
-        self.ideal = []
-        self.infos = []
-        self.goal_poses = []
-        self._clock_pub = self.create_publisher(Clock, '/clock', 10)
-        self._odom_pub = self.create_publisher(Odometry, 'odom', 10)
-        self.state_pub = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
-        self.answers = 0
-        self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
-        self.create_subscription(JointState, 'p3dx_sim/lockstep/answer', self._on_answer, 100)
-        self.create_subscription(Odometry, 'ideal_odom', self.ideal.append, 10)
-        self.create_subscription(String, 'scenario_info',
-                                 lambda msg: self.infos.append(json.loads(msg.data)), LATCHED_QOS)
-        self.create_subscription(PoseStamped, 'goal_pose', self.goal_poses.append, LATCHED_QOS)
-        if serve_stop:
-            self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
-
-    def _on_cmd(self, msg):
-        self.cmd_count += 1
-        self.twist = (msg.linear.x, msg.angular.z)
-
-    def _on_answer(self, msg):
-        self.answers += 1
-        if len(msg.velocity) == 2:
-            left, right = msg.velocity
-            self.twist = (WHEEL_RADIUS_M * (right + left) / 2.0,
-                          WHEEL_RADIUS_M * (right - left) / WHEEL_SEPARATION_M)
-
-    def _on_stop(self, request, response):
-        # As p3dx_sim/stop does: the wheels' set points are zeroed.
-        self.stop_calls += 1
-        self.twist = (0.0, 0.0)
-        response.success = True
-        return response
-
-    def reset(self, initial_pose):
-        """Do what p3dx_sim/reset does: the robot back at its start, sim time 0."""
-        self.pose, self.time_s = list(initial_pose), 0.0
-
-    def step(self):
-        self.pose = list(pose_after_constant_twist(
-            self.pose, (self.twist[0], 0.0, self.twist[1]), STEP_S))
-        self.time_s += STEP_S
-        sec = int(self.time_s)
-        stamp = Clock().clock
-        stamp.sec, stamp.nanosec = sec, int(round((self.time_s - sec) * 1e9))
-        self._clock_pub.publish(Clock(clock=stamp))
-        self._odom_pub.publish(make_odometry(stamp, self.pose, *self.twist))
 
 
 def run_scenario(ros_context, node_kwargs, start=(0.0, 0.0, 0.0), max_steps=3000,
                  serve_stop=True):
     """Step the fake until the node finishes; return (node, fake)."""
-    fake = FakeSimulator(start, serve_stop=serve_stop, context=ros_context,
-                         namespace=node_kwargs.get('namespace', ''))
+    fake = FakeSimulator(ros_context, node_kwargs.get('namespace', ''), initial_pose=start,
+                         services=('stop',) if serve_stop else ())
     overrides = [sim_time_override()] + node_kwargs.pop('parameter_overrides', [])
     node = GoToPoseNode(context=ros_context, parameter_overrides=overrides, **node_kwargs)
     executor = make_executor(ros_context, fake, node)
@@ -178,12 +103,12 @@ def test_timeout_stops_the_robot_and_exits_1(ros_context):
 
 def start_driving(ros_context, steps=30):
     """Return (node, fake, executor) after ``steps`` steps towards a goal 5 m ahead."""
-    fake = FakeSimulator((0.0, 0.0, 0.0), context=ros_context)
+    fake = FakeSimulator(ros_context)
     node = GoToPoseNode(context=ros_context, parameter_overrides=[
         sim_time_override(), Parameter('goal', value=[5.0, 0.0, 0.0])])
     executor = make_executor(ros_context, fake, node)
     assert spin_until(executor, lambda: fake.count_subscribers('odom') > 0, 5.0)
-    fake.state_pub.publish(String(data='running'))
+    fake.set_state('running')
     for _ in range(steps):
         seen = fake.answers
         fake.step()
@@ -196,7 +121,7 @@ def start_driving(ros_context, steps=30):
 def test_a_sim_stop_or_reset_mid_run_stops_the_robot_and_exits_1(ros_context, event):
     node, fake, executor = start_driving(ros_context)
     if event == 'stopped':
-        fake.state_pub.publish(String(data='stopped'))
+        fake.set_state('stopped')
     else:
         fake.reset((0.0, 0.0, 0.0))
         fake.step()
@@ -213,7 +138,7 @@ def test_a_sim_stop_or_reset_mid_run_stops_the_robot_and_exits_1(ros_context, ev
 
 
 def test_ctrl_c_sends_a_zero_twist_before_the_process_exits(ros_context):
-    fake = FakeSimulator((0.0, 0.0, 0.0), context=ros_context, namespace='/sigint')
+    fake = FakeSimulator(ros_context, '/sigint')
     executor = make_executor(ros_context, fake)
     script = os.path.join(os.path.dirname(sys.executable), 'go_to_pose')
     process = subprocess.Popen([script, '5', '0', '0', '--ros-args', '-r', '__ns:=/sigint'],

@@ -11,87 +11,23 @@ publishes. The test advances its clock step by step. Expected poses come from
 import json
 import math
 
-from builtin_interfaces.msg import Time
-from nav_msgs.msg import Odometry
+from fakes import FakeSimulator
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.nodes.profile_follower import main, positional_profile, \
     ProfileFollowerNode
 from p3dx_kinematics.package_paths import resources_directory
-from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
-from p3dx_kinematics.ros.qos import LATCHED_QOS, SCENARIO_INFO_QOS
+from p3dx_kinematics.ros.qos import SCENARIO_INFO_QOS
 from p3dx_kinematics.ros.scenario_info import decode
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from reference_kinematics import pose_after_segments, WheelSpeedLog
+from reference_kinematics import pose_after_segments
 from ros_harness import latest_run, make_executor, sim_time_override, spin_until
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray, String
-from std_srvs.srv import Trigger
+from std_msgs.msg import String
 
 SHORT_PROFILE = '3\n4 2 0.5\n-1 1 0.3   # a pivot\n6 6 0.2\n'
 SHORT_SEGMENTS = [(4.0, 2.0, 0.5), (-1.0, 1.0, 0.3), (6.0, 6.0, 0.2)]
-
-
-def to_stamp(time_s):
-    nanoseconds = int(round(time_s * 1e9))
-    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
-
-
-class FakeSimulator(Node):
-    """Publishes clock, state and odom on demand; serves p3dx_sim/stop; records outputs."""
-
-    def __init__(self, context, namespace, initial_pose=(0.0, 0.0, 0.0), serve_stop=True):
-        super().__init__('fake_sim', context=context, namespace=namespace)
-        self.time_s = 0.0
-        self.initial_pose = initial_pose
-        self.robot = WheelSpeedLog(initial_pose, 0.0)
-        self.clock_publisher = self.create_publisher(Clock, '/clock', 10)
-        self.state_publisher = self.create_publisher(String, 'p3dx_sim/state', LATCHED_QOS)
-        self.odom_publisher = self.create_publisher(Odometry, 'odom', 10)
-        self.wheel_commands = []
-        self.ideal = []
-        self.infos = []
-        self.stop_calls = 0
-        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 50)
-        self.create_subscription(Odometry, 'ideal_odom', self._on_ideal, 50)
-        self.create_subscription(String, 'scenario_info', self._on_info, LATCHED_QOS)
-        if serve_stop:
-            self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
-
-    def _on_wheel_cmd(self, msg):
-        left, right = msg.data
-        self.wheel_commands.append((self.time_s, left, right))
-        self.robot.hold(self.time_s, right, left)
-
-    def _on_ideal(self, msg):
-        self.ideal.append((stamp_to_seconds(msg.header.stamp), pose_from_odometry(msg),
-                           msg.twist.twist.linear.x, msg.twist.twist.angular.z))
-
-    def _on_info(self, msg):
-        self.infos.append(json.loads(msg.data))
-
-    def _on_stop(self, request, response):
-        self.stop_calls += 1
-        self.set_state('stopped')
-        response.success = True
-        return response
-
-    def reset(self):
-        """Do what p3dx_sim/reset does: the robot back at its start, sim time 0."""
-        self.time_s = 0.0
-        self.robot = WheelSpeedLog(self.initial_pose, 0.0)
-
-    def set_state(self, state):
-        self.state_publisher.publish(String(data=state))
-
-    def step(self, time_s, odom=True):
-        self.time_s = time_s
-        stamp = to_stamp(time_s)
-        self.clock_publisher.publish(Clock(clock=stamp))
-        if odom:
-            self.odom_publisher.publish(make_odometry(stamp, self.robot.pose_at(time_s)))
 
 
 def make_follower(context, tmp_path=None, text=SHORT_PROFILE, namespace='/', **parameters):
@@ -136,7 +72,7 @@ def run_steps(executor, fake, follower, times, odom=True):
             clock_s = follower.get_clock().now().nanoseconds * 1e-9
             if not odom or follower.start_time_s is None:
                 return clock_s >= time_s - 1e-9
-            return bool(fake.ideal) and fake.ideal[-1][0] >= time_s - 1e-9
+            return bool(fake.ideal_samples) and fake.ideal_samples[-1][0] >= time_s - 1e-9
         assert spin_until(executor, seen, 5.0), f'follower did not see t={time_s}'
         for _ in range(3):
             executor.spin_once(timeout_sec=0.0)
@@ -157,7 +93,7 @@ def test_waits_for_running_state_and_clock_before_moving(rig):
     run_steps(executor, fake, follower, [0.0, 0.05, 0.1])
     spin_until(executor, lambda: False, 0.1)  # let every queued odom message through
     assert follower.phase == 'waiting' and follower.start_time_s is None
-    assert fake.wheel_commands == [] and fake.ideal == []
+    assert fake.wheel_commands == [] and fake.ideal_samples == []
     fake.set_state('running')
     assert spin_until(executor, lambda: follower.sim_state == 'running', 5.0)
     run_steps(executor, fake, follower, [0.15])
@@ -182,8 +118,8 @@ def test_switches_on_sim_time_and_publishes_exact_ideal_odom(rig):
     # ideal_odom is the closed form at every stamp, from the pose at t0.
     start_pose = (1.0, -2.0, 0.5)
     segments = SHORT_SEGMENTS
-    assert len(fake.ideal) == len(times) + 1
-    for stamp_s, pose, _, _ in fake.ideal:
+    assert len(fake.ideal_samples) == len(times) + 1
+    for stamp_s, pose, _, _ in fake.ideal_samples:
         elapsed, done, expected = stamp_s - t0, [], None
         for right, left, duration in segments:
             if elapsed <= duration:
@@ -194,7 +130,7 @@ def test_switches_on_sim_time_and_publishes_exact_ideal_odom(rig):
         if expected is None:
             expected = pose_after_segments(start_pose, segments)
         assert np.allclose(pose, expected, atol=1e-9), stamp_s
-    final_stamp, _, final_v, final_w = fake.ideal[-1]
+    final_stamp, _, final_v, final_w = fake.ideal_samples[-1]
     assert final_stamp == pytest.approx(1.35)
     assert (final_v, final_w) == (0.0, 0.0)
     assert follower.phase == 'done' and follower.finished.done()
@@ -247,11 +183,11 @@ def test_ideal_pose_does_not_depend_on_the_odom_rate(rig, rate_hz):
     assert follower.finished.done() and fake.stop_calls == 0
     expected = pose_after_segments((0.2, 0.3, -1.0), SHORT_SEGMENTS)
     assert np.allclose(follower.history.pose_at(1.1), expected, atol=1e-12)
-    assert np.allclose(fake.ideal[-1][1], expected, atol=1e-12)
+    assert np.allclose(fake.ideal_samples[-1][1], expected, atol=1e-12)
 
 
 def test_finishes_when_the_stop_service_is_missing(rig):
-    fake, follower, executor = rig({'serve_stop': False}, settle_time=0.0)
+    fake, follower, executor = rig({'services': ()}, settle_time=0.0)
     start(executor, fake, follower)
     run_steps(executor, fake, follower, [0.6, 1.1, 1.2])
     assert spin_until(executor, follower.finished.done, 5.0)
@@ -291,7 +227,7 @@ def test_a_sim_reset_during_the_profile_stops_the_wheels_and_fails(rig):
     fake, follower, executor = rig()
     start(executor, fake, follower)
     run_steps(executor, fake, follower, [0.3, 0.7])
-    ideal_before = len(fake.ideal)
+    ideal_before = len(fake.ideal_samples)
     fake.reset()
     fake.step(0.02)
     assert spin_until(executor, follower.finished.done, 5.0)
@@ -303,7 +239,7 @@ def test_a_sim_reset_during_the_profile_stops_the_wheels_and_fails(rig):
     assert fake.stop_calls == 0
     # The exact model of the old time line is not continued on the new one.
     spin_until(executor, lambda: False, 0.1)
-    assert len(fake.ideal) == ideal_before
+    assert len(fake.ideal_samples) == ideal_before
 
 
 class InfoRecorder(Node):

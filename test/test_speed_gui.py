@@ -6,6 +6,7 @@ import subprocess
 import sys
 import time
 
+from fakes import FakeSimulator
 from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
@@ -22,35 +23,9 @@ from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import end_process, make_executor, sim_time_override, spin_until
-from std_msgs.msg import String
-from std_srvs.srv import Trigger
 
 TOP_SPEED_M_S = top_speed_m_s()
-
-
-class FakeSimulator(Node):
-    """Serves p3dx_sim/<start|pause|stop|reset>, publishes its state, records cmd_vel."""
-
-    def __init__(self, **kwargs):
-        super().__init__('p3dx_sim', **kwargs)
-        self.calls = []
-        self.twists = []
-        for name in SIM_SERVICES:
-            self.create_service(Trigger, f'p3dx_sim/{name}',
-                                lambda request, response, n=name: self._serve(n, response))
-        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.state_publisher = self.create_publisher(String, 'p3dx_sim/state', qos)
-        self.state_publisher.publish(String(data='running'))
-        self.create_subscription(Twist, 'cmd_vel', self.twists.append, 10)
-
-    def _serve(self, name, response):
-        self.calls.append(name)
-        response.success = True
-        response.message = f'{name} done'
-        return response
 
 
 def wait_until(predicate, timeout_s=5.0):
@@ -169,7 +144,8 @@ def test_an_invalid_target_node_name_is_an_input_error(ros_context):
 
 
 def test_buttons_call_the_simulator_services_and_show_the_state(gui):
-    simulator = gui.add(FakeSimulator(context=gui.node.context))
+    simulator = gui.add(FakeSimulator(gui.node.context, services=SIM_SERVICES,
+                                      state='running', name='p3dx_sim'))
     assert wait_until(lambda: 'running' in gui.window.sim_state_label.text())
     assert wait_until(lambda: all(client.service_is_ready()
                                   for client in gui.node._sim_clients.values()))
@@ -181,7 +157,8 @@ def test_buttons_call_the_simulator_services_and_show_the_state(gui):
 
 
 def test_emergency_stop_publishes_a_zero_twist(gui):
-    simulator = gui.add(FakeSimulator(context=gui.node.context))
+    simulator = gui.add(FakeSimulator(gui.node.context, services=SIM_SERVICES,
+                                      state='running', name='p3dx_sim'))
     assert wait_until(lambda: gui.node.count_subscribers('cmd_vel') >= 1)
     QTest.mouseClick(gui.window.emergency_button, Qt.LeftButton)
     assert wait_until(lambda: simulator.twists)
@@ -190,7 +167,8 @@ def test_emergency_stop_publishes_a_zero_twist(gui):
 
 
 def test_emergency_stop_also_stops_a_latched_teleop_motion(gui):
-    simulator = gui.add(FakeSimulator(context=gui.node.context))
+    simulator = gui.add(FakeSimulator(gui.node.context, services=SIM_SERVICES,
+                                      state='running', name='p3dx_sim'))
     keys = QueueKeySource()
     teleop = gui.add(TeleopKeyboardNode(key_source=keys, context=gui.node.context,
                                         parameter_overrides=[Parameter('key_timeout',
