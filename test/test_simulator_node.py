@@ -12,10 +12,12 @@ from nav_msgs.msg import Odometry
 import numpy as np
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
+from p3dx_kinematics.kinematics.wheel_model import WheelSpeeds
 from p3dx_kinematics.ros.messages import pose_from_odometry, stamp_to_seconds
 from p3dx_kinematics.ros.parameters import warn_undeclared_parameters
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_sim.ros import simulator_node
-from p3dx_sim.ros.simulator_node import SimulatorNode, STATE_QOS
+from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest
 import rclpy
 from rclpy.node import Node
@@ -39,7 +41,7 @@ class Probe(Node):
         self.create_subscription(Odometry, 'odom', self.odoms.append, 100)
         self.create_subscription(Clock, '/clock', self.clocks.append, 1000)
         self.create_subscription(String, 'p3dx_sim/state',
-                                 lambda msg: self.states.append(msg.data), STATE_QOS)
+                                 lambda msg: self.states.append(msg.data), LATCHED_QOS)
         self.cmd_vel = self.create_publisher(Twist, 'cmd_vel', 10)
         self.wheel_cmd = self.create_publisher(Float64MultiArray, 'wheel_cmd', 10)
         if vrep:
@@ -296,7 +298,7 @@ def test_late_subscriber_still_receives_the_state(make_sim, ros_context):
     late = Node('late', context=ros_context)
     received = []
     late.create_subscription(String, 'p3dx_sim/state', lambda m: received.append(m.data),
-                             STATE_QOS)
+                             LATCHED_QOS)
     executor.add_node(late)
     try:
         assert spin_until(executor, lambda: received == ['running'], 5.0)
@@ -319,7 +321,7 @@ def test_config_topic_says_the_motor_model_and_its_parameters_to_late_joiners(
     late = Node('late_config', context=ros_context)
     received = []
     late.create_subscription(String, 'p3dx_sim/config',
-                             lambda m: received.append(json.loads(m.data)), STATE_QOS)
+                             lambda m: received.append(json.loads(m.data)), LATCHED_QOS)
     executor.add_node(late)
     try:
         assert spin_until(executor, lambda: received, 5.0)
@@ -372,7 +374,7 @@ def test_table_1_open_loop_through_the_node_is_close_to_the_exact_pose(make_sim)
     history = CommandHistory((0.0, 0.0, 0.0))
     start = 0.0
     for right, left, duration in table:
-        history.set_wheel_speeds(start, right, left)
+        history.set_wheel_speeds(start, WheelSpeeds(left=left, right=right))
         start += duration
     run_until(executor, sim, 38.0, timeout_s=20.0)
     call(executor, probe, 'pause')
@@ -432,7 +434,7 @@ def test_invalid_parameters_raise_input_error(ros_context, name, value):
 def test_live_parameters_change_and_the_others_are_refused(make_sim):
     sim, probe, executor = make_sim()
     refused = sim.set_parameters([Parameter('step_size', value=0.01)])[0]
-    assert not refused.successful and 'cannot change' in refused.reason
+    assert not refused.successful and 'read-only' in refused.reason
     assert sim.step_size_s == 0.02
     assert not sim.set_parameters([Parameter('cmd_timeout', value=-1.0)])[0].successful
     assert sim.set_parameters([Parameter('cmd_timeout', value=2.0)])[0].successful

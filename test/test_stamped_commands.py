@@ -8,7 +8,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
 from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
 from p3dx_kinematics.nodes.teleop_keyboard import TeleopKeyboardNode
-from p3dx_kinematics.ros.messages import LATCHED_QOS
+from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.teleop.keys import KEY_UP, QueueKeySource
 from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest
@@ -31,9 +31,9 @@ def subscription_types(node, topic):
 
 def expected_wheel_targets(linear_m_s, angular_rad_s):
     """Return (left, right) [rad/s] of a twist, from the kinematics (r phi = v -+ l omega)."""
-    right, left = DifferentialDriveKinematics(DifferentialDriveGeometry()) \
+    wheels = DifferentialDriveKinematics(DifferentialDriveGeometry()) \
         .wheel_speeds_from_twist(linear_m_s, angular_rad_s)
-    return left, right
+    return wheels.left, wheels.right
 
 
 @pytest.mark.parametrize('stamped, taken', [(True, TwistStamped), (False, Twist)])

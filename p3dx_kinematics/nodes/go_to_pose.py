@@ -45,19 +45,18 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.command_history import CommandHistory
 from p3dx_kinematics.kinematics.limits import pose_problem
-from p3dx_kinematics.kinematics.robot_geometry import (
-    DifferentialDriveGeometry, P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M,
-    P3DX_WHEEL_SEPARATION_M)
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WheelSpeeds
 from p3dx_kinematics.nodes.goal_markers import GoalMarkers
-from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
-    pose_from_odometry, quaternion_to_yaw, reliable_qos, stamp_to_seconds, yaw_to_quaternion
-from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
+from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, quaternion_to_yaw, \
+    stamp_to_seconds, yaw_to_quaternion
+from p3dx_kinematics.ros.parameters import declare_geometry_parameters, declare_parameter, \
+    make_read_only
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node, with_sim_time_default
+from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, GOAL_QOS, IDEAL_ODOM_QOS, LATCHED_QOS, \
+    STREAM_QOS
 from p3dx_kinematics.ros.scenario_node import ScenarioNode
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import ParameterException
-from rclpy.qos import qos_profile_sensor_data
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import String
 
@@ -68,7 +67,6 @@ IDEAL_MODEL_LABELS = {
     'twin': 'ideal twin: the same controller on the exact model',
     'replay': 'open-loop replay of the commands, ideal kinematics',
 }
-GOAL_QOS = reliable_qos(5)
 
 
 def positional_goal(argv):
@@ -100,29 +98,25 @@ class GoToPoseNode(ScenarioNode):
         """Declare and check the parameters, create the topics; raise InputError if bad."""
         super().__init__('go_to_pose', **kwargs)
         self._declare_parameters(goal_override)
-        kinematics = DifferentialDriveKinematics(DifferentialDriveGeometry(
-            wheel_radius_m=self._wheel_radius, wheel_separation_m=self._wheel_separation,
-            max_wheel_speed_rad_s=self._max_wheel_speed))
-        self.kinematics = kinematics
+        self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.gains = PolarGains(self._k_rho, self._k_alpha, self._k_beta)
         self.controller = self._make_controller()
         if self.controller.warning:
             self.get_logger().warning(self.controller.warning)
 
-        self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', 10)
+        self._cmd_pub = self.create_publisher(Twist, 'cmd_vel', STREAM_QOS)
         self._ideal_pub = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self._goal_pub = self.create_publisher(PoseStamped, 'goal_pose', LATCHED_QOS)
         self.start_scenario(SCENARIO, exact_label=IDEAL_MODEL_LABELS[self._ideal_model])
         self._odom_sub = self.create_subscription(
-            Odometry, 'odom', self._on_odom, qos_profile_sensor_data)
+            Odometry, 'odom', self._on_odom, CONTROLLER_ODOM_QOS)
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
         if self._accept_goal_pose:
-            # Volatile: rviz2's goal tool publishes volatile, and a transient-local reader
-            # would not match it. The node's own latched goal_pose comes back as no change.
+            # The node's own latched goal_pose comes back as no change.
             self.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, GOAL_QOS)
         self._markers = GoalMarkers(self)
-        refuse_parameter_changes(
-            self, 'go_to_pose reads its parameters once, at start: restart it to change them')
+        # Every parameter is read once, at start (declared read-only), the clock too.
+        make_read_only(self, 'use_sim_time')
         self.join_lockstep(self._lockstep)
 
         self.history = None
@@ -133,7 +127,7 @@ class GoToPoseNode(ScenarioNode):
         self.result = None
         self._last_stamp_s = None
         self._next_control_s = None
-        self._last_wheels = (0.0, 0.0)
+        self._last_wheels = WheelSpeeds(0.0, 0.0)
         self._odom_frame = 'odom'
         self._pending_goal = None
         self.goal_changes = []
@@ -170,75 +164,70 @@ class GoToPoseNode(ScenarioNode):
                 description='goal pose [x m, y m, theta rad] in the odom frame; three '
                             'positional numbers on the command line override it',
                 # So that goal:=[10, 5, 0] (integers) works too; parse_goal checks it.
-                dynamic_typing=True)).value
+                dynamic_typing=True, read_only=True)).value
         gain_range = (-1000.0, 1000.0)
         self._k_rho = declare_parameter(
             self, 'k_rho', DEFAULT_K_RHO, 'v = k_rho rho [1/s]; must be > 0',
-            value_range=gain_range)
+            value_range=gain_range, read_only=True)
         self._k_alpha = declare_parameter(
             self, 'k_alpha', DEFAULT_K_ALPHA,
             'omega = k_alpha alpha + k_beta beta [1/s]; k_alpha - k_rho must be > 0',
-            value_range=gain_range)
+            value_range=gain_range, read_only=True)
         self._k_beta = declare_parameter(
             self, 'k_beta', DEFAULT_K_BETA,
             'omega = k_alpha alpha + k_beta beta [1/s], Siegwart sign; must be < 0',
-            value_range=gain_range)
+            value_range=gain_range, read_only=True)
         self._max_linear_speed = declare_parameter(
             self, 'max_linear_speed', DEFAULT_MAX_LINEAR_SPEED_M_S,
-            'limit of |v| [m/s]; v and omega are scaled together', value_range=(0.001, 10.0))
+            'limit of |v| [m/s]; v and omega are scaled together', value_range=(0.001, 10.0),
+            read_only=True)
         self._max_angular_speed = declare_parameter(
             self, 'max_angular_speed', DEFAULT_MAX_ANGULAR_SPEED_RAD_S,
             'limit of |omega| [rad/s]; v and omega are scaled together',
-            value_range=(0.001, 50.0))
+            value_range=(0.001, 50.0), read_only=True)
         self._position_tolerance = declare_parameter(
             self, 'position_tolerance', DEFAULT_POSITION_TOLERANCE_M,
             'distance to the goal [m] below which the robot turns in place to theta_goal',
-            value_range=(0.001, 10.0))
+            value_range=(0.001, 10.0), read_only=True)
         self._heading_tolerance = declare_parameter(
             self, 'heading_tolerance', DEFAULT_HEADING_TOLERANCE_RAD,
             'heading error [rad] at which the goal is reached (default 2 deg)',
-            value_range=(0.0001, math.pi))
+            value_range=(0.0001, math.pi), read_only=True)
         self._turn_gain = declare_parameter(
             self, 'turn_gain', DEFAULT_TURN_GAIN,
             'omega = turn_gain * heading error [1/s] when turning in place at the goal',
-            value_range=(0.01, 100.0))
+            value_range=(0.01, 100.0), read_only=True)
         self._allow_reverse = declare_parameter(
             self, 'allow_reverse', True,
-            'drive backwards when the goal is behind the robot (|alpha| > pi/2)')
+            'drive backwards when the goal is behind the robot (|alpha| > pi/2)', read_only=True)
         self._control_rate = declare_parameter(
             self, 'control_rate', 50.0,
             'control rate [Hz, sim time]; the law runs on odom messages, at most this often',
-            value_range=(0.1, 1000.0))
+            value_range=(0.1, 1000.0), read_only=True)
         self._timeout = declare_parameter(
             self, 'timeout', 600.0,
-            'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6))
+            'give up after this much sim time [s] from the first odom', value_range=(0.1, 1e6),
+            read_only=True)
         self._ideal_model = declare_parameter(
             self, 'ideal_model', 'twin',
             'what ideal_odom is: twin (the same controller driving the exact kinematic '
-            'model) or replay (these commands replayed open loop on the exact model)')
+            'model) or replay (these commands replayed open loop on the exact model)',
+            read_only=True)
         if self._ideal_model not in IDEAL_MODEL_LABELS:
             raise InputError(f'parameter ideal_model must be one of '
                              f'{", ".join(IDEAL_MODEL_LABELS)}, got {self._ideal_model!r}')
         self._lockstep = declare_parameter(
             self, 'lockstep', True,
             'answer every odom sample with the command (lockstep client of the simulator); '
-            'false: publish cmd_vel unsynchronised')
+            'false: publish cmd_vel unsynchronised', read_only=True)
         self._accept_goal_pose = declare_parameter(
             self, 'accept_goal_pose', True,
             'take a new goal from the goal_pose topic (rviz2 "2D Goal Pose") while running; '
-            'the run continues to it and the metrics record every change')
+            'the run continues to it and the metrics record every change', read_only=True)
         self._stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
-            'call p3dx_sim/stop when the goal is reached or the timeout runs out')
-        self._wheel_radius = declare_parameter(
-            self, 'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]',
-            value_range=(0.001, 10.0))
-        self._wheel_separation = declare_parameter(
-            self, 'wheel_separation', P3DX_WHEEL_SEPARATION_M,
-            'distance between the wheels 2 l [m]', value_range=(0.001, 10.0))
-        self._max_wheel_speed = declare_parameter(
-            self, 'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
-            'limit of each wheel speed [rad/s]', value_range=(0.001, 1000.0))
+            'call p3dx_sim/stop when the goal is reached or the timeout runs out', read_only=True)
+        self.geometry = declare_geometry_parameters(self)
 
     # -- messages -----------------------------------------------------------------------
 
@@ -248,9 +237,9 @@ class GoToPoseNode(ScenarioNode):
                 'limits': {
                     'max_linear_speed_m_s': self._max_linear_speed,
                     'max_angular_speed_rad_s': self._max_angular_speed,
-                    'max_wheel_speed_rad_s': self._max_wheel_speed,
-                    'wheel_radius_m': self._wheel_radius,
-                    'wheel_separation_m': self._wheel_separation,
+                    'max_wheel_speed_rad_s': self.geometry.max_wheel_speed_rad_s,
+                    'wheel_radius_m': self.geometry.wheel_radius_m,
+                    'wheel_separation_m': self.geometry.wheel_separation_m,
                     'position_tolerance_m': self._position_tolerance,
                     'heading_tolerance_rad': self._heading_tolerance,
                     'turn_gain_1_s': self._turn_gain,
@@ -306,8 +295,7 @@ class GoToPoseNode(ScenarioNode):
         if not self.lockstep.enabled:
             self._publish_twist(linear_m_s, angular_rad_s)
             return
-        right, left = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
-        self._last_wheels = (left, right)
+        self._last_wheels = self.kinematics.wheel_speeds_from_twist(linear_m_s, angular_rad_s)
         self.lockstep.answer(stamp, self._last_wheels)
 
     def _publish_twist(self, linear_m_s, angular_rad_s):

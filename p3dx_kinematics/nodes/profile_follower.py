@@ -31,16 +31,14 @@ from nav_msgs.msg import Odometry
 from p3dx_kinematics.control.profiles import load_profile, segment_index_in
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.command_history import CommandHistory
-from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry, \
-    P3DX_MAX_WHEEL_SPEED_RAD_S, P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
-from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, LATCHED_QOS, make_odometry, \
-    pose_from_odometry, stamp_to_seconds
-from p3dx_kinematics.ros.parameters import declare_parameter, refuse_parameter_changes
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WheelSpeeds
+from p3dx_kinematics.ros.messages import make_odometry, pose_from_odometry, stamp_to_seconds
+from p3dx_kinematics.ros.parameters import declare_geometry_parameters, declare_parameter, \
+    make_read_only
 from p3dx_kinematics.ros.process import EXIT_FAILURE, EXIT_OK, run_node
+from p3dx_kinematics.ros.qos import CONTROLLER_ODOM_QOS, IDEAL_ODOM_QOS, LATCHED_QOS, STREAM_QOS
 from p3dx_kinematics.ros.scenario_node import ScenarioNode
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray, String
 
@@ -49,10 +47,6 @@ SCENARIO = 'profile'
 # Simulation time has a resolution of 1 ns; a switch time less than that ahead of the clock
 # (a rounding artefact of t0 + d_0 + ... in floating point) is due now, not one tick later.
 CLOCK_RESOLUTION_S = 1e-9
-
-# Best effort matches a reliable and a sensor-style (best-effort) odom publisher alike.
-ODOM_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 WAITING, RUNNING, SETTLING, STOPPING, DONE = 'waiting', 'running', 'settling', 'stopping', 'done'
 MAX_LOGGED_SEGMENTS = 20
@@ -79,43 +73,37 @@ class ProfileFollowerNode(ScenarioNode):
         ``profile_override`` (a file name or path, e.g. from the command line) replaces
         the ``profile`` parameter.
         """
+        if profile_override is not None:
+            # Over -p profile:=... too: the node's own overrides win over the command line's.
+            kwargs['parameter_overrides'] = [*kwargs.get('parameter_overrides', ()), Parameter(
+                'profile', Parameter.Type.STRING, str(profile_override))]
         super().__init__(NODE_NAME, **kwargs)
         self._use_simulation_time()
         profile_name = declare_parameter(
             self, 'profile', 'taller2_profile.txt',
-            'wheel-speed profile: a file name in the package resources/, or a path')
+            'wheel-speed profile: a file name in the package resources/, or a path',
+            read_only=True)
         self.command_rate_hz = declare_parameter(
             self, 'command_rate', 20.0,
             'rate [Hz, simulation time] at which wheel_cmd is republished; keep it above '
-            '1/cmd_timeout of the simulator', value_range=(1.0, 1000.0))
+            '1/cmd_timeout of the simulator', value_range=(1.0, 1000.0), read_only=True)
         self.settle_time_s = declare_parameter(
             self, 'settle_time', 1.0,
             'simulation time [s] to wait at zero command after the last segment before '
-            'stopping the simulation', value_range=(0.0, 3600.0))
+            'stopping the simulation', value_range=(0.0, 3600.0), read_only=True)
         self.lockstep_enabled = declare_parameter(
             self, 'lockstep', True,
             'answer every odom sample with the wheel command (lockstep client of the '
-            'simulator); false: republish wheel_cmd unsynchronised at command_rate')
+            'simulator); false: republish wheel_cmd unsynchronised at command_rate',
+            read_only=True)
         self.stop_sim_when_done = declare_parameter(
             self, 'stop_sim_when_done', True,
-            'call p3dx_sim/stop when the profile is over (path_plotter then saves results)')
-        wheel_radius = declare_parameter(
-            self, 'wheel_radius', P3DX_WHEEL_RADIUS_M, 'wheel radius r [m]',
-            value_range=(1e-3, 10.0))
-        wheel_separation = declare_parameter(
-            self, 'wheel_separation', P3DX_WHEEL_SEPARATION_M,
-            'distance 2l between the wheel contact points [m]', value_range=(1e-3, 10.0))
-        max_wheel_speed = declare_parameter(
-            self, 'max_wheel_speed', P3DX_MAX_WHEEL_SPEED_RAD_S,
-            'wheel speed limit [rad/s]; profile values beyond it are refused',
-            value_range=(1e-3, 1000.0))
-        if profile_override is not None:
-            profile_name = str(profile_override)
-            self.set_parameters([Parameter('profile', Parameter.Type.STRING, profile_name)])
+            'call p3dx_sim/stop when the profile is over (path_plotter then saves results)',
+            read_only=True)
+        self.geometry = declare_geometry_parameters(self)
         if not isinstance(profile_name, str) or not profile_name.strip():
             raise InputError(
                 f'parameter profile must be a file name or path, got {profile_name!r}')
-        self.geometry = DifferentialDriveGeometry(wheel_radius, wheel_separation, max_wheel_speed)
         self.kinematics = DifferentialDriveKinematics(self.geometry)
         self.profile = load_profile(profile_name.strip(), self.geometry.max_wheel_speed_rad_s)
 
@@ -131,20 +119,19 @@ class ProfileFollowerNode(ScenarioNode):
                          'segments': len(self.profile),
                          'profile_duration_s': self.profile.total_duration_s}
 
-        self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', COMMAND_QOS)
+        self._wheel_publisher = self.create_publisher(Float64MultiArray, 'wheel_cmd', STREAM_QOS)
         self._ideal_publisher = self.create_publisher(Odometry, 'ideal_odom', IDEAL_ODOM_QOS)
         self.start_scenario(SCENARIO)
         self.create_subscription(String, 'p3dx_sim/state', self._on_state, LATCHED_QOS)
-        self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
+        self.create_subscription(Odometry, 'odom', self._on_odom, CONTROLLER_ODOM_QOS)
         self.join_lockstep(self.lockstep_enabled)
         self._last_ideal_s = None
         if not self.lockstep.enabled:
             self.create_timer(1.0 / self.command_rate_hz, self._on_timer)
         self._last_odom_s = None
         self._period_checked = False
-        refuse_parameter_changes(
-            self, 'profile_follower reads its parameters once, at start: restart it to '
-                  'change them')
+        # Every parameter is read once, at start (declared read-only), the clock too.
+        make_read_only(self, 'use_sim_time')
         self._publish_scenario_info()
         self.get_logger().info(
             f'profile {self.profile.source}: {len(self.profile)} segment(s), '
@@ -282,8 +269,7 @@ class ProfileFollowerNode(ScenarioNode):
                 f'segments after the {MAX_LOGGED_SEGMENTS}th are not logged (the profile has '
                 f'{len(self.profile)}); the events of the run list every one')
             return
-        linear, angular = self.kinematics.twist_from_wheel_speeds(
-            segment.right_rad_s, segment.left_rad_s)
+        linear, angular = self.kinematics.twist_from_wheel_speeds(segment.wheels)
         self.get_logger().info(
             f'segment {index + 1}/{len(self.profile)} (line {segment.line_number}): '
             f'right {segment.right_rad_s:g} rad/s, left {segment.left_rad_s:g} rad/s -> '
@@ -339,11 +325,11 @@ class ProfileFollowerNode(ScenarioNode):
     # ---- outputs ----------------------------------------------------------------------
 
     def _wheel_command(self):
-        """Return the command ``(left, right)`` [rad/s] in force: the segment's, or zero."""
+        """Return the WheelSpeeds [rad/s] in force: the segment's, or zero."""
         if self.phase == RUNNING and self._segment_index is not None:
             segment = self.profile[self._segment_index]
-            return float(segment.left_rad_s), float(segment.right_rad_s)
-        return 0.0, 0.0
+            return WheelSpeeds(float(segment.left_rad_s), float(segment.right_rad_s))
+        return WheelSpeeds(0.0, 0.0)
 
     def _publish_command(self):
         # In lockstep the command travels in the answer to each odom sample instead.

@@ -21,10 +21,10 @@ from geometry_msgs.msg import Twist
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available, qt_window_problem
 from p3dx_kinematics.gui.speed_window import SIM_SERVICES, SpeedWindow
-from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_USAGE, run_node, SPIN_SLICE_S
+from p3dx_kinematics.ros.qos import LATCHED_QOS, PARAMETER_EVENTS_QOS, STREAM_QOS
 from p3dx_kinematics.ros.spin_thread import SpinThread
 from p3dx_kinematics.teleop.commands import top_speed_m_s
 from PyQt5.QtCore import pyqtSignal, QObject, QTimer
@@ -33,7 +33,6 @@ from rcl_interfaces.msg import ParameterEvent, ParameterType
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.exceptions import InvalidServiceNameException
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_parameter_events
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -91,9 +90,9 @@ class SpeedGuiNode(ProcessNode):
         self._teleop_stop_client = self.create_client(Trigger, f'{self.target_name}/stop')
         self._sim_clients = {name: self.create_client(Trigger, f'p3dx_sim/{name}')
                              for name in SIM_SERVICES}
-        self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', 10)
+        self._cmd_vel_publisher = self.create_publisher(Twist, 'cmd_vel', STREAM_QOS)
         self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
-                                 qos_profile_parameter_events)
+                                 PARAMETER_EVENTS_QOS)
         self.last_sim_state = None
         self.create_subscription(String, 'p3dx_sim/state', self._on_sim_state, LATCHED_QOS)
 

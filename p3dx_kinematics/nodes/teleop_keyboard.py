@@ -20,9 +20,9 @@ import termios
 from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_geometry import DifferentialDriveGeometry
-from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.process import EXIT_USAGE, run_node, with_sim_time_default
+from p3dx_kinematics.ros.qos import LATCHED_QOS, STREAM_QOS
 from p3dx_kinematics.ros.scenario_node import ScenarioNode
 from p3dx_kinematics.ros.signal_latch import hang_up
 from p3dx_kinematics.runs.recording import DRIVER_QUIT
@@ -107,7 +107,7 @@ class TeleopKeyboardNode(ScenarioNode):
             self, 'frame_id', '', 'header.frame_id of the TwistStamped commands (stamped '
             'true); empty by default, as teleop_twist_keyboard', read_only=True)
         self._cmd_vel_publisher = self.create_publisher(
-            TwistStamped if self._stamped else Twist, 'cmd_vel', 10)
+            TwistStamped if self._stamped else Twist, 'cmd_vel', STREAM_QOS)
         # Unsynchronised on cmd_vel: no lockstep, no sim_id.
         self.start_scenario('teleop', answers_samples=False)
         self._publish_scenario_info()

@@ -35,7 +35,9 @@ working beside it; one robot should have at most one lockstep controller.
 
 import time
 
-from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS, WheelSpeeds
+from p3dx_kinematics.ros.qos import LATCHED_QOS, LOCKSTEP_ANSWER_HISTORY_QOS, \
+    LOCKSTEP_ANSWER_QOS, LOCKSTEP_MEMBERSHIP_READER_QOS
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from sensor_msgs.msg import JointState
@@ -43,7 +45,6 @@ from std_msgs.msg import String
 
 MEMBERSHIP_TOPIC = 'p3dx_sim/lockstep/membership'
 ANSWER_TOPIC = 'p3dx_sim/lockstep/answer'
-WHEEL_JOINTS = ('left_wheel_joint', 'right_wheel_joint')
 JOIN, LEAVE = 'join', 'leave'
 DEFAULT_TIMEOUT_S = 5.0
 """Default ``lockstep_timeout``: wall-clock wait [s] for a member before it is dropped."""
@@ -51,17 +52,6 @@ RESEND_PERIOD_S = 0.2
 """Wall-clock period [s] at which a waiting simulator publishes the awaited sample again."""
 CHECK_PERIOD_S = 0.05
 """Wall-clock period [s] of the simulator's check for late members."""
-
-# Each client keeps its last word for a simulator that comes later; the simulator's reader
-# keeps many, because its history is shared by all the clients' writers.
-MEMBERSHIP_QOS = LATCHED_QOS
-MEMBERSHIP_READER_QOS = reliable_qos(100, latched=True)
-ANSWER_QOS = reliable_qos(100)
-# The clients' writers keep their recent answers for a recorder that discovers them late
-# (path_plotter reads the scenario node's commands from them): at 50 Hz, 100 s of sim
-# time, more than any discovery delay at any real-time factor. The simulator's reader is
-# volatile (ANSWER_QOS): it never sees old answers.
-ANSWER_HISTORY_QOS = reliable_qos(5000, latched=True)
 
 
 def stamp_to_nanoseconds(stamp):
@@ -141,7 +131,7 @@ class LockstepServer:
     """
     The simulator's side: the roster, the wait for answers, the timeout and the resends.
 
-    ``on_command(left_rad_s, right_rad_s, client)`` applies a command carried by an answer;
+    ``on_command(wheels, client)`` applies a command (WheelSpeeds) carried by an answer;
     ``on_release()`` is called when the awaited sample has every answer (or the late members
     were dropped); ``on_resend()`` publishes the awaited sample again; ``on_roster()`` is
     called when a client joins or leaves.
@@ -166,8 +156,8 @@ class LockstepServer:
         # warned on its own side.
         quiet = SubscriptionEventCallbacks(use_default_callbacks=False)
         node.create_subscription(String, MEMBERSHIP_TOPIC, self._on_membership,
-                                 MEMBERSHIP_READER_QOS, event_callbacks=quiet)
-        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, ANSWER_QOS,
+                                 LOCKSTEP_MEMBERSHIP_READER_QOS, event_callbacks=quiet)
+        node.create_subscription(JointState, ANSWER_TOPIC, self._on_answer, LOCKSTEP_ANSWER_QOS,
                                  event_callbacks=quiet)
 
     @property
@@ -243,7 +233,7 @@ class LockstepServer:
                     f'and two velocities [rad/s], got {list(msg.name)} / '
                     f'{list(msg.velocity)}; command ignored', throttle_duration_sec=2.0)
             else:
-                self._on_command(msg.velocity[0], msg.velocity[1], client)
+                self._on_command(WheelSpeeds(*msg.velocity), client)
         self._release_if_answered()
 
     def _release_if_answered(self):
@@ -290,8 +280,9 @@ class LockstepClient:
         self._left = False
         if not self.enabled:
             return
-        self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, MEMBERSHIP_QOS)
-        self._answers = node.create_publisher(JointState, ANSWER_TOPIC, ANSWER_HISTORY_QOS)
+        self._membership = node.create_publisher(String, MEMBERSHIP_TOPIC, LATCHED_QOS)
+        self._answers = node.create_publisher(JointState, ANSWER_TOPIC,
+                                              LOCKSTEP_ANSWER_HISTORY_QOS)
         self._answer = JointState()
         self._answer.header.frame_id = self.client_id
         if identity is None or not identity.expected:
@@ -310,7 +301,7 @@ class LockstepClient:
         """
         Answer the odom sample stamped ``stamp`` (a builtin_interfaces Time).
 
-        ``wheel_speeds_rad_s`` is the command ``(left, right)`` [rad/s] that acts from that
+        ``wheel_speeds_rad_s`` is the command (WheelSpeeds [rad/s]) that acts from that
         sim time on; None sends a receipt only.
         """
         if not self._joined:
@@ -320,8 +311,8 @@ class LockstepClient:
         if wheel_speeds_rad_s is None:
             answer.name, answer.velocity = [], []
         else:
-            left, right = wheel_speeds_rad_s
-            answer.name, answer.velocity = list(WHEEL_JOINTS), [float(left), float(right)]
+            answer.name = list(WHEEL_JOINTS)
+            answer.velocity = [float(wheel_speeds_rad_s.left), float(wheel_speeds_rad_s.right)]
         self._answers.publish(answer)
 
     def leave(self):

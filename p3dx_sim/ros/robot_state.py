@@ -27,15 +27,14 @@ so it is said at debug level only, until someone asks for TF: the first subscrib
 
 import math
 
-from p3dx_kinematics.ros.messages import LATCHED_QOS, reliable_qos
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS
 from p3dx_kinematics.ros.parameters import declare_parameter
+from p3dx_kinematics.ros.qos import LATCHED_QOS, TF_QOS
 from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
 from p3dx_sim.ros.quiet_publisher import create_quiet_publisher
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String
 
-TF_QOS = reliable_qos(100)
-"""QoS of ``/tf`` (as tf2_ros's TransformBroadcaster)."""
 NO_TF_MESSAGE = ('no /tf here: tf2_msgs is not installed (rviz2 needs it; see '
                  'docs/simulator.md, "Without tf2_msgs")')
 TF_WATCH_PERIOD_S = 1.0
@@ -48,13 +47,13 @@ def declare_frame_parameters(node):
     return RobotFrames(
         odom_frame=declare_parameter(node, 'odom_frame', defaults.odom_frame,
                                      'Odometry frame (odom.header.frame_id, TF parent), '
-                                     'before frame_prefix'),
+                                     'before frame_prefix', read_only=True),
         base_frame=declare_parameter(node, 'base_frame', defaults.base_frame,
                                      'Robot base frame (odom.child_frame_id, the URDF root '
-                                     'link), before frame_prefix'),
+                                     'link), before frame_prefix', read_only=True),
         frame_prefix=declare_parameter(node, 'frame_prefix', defaults.frame_prefix,
                                        'Prepended to every TF frame id, e.g. robot1/ for a '
-                                       'namespaced robot; empty for none'))
+                                       'namespaced robot; empty for none', read_only=True))
 
 
 def _axis_angle_quaternion(quaternion, axis, angle_rad):
@@ -96,7 +95,7 @@ class RobotStatePublisher:
         static = [joint for joint in model.joints if joint.kind == 'fixed']
         # The wheels, in the order of joint_states and of the physics' wheel_angles.
         self._wheels = [next(joint for joint in model.joints if joint.name == name)
-                        for name in ('left_wheel_joint', 'right_wheel_joint')]
+                        for name in WHEEL_JOINTS]
 
         def transform(parent, child, xyz=(0.0, 0.0, 0.0)):
             message = TransformStamped()

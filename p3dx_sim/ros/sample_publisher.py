@@ -13,7 +13,9 @@ import math
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
+from p3dx_kinematics.kinematics.wheel_model import WHEEL_JOINTS
 from p3dx_kinematics.ros.messages import make_odometry
+from p3dx_kinematics.ros.qos import STREAM_QOS
 from p3dx_sim.ros.quiet_publisher import create_quiet_publisher
 from p3dx_sim.ros.robot_state import RobotStatePublisher
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -36,19 +38,21 @@ class SamplePublisher:
         """Create the publishers and messages (frames: RobotFrames; model: a P3dxModel)."""
         self._physics = physics
         self._step_ns = int(round(step_size_s * 1e9))
-        self.clock_pub = create_quiet_publisher(node, ClockMsg, '/clock', 10)
-        self.odom_pub = create_quiet_publisher(node, Odometry, 'odom', 10)
-        self._joint_pub = create_quiet_publisher(node, JointState, 'joint_states', 10)
+        self.clock_pub = create_quiet_publisher(node, ClockMsg, '/clock', STREAM_QOS)
+        self.odom_pub = create_quiet_publisher(node, Odometry, 'odom', STREAM_QOS)
+        self._joint_pub = create_quiet_publisher(node, JointState, 'joint_states', STREAM_QOS)
         self.robot_state = RobotStatePublisher(node, frames, model)
         self._vrep_pose_pub = self._vrep_time_pub = None
         if vrep_compat:
-            self._vrep_pose_pub = create_quiet_publisher(node, Twist, '/pioneerPosition', 10)
-            self._vrep_time_pub = create_quiet_publisher(node, Float32, '/simulationTime', 10)
+            self._vrep_pose_pub = create_quiet_publisher(node, Twist, '/pioneerPosition',
+                                                         STREAM_QOS)
+            self._vrep_time_pub = create_quiet_publisher(node, Float32, '/simulationTime',
+                                                         STREAM_QOS)
         self._clock_msg = ClockMsg()
         self.odom_msg = make_odometry(Time(), physics.pose, frame_id=frames.odom,
                                       child_frame_id=frames.base)
         self._joint_msg = JointState()
-        self._joint_msg.name = ['left_wheel_joint', 'right_wheel_joint']
+        self._joint_msg.name = list(WHEEL_JOINTS)
         self._vrep_pose_msg = Twist()
         self._vrep_time_msg = Float32()
         # The parts refilled at every publish, looked up once (each is a property).

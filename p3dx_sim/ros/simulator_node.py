@@ -42,11 +42,11 @@ import time
 
 from geometry_msgs.msg import Twist, TwistStamped
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics
+from p3dx_kinematics.kinematics.wheel_model import DifferentialDriveKinematics, WheelSpeeds
 from p3dx_kinematics.ros.lockstep import LockstepServer
-from p3dx_kinematics.ros.messages import LATCHED_QOS
 from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.process import run_node
+from p3dx_kinematics.ros.qos import LATCHED_QOS, STREAM_QOS
 from p3dx_sim.physics.pymunk_model import P3dxPhysics
 from p3dx_sim.physics.robot_description import p3dx_model
 from p3dx_sim.ros.clock_guard import ClockGuard
@@ -61,8 +61,6 @@ from std_msgs.msg import Float32MultiArray, Float64MultiArray, String
 from std_srvs.srv import Trigger
 
 RUNNING, PAUSED, STOPPED = 'running', 'paused', 'stopped'
-STATE_QOS = LATCHED_QOS
-"""QoS of ``p3dx_sim/state`` and ``p3dx_sim/config``: latched for late joiners."""
 # Paced runs (real_time_factor > 0) step on a steady timer that fires once per physics
 # step of wall time, but never more often than this [s]: every wake-up costs the executor
 # a wait-set rebuild, shared with every other node in the process.
@@ -102,17 +100,18 @@ class SimulatorNode(ProcessNode):
         # The lockstep client whose command is in force (None: an unsynchronised one is).
         self._commanding_client = None
 
-        self._state_pub = create_quiet_publisher(self, String, 'p3dx_sim/state', STATE_QOS)
-        self._config_pub = create_quiet_publisher(self, String, 'p3dx_sim/config', STATE_QOS)
+        self._state_pub = create_quiet_publisher(self, String, 'p3dx_sim/state', LATCHED_QOS)
+        self._config_pub = create_quiet_publisher(self, String, 'p3dx_sim/config', LATCHED_QOS)
         self._config_pub.publish(String(data=json.dumps(self.config())))
         self._samples = SamplePublisher(
             self, self.physics, self.frames,
             p3dx_model(self.geometry, self.physical_parameters, self.frames.base_frame),
             self.step_size_s, self.vrep_compat)
         self._subscribe_cmd_vel()
-        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, 10)
+        self.create_subscription(Float64MultiArray, 'wheel_cmd', self._on_wheel_cmd, STREAM_QOS)
         if self.vrep_compat:
-            self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel, 10)
+            self.create_subscription(Float32MultiArray, '/motorsVel', self._on_motors_vel,
+                                     STREAM_QOS)
         self.create_service(Trigger, 'p3dx_sim/start', self._on_start)
         self.create_service(Trigger, 'p3dx_sim/pause', self._on_pause)
         self.create_service(Trigger, 'p3dx_sim/stop', self._on_stop)
@@ -175,7 +174,7 @@ class SimulatorNode(ProcessNode):
         """Subscribe ``cmd_vel``: Twist, or TwistStamped (``cmd_vel_stamped``) as diff_drive."""
         command_type = TwistStamped if self.cmd_vel_stamped else Twist
         try:
-            self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, 10)
+            self.create_subscription(command_type, 'cmd_vel', self._on_cmd_vel, STREAM_QOS)
         except rclpy_implementation.RCLError as error:
             # DDS keeps one type per topic in a process: p3dx_demo's own teleop_keyboard or
             # go_to_pose publish Twist there.
@@ -187,14 +186,10 @@ class SimulatorNode(ProcessNode):
                 'stamped') from None
 
     def _on_set_parameters(self, parameters):
+        # The others are read once, at start: declared read-only, rclpy refuses them.
         for parameter in parameters:
-            if parameter.name == 'use_sim_time':
-                continue
             if parameter.name not in LIVE_PARAMETERS:
-                return SetParametersResult(
-                    successful=False,
-                    reason=f'{parameter.name} cannot change while the simulator runs; '
-                           f'only {", ".join(LIVE_PARAMETERS)} can (restart the node)')
+                continue
             value = parameter.value
             if not isinstance(value, (int, float)) or isinstance(value, bool) \
                     or not math.isfinite(value) or value < 0.0:
@@ -281,8 +276,8 @@ class SimulatorNode(ProcessNode):
             self._samples.odom_msg.header.stamp)
 
     # ------------------------------------------------------------------ lockstep
-    def _on_lockstep_command(self, left, right, client):
-        if self._apply_wheel_command(left, right, f'lockstep command of {client}'):
+    def _on_lockstep_command(self, wheels, client):
+        if self._apply_wheel_command(wheels, f'lockstep command of {client}'):
             self._commanding_client = client
 
     def _on_lockstep_release(self):
@@ -358,14 +353,14 @@ class SimulatorNode(ProcessNode):
         self._restart_stepping()
 
     # ------------------------------------------------------------------ commands
-    def _apply_wheel_command(self, left, right, source):
-        """Set the wheel targets [rad/s] from ``source``; return whether they were taken."""
+    def _apply_wheel_command(self, wheels, source):
+        """Set the wheel targets (WheelSpeeds [rad/s]) from ``source``; return if taken."""
         try:
-            self.physics.set_wheel_targets(left, right)
+            self.physics.set_wheel_targets(wheels.left, wheels.right)
         except (TypeError, ValueError):
             self.get_logger().warning(
-                f'dropped a {source} command with non-finite values: left={left!r}, '
-                f'right={right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+                f'dropped a {source} command with non-finite values: left={wheels.left!r}, '
+                f'right={wheels.right!r}', throttle_duration_sec=WARNING_THROTTLE_S)
             return False
         self._last_command_time_s = self.sim_time_s
         self._commanding_client = None
@@ -379,8 +374,8 @@ class SimulatorNode(ProcessNode):
                 f'dropped a cmd_vel with non-finite values: linear.x={linear!r}, '
                 f'angular.z={angular!r}', throttle_duration_sec=WARNING_THROTTLE_S)
             return
-        right, left = self.kinematics.wheel_speeds_from_twist(linear, angular)
-        self._apply_wheel_command(left, right, 'cmd_vel')
+        self._apply_wheel_command(self.kinematics.wheel_speeds_from_twist(linear, angular),
+                                  'cmd_vel')
 
     def _wheel_pair(self, msg, topic):
         if len(msg.data) != 2:
@@ -388,7 +383,7 @@ class SimulatorNode(ProcessNode):
                 f'dropped a {topic} command of length {len(msg.data)}: expected 2 values '
                 '[left, right] in rad/s', throttle_duration_sec=WARNING_THROTTLE_S)
             return
-        self._apply_wheel_command(msg.data[0], msg.data[1], topic)
+        self._apply_wheel_command(WheelSpeeds(*msg.data), topic)
 
     def _on_wheel_cmd(self, msg):
         self._wheel_pair(msg, 'wheel_cmd')
