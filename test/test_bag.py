@@ -22,7 +22,7 @@ from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, PathPlotterNode
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, reliable_qos, \
     yaw_to_quaternion
 from p3dx_kinematics.runs.bag_writer import is_bag_folder
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter

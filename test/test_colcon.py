@@ -42,7 +42,7 @@ class NotInstalled:
 sys.meta_path.insert(0, NotInstalled)
 '''
 # Fast tests that use the missing readers (they must skip) and some that need none.
-FAST_SUBSET = ('test/test_bag_writer.py', 'test/test_saved_run.py',
+FAST_SUBSET = ('test/test_bag_writer.py', 'test/test_run_folder_format.py',
                'test/test_package_xml.py', 'test/test_kinematics_core.py')
 
 

@@ -9,7 +9,7 @@ from handin_runs import go_to_pose_run, profile_run
 from p3dx_kinematics.apps.p3dx_compare import main
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin import compare
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 from PIL import Image
 import pytest
 

@@ -7,7 +7,7 @@ import numpy as np
 from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.apps import p3dx_replay
 from p3dx_kinematics.handin import video
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 from PIL import Image
 import pytest
 

@@ -15,7 +15,7 @@ from p3dx_kinematics.handin.report import build_blocks
 from p3dx_kinematics.handin.report_blocks import Heading
 from p3dx_kinematics.handin.report_sections import ReportContext, USER_ENDINGS
 from p3dx_kinematics.runs.recording import ENDED_BY_USER_REASONS
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 
 PACKAGE = Path(language.__file__).resolve().parent.parent

@@ -11,7 +11,7 @@ import math
 
 import imageio_ffmpeg
 from p3dx_kinematics.handin import video
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 
 START_S = 5.0

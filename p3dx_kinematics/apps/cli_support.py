@@ -13,7 +13,7 @@ import signal
 import sys
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 
 EXIT_USAGE = 2
 _signals_received = []

@@ -1,7 +1,7 @@
 """
 The video of a saved run: the robot driving its path, frame by frame, into an MP4.
 
-``render_video(run, out_path)`` draws a SavedRun (``saved_run.load_run``) at ``fps`` frames
+``render_video(run, out_path)`` draws a SavedRun (``run_folder.load_run``) at ``fps`` frames
 per second of video, ``speed`` seconds of simulation time per second of video, and pipes
 the raw RGBA frames into ffmpeg (libx264, yuv420p: every player opens it). The ffmpeg is
 the one of the ``imageio-ffmpeg`` wheel (or ``IMAGEIO_FFMPEG_EXE``, or one on the PATH);
@@ -54,7 +54,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.kinematics.robot_footprint import footprint_in_robot_frame, place
 from p3dx_kinematics.plots.figure_style import (
     EXACT_COLOUR, GOAL_COLOUR, RENDER_LOCK, SCENARIO_NAMES, SIM_COLOUR, START_COLOUR)
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 from p3dx_kinematics.teleop.commands import is_speed_event, parse_speed_event
 
 VIDEO_SIZE_PX = (1280, 720)

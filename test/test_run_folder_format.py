@@ -4,7 +4,7 @@ import json
 import math
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 
 HEADER = 't_s,sim_x_m,sim_y_m,sim_theta_rad,exact_x_m,exact_y_m,exact_theta_rad\n'
