@@ -14,6 +14,7 @@ from p3dx_kinematics.plots.figure_style import (
 from p3dx_kinematics.plots.run_figures import write_run_figures
 from p3dx_kinematics.plots.trajectory_figure import trajectory_figure, TrajectoryPlot
 from p3dx_kinematics.runs.recording import RunRecording
+from p3dx_kinematics.runs.run_folder import write_run_data
 from p3dx_kinematics.runs.writer import ResultsWriter
 import pytest
 
@@ -110,7 +111,7 @@ def test_an_empty_recording_shows_nothing_and_then_the_first_sample():
 def test_pngs_are_valid_images_of_the_report_size(tmp_path):
     recording = make_recording()
     writer = ResultsWriter(tmp_path)
-    paths = {**writer.write_data(recording), **write_run_figures(writer, recording)}
+    paths = {**write_run_data(tmp_path, recording), **write_run_figures(writer, recording)}
     assert set(paths) == {'trajectory_png', 'error_png', 'controller_png', 'trajectory_csv',
                           'metrics_json'}
     for key in ('trajectory_png', 'error_png'):

@@ -56,8 +56,3 @@ def test_failed_rename_keeps_the_previous_file_and_removes_the_temporary(tmp_pat
     assert str(path) in str(error.value)
     assert path.read_text() == 'old complete content'
     assert [p.name for p in tmp_path.iterdir()] == ['r.csv']
-
-
-def test_result_path_names_follow_the_scenario_prefix(tmp_path):
-    writer = ResultsWriter(tmp_path)
-    assert writer.result_path('go_to_pose', 'metrics.json') == tmp_path / 'go_to_pose_metrics.json'

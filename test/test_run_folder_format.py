@@ -1,10 +1,12 @@
-"""Reading a run folder back: the trajectory table, the metrics, and clear refusals."""
+"""The run-folder format: its names, writing a run and reading it back, clear refusals."""
 
 import json
 import math
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.runs.run_folder import load_run
+from p3dx_kinematics.runs.recording import RunRecording
+from p3dx_kinematics.runs.run_folder import CSV_COLUMNS, figure_name, GOAL_METRICS_KEYS, \
+    load_run, metrics_json_name, RUN_METRICS_KEYS, trajectory_csv_name, write_run_data
 import pytest
 
 HEADER = 't_s,sim_x_m,sim_y_m,sim_theta_rad,exact_x_m,exact_y_m,exact_theta_rad\n'
@@ -103,3 +105,40 @@ def test_broken_metrics_json_names_its_line(tmp_path):
     (run / 'profile_metrics.json').write_text('{\n"a": }')
     with pytest.raises(InputError, match='line 2: not valid JSON'):
         load_run(run)
+
+
+def test_the_file_names_carry_the_scenario_prefix():
+    assert trajectory_csv_name('go_to_pose') == 'go_to_pose_trajectory.csv'
+    assert metrics_json_name('teleop') == 'teleop_metrics.json'
+    assert figure_name('profile', 'controller') == 'profile_controller.png'
+
+
+def a_recording_with_a_goal():
+    recording = RunRecording('go_to_pose', title='to (1, 0)', goal=(1.0, 0.0, 0.0))
+    for k in range(3):
+        recording.add_sim_pose(0.1 * k, (0.25 * k, 0.0, 0.0))
+        recording.add_exact_pose(0.1 * k, (0.25 * k, 0.01, 0.0))
+    recording.set_info(metrics={'k_rho': 0.5}, final=True, events=[(0.1, 'turn in place')])
+    return recording
+
+
+def test_the_metrics_keys_are_the_run_keys_then_the_goal_keys_in_file_order():
+    metrics = a_recording_with_a_goal().metrics()
+    assert tuple(metrics) == ('k_rho',) + RUN_METRICS_KEYS + GOAL_METRICS_KEYS
+    assert metrics['events'] == [{'t_s': 0.1, 'label': 'turn in place'}]
+
+
+def test_a_written_run_reads_back_with_the_same_columns_values_and_events(tmp_path):
+    recording = a_recording_with_a_goal()
+    paths = write_run_data(tmp_path, recording)
+    assert sorted(path.name for path in tmp_path.iterdir()) == [
+        'go_to_pose_metrics.json', 'go_to_pose_trajectory.csv']
+    assert paths['trajectory_csv'].read_text().splitlines()[0] == ','.join(CSV_COLUMNS)
+    saved = load_run(tmp_path)
+    assert tuple(saved.columns) == CSV_COLUMNS
+    assert saved.sim_poses[:, 0].tolist() == [0.0, 0.25, 0.5]
+    # The exact pose is 0.01 m to the side of the simulated one at every stamp.
+    assert saved.column('position_error_m') == pytest.approx([0.01] * 3, abs=1e-15)
+    assert saved.events == [(0.1, 'turn in place')]
+    assert saved.metrics_path == tmp_path / 'go_to_pose_metrics.json'
+    assert saved.metrics == json.loads(paths['metrics_json'].read_text())

@@ -3,8 +3,9 @@
 import math
 
 import numpy as np
-from p3dx_kinematics.runs.recording import CSV_COLUMNS, DRIVER_QUIT, interpolate_poses, \
-    path_length_m, PoseSeries, RunRecording, SIMULATION_STOPPED
+from p3dx_kinematics.runs.recording import DRIVER_QUIT, interpolate_poses, path_length_m, \
+    PoseSeries, RunRecording, SIMULATION_STOPPED
+from p3dx_kinematics.runs.run_folder import CSV_COLUMNS
 import pytest
 
 OMEGA = 0.7  # rad/s: the heading wraps past pi several times in the runs below

@@ -25,6 +25,7 @@ from p3dx_kinematics.kinematics.motion_sequence import (
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.package_paths import find_resource
 from p3dx_kinematics.runs.folders import RunFolders
+from p3dx_kinematics.runs.run_folder import figure_name, write_exact_run_data
 from p3dx_kinematics.runs.writer import ResultsWriter
 import yaml
 
@@ -285,11 +286,9 @@ def write_run_folder(results_dir, initial_pose, motions, run_name=''):
     folders = RunFolders(results_dir, SCENARIO, run_name)
     folder = folders.folder(0)
     writer = ResultsWriter(folder)
-    writer.write_csv(f'{SCENARIO}_trajectory.csv',
-                     ('t_s', 'exact_x_m', 'exact_y_m', 'exact_theta_rad'),
-                     np.column_stack((times_s, poses)).tolist())
-    writer.write_json(f'{SCENARIO}_metrics.json', run_metrics(initial_pose, motions, results))
-    writer.write_figure(f'{SCENARIO}_trajectory.png',
+    write_exact_run_data(writer, SCENARIO, times_s, poses,
+                         run_metrics(initial_pose, motions, results))
+    writer.write_figure(figure_name(SCENARIO, 'trajectory'),
                         motions_figure(initial_pose, motions, results, times_s, poses))
     folders.point_latest(folder)
     return folder

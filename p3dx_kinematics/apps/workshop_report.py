@@ -32,12 +32,12 @@ from p3dx_kinematics.apps.cli_support import EXIT_USAGE, load_runs, OneLineArgum
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.language import LANGUAGES
 from p3dx_kinematics.runs.folders import newest_run_folder
+from p3dx_kinematics.runs.run_folder import VIDEO_NAME
 
 PROG = 'make report'
 SCENARIOS = ('pose_calculator', 'teleop', 'profile', 'go_to_pose')
 SIMULATED = ('profile', 'go_to_pose')
 DEMO_OPTIONS = ('real_time_factor:=0', 'show:=false')
-VIDEO_NAME = 'run.mp4'
 VIDEO_JOBS = max(1, min(2, os.cpu_count() or 1))
 
 

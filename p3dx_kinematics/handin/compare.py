@@ -17,6 +17,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.handin.language import _, N_
 from p3dx_kinematics.handin.report_blocks import Figure, Heading, Paragraph, Table
 from p3dx_kinematics.handin.report_sections import number
+from p3dx_kinematics.runs.run_folder import DISTANCE_TO_GOAL_COLUMN, POSITION_ERROR_COLUMN
 
 # (metric name, column title, format) of the comparison table, when some run has it.
 TABLE_COLUMNS = (
@@ -113,10 +114,10 @@ def comparison_figure(runs):
 
     scenario = check_same_scenario(runs)
     with_goal = any(run.metrics.get('goal') for run in runs)
-    curves = [('position_error_m', _('position error [m]'),
+    curves = [(POSITION_ERROR_COLUMN, _('position error [m]'),
                _('Position error: simulated robot − its exact model'))]
     if with_goal:
-        curves.append(('distance_to_goal_m', _('distance to the goal [m]'),
+        curves.append((DISTANCE_TO_GOAL_COLUMN, _('distance to the goal [m]'),
                        _('Distance to the goal')))
     figure = MplFigure(figsize=(12.0, 6.0), layout='constrained')
     grid = figure.add_gridspec(len(curves), 2, width_ratios=(1.1, 1.0))

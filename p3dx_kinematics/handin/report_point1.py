@@ -96,7 +96,7 @@ def working_table(steps, method):
 
 def pose_calculator_blocks(run, _context=None):
     """Return the body of point 1: parameters, equations, the working, the result."""
-    initial, motions = saved_motions(run.metrics, run.folder / 'pose_calculator_metrics.json')
+    initial, motions = saved_motions(run.metrics, run.metrics_path)
     results = {method: solve_motions(initial, motions, method) for method in METHODS}
     rows = tuple((str(i), _('robot R') if m.frame == ROBOT_FRAME else _('global I'),
                   ', '.join(f'{v:g}' for v in m.velocity), f'{m.duration_s:g}')

@@ -96,7 +96,7 @@ def run_gains(run):
     try:
         return PolarGains(*(float(run.metrics[name]) for name in GAIN_NAMES))
     except (KeyError, TypeError, ValueError):
-        raise InputError(f'{run.folder / "go_to_pose_metrics.json"}: expected the gains '
+        raise InputError(f'{run.metrics_path}: expected the gains '
                          'k_rho, k_alpha, k_beta (numbers) that go_to_pose records') from None
 
 

@@ -19,10 +19,10 @@ from p3dx_kinematics.handin.language import _, N_
 from p3dx_kinematics.handin.report_blocks import (Equation, Figure, Heading, Link, Paragraph,
                                                   relative_path, Table)
 from p3dx_kinematics.handin.report_tasks import TASKS
+from p3dx_kinematics.runs.run_folder import VIDEO_NAME
 
 # The order of the workshop's points; other scenarios follow in name order.
 SCENARIO_ORDER = ('pose_calculator', 'teleop', 'profile', 'go_to_pose')
-VIDEO_NAME = 'run.mp4'
 RUN_FOLDER_TIME = re.compile(r'(\d{4})(\d{2})(\d{2})-(\d{2})(\d{2})(\d{2})(?:-\d+)?(?:_(.+))?$')
 
 # Metrics shown in the table, in this order: name, label, unit, format.

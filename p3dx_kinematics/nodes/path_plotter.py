@@ -63,6 +63,7 @@ from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested,
 from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from p3dx_kinematics.runs.folders import RunFolders
 from p3dx_kinematics.runs.recording import RunRecording, sample_gap
+from p3dx_kinematics.runs.run_folder import write_run_data
 from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
     run_spoken_of
 from p3dx_kinematics.runs.writer import ResultsWriter
@@ -545,7 +546,7 @@ class PathPlotterNode(Node):
                 metrics = recording.metrics()
                 folder = self.run_folders.folder(run_index)
                 writer = ResultsWriter(folder)
-                paths = writer.write_data(recording, metrics)
+                paths = write_run_data(folder, recording, metrics)
                 paths.update(self._complete_bag(run_index, reason))
                 self.run_folders.point_latest(folder)
                 # The data are on disk: a shutdown after a third signal, which ends the

@@ -26,7 +26,7 @@ import threading
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.runs.bag_writer import BAG_FOLDER, BagWriterThread, OfferedQos
+from p3dx_kinematics.runs.bag_writer import bag_folder, BagWriterThread, OfferedQos
 from rclpy.serialization import deserialize_message
 
 PENDING_LIMIT = 10000
@@ -235,7 +235,7 @@ class BagRecorder:
     def _open_bag(self, run_index):
         self._closed_runs.add(run_index)
         try:
-            folder = self._run_folder(run_index) / BAG_FOLDER
+            folder = bag_folder(self._run_folder(run_index))
         except InputError as error:
             self._fail(run_index, str(error))
             return

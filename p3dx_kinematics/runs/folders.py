@@ -16,13 +16,12 @@ import re
 import time
 
 from p3dx_kinematics.errors import InputError
+from p3dx_kinematics.runs.run_folder import METRICS_SUFFIX
 
 LATEST = 'latest'
 TIME_FORMAT = '%Y%m%d-%H%M%S'
 RUN_NAME_PATTERN = re.compile(r'[A-Za-z0-9][A-Za-z0-9._-]{0,63}')
 RUN_FOLDER_PATTERN = re.compile(r'(\d{8}-\d{6})(?:-(\d+))?(?:_.+)?$')
-METRICS_SUFFIX = '_metrics.json'
-"""A folder holding a ``<scenario>_metrics.json`` is a saved run (see runs/run_folder.py)."""
 
 
 def check_run_name(run_name):

@@ -25,6 +25,7 @@ import math
 import numpy as np
 from p3dx_kinematics.kinematics.angles import wrap_angle
 from p3dx_kinematics.kinematics.robot_geometry import P3DX_WHEEL_RADIUS_M, P3DX_WHEEL_SEPARATION_M
+from p3dx_kinematics.runs.run_folder import event_entry
 
 # Why a run ended by the user's hand ended (metric ``ended_by_user``): the simulation was
 # stopped (the speed window's Stop, p3dx_ctl stop) or the driver quit the keyboard.
@@ -33,14 +34,6 @@ DRIVER_QUIT = 'the driver quit teleop_keyboard'
 ENDED_BY_USER_REASONS = (SIMULATION_STOPPED, DRIVER_QUIT)
 # What the exact pose stream is when the scenario node does not say.
 DEFAULT_EXACT_LABEL = 'exact model (ideal_odom)'
-CSV_COLUMNS = (
-    't_s', 'sim_x_m', 'sim_y_m', 'sim_theta_rad',
-    'exact_x_m', 'exact_y_m', 'exact_theta_rad',
-    'position_error_m', 'heading_error_rad', 'distance_to_goal_m',
-    'sim_v_m_s', 'sim_omega_rad_s', 'left_wheel_rad_s', 'right_wheel_rad_s',
-    'left_wheel_cmd_rad_s', 'right_wheel_cmd_rad_s', 'v_cmd_m_s', 'omega_cmd_rad_s',
-    'phase',
-)
 GAP_FACTOR = 1.5
 """Two odom stamps more than this many sample periods apart have samples missing between."""
 
@@ -404,7 +397,7 @@ class RunRecording:
 
     def csv_rows(self):
         """
-        Return the rows of the trajectory CSV (columns ``CSV_COLUMNS``), one per odom sample.
+        Return the rows of the trajectory CSV (``run_folder.CSV_COLUMNS``), one per odom sample.
 
         Missing values (no exact pose at that stamp, no goal, no wheel command) are NaN.
         """
@@ -453,7 +446,7 @@ class RunRecording:
             'max_abs_heading_error_deg': None,
             'outcome': self.outcome(),
             'exact_model': self.exact_label,
-            'events': [{'t_s': time_s, 'label': label} for time_s, label in self.events],
+            'events': [event_entry(time_s, label) for time_s, label in self.events],
             'missing_events': self.missing_events,
             'gaps': gaps,
             'missing_samples': sum(gap['missing_samples'] for gap in gaps),

@@ -1,12 +1,13 @@
 """
-The one results writer of the package: atomic PNG, CSV and JSON files in ``results_dir``.
+The one file writer of the package: atomic PNG, CSV, JSON and text files in a folder.
 
 Every file is written to a temporary file in the same folder, flushed to disk and then
 renamed over the target (``os.replace``), so a reader never sees a half-written file and an
 interrupted save leaves the previous version intact. The folder is created when missing.
 A folder that cannot be created or written raises ``InputError`` naming the path;
 ``check_writable`` finds that out before a run. The data (CSV, JSON) of a run are written
-here without importing matplotlib, before its figures (``plots.run_figures``).
+by ``runs.run_folder.write_run_data`` without importing matplotlib, before its figures
+(``plots.run_figures``); the reports and comparisons are written here too.
 """
 
 import csv
@@ -21,20 +22,11 @@ from p3dx_kinematics.errors import InputError
 
 
 class ResultsWriter:
-    """
-    Write the result files of the scenarios into one folder.
-
-    File names are ``<scenario>_<kind>.<ext>``: ``trajectory.png``, ``error.png``,
-    ``trajectory.csv``, ``metrics.json`` (see ``result_path``).
-    """
+    """Write files atomically into one folder (the names are the caller's: runs.run_folder)."""
 
     def __init__(self, results_dir):
         """Write into ``results_dir`` (a path; created on the first write)."""
         self.results_dir = Path(results_dir).expanduser()
-
-    def result_path(self, scenario, kind):
-        """Return the path of ``<scenario>_<kind>`` in the folder, e.g. ``profile_error.png``."""
-        return self.results_dir / f'{scenario}_{kind}'
 
     def check_writable(self):
         """
@@ -112,23 +104,6 @@ class ResultsWriter:
         writer.writerow(columns)
         writer.writerows(rows)
         return self.write_text(name, buffer.getvalue())
-
-    def write_data(self, recording, metrics=None):
-        """
-        Write ``<scenario>_trajectory.csv``, then ``<scenario>_metrics.json``; return the paths.
-
-        Needs neither matplotlib nor any figure: the quick part of a save, the one to finish
-        before anything else when the user is waiting to stop.
-        """
-        from p3dx_kinematics.runs.recording import CSV_COLUMNS
-
-        scenario = recording.scenario
-        return {
-            'trajectory_csv': self.write_csv(f'{scenario}_trajectory.csv', CSV_COLUMNS,
-                                             recording.csv_rows()),
-            'metrics_json': self.write_json(
-                f'{scenario}_metrics.json',
-                recording.metrics() if metrics is None else metrics)}
 
     def write_figure(self, name, figure, dpi=130):
         """Render a matplotlib figure as PNG at ``dpi`` and write it atomically."""
