@@ -16,8 +16,7 @@ from p3dx_kinematics.nodes import path_plotter
 from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, main, PathPlotterNode
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, yaw_to_quaternion
 from p3dx_kinematics.ros.process import run_node
-from p3dx_kinematics.runs.recording import CSV_COLUMNS
-from p3dx_kinematics.runs.writer import ResultsWriter
+from p3dx_kinematics.runs.run_folder import CSV_COLUMNS
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -493,22 +492,22 @@ def test_a_third_signal_while_the_data_are_written_aborts_the_figures_never_the_
     The first Ctrl-C once the run has samples; the second and third while its CSV and JSON
     are being written: those are finished, the figures are not drawn, the exit code is 130.
     """
-    write_data = ResultsWriter.write_data
+    write_data = path_plotter.write_run_data
 
-    def write_data_then_two_more_ctrl_c(writer, recording, metrics):
-        paths = write_data(writer, recording, metrics)
+    def write_data_then_two_more_ctrl_c(folder, recording, metrics):
+        paths = write_data(folder, recording, metrics)
         signal.raise_signal(signal.SIGINT)  # noted: "still finishing"
         signal.raise_signal(signal.SIGINT)  # the third: abort once the data are written
         return paths
 
-    monkeypatch.setattr(ResultsWriter, 'write_data', write_data_then_two_more_ctrl_c)
+    monkeypatch.setattr(path_plotter, 'write_run_data', write_data_then_two_more_ctrl_c)
 
     def plotter_with_a_run(_args):
         plotter = PathPlotterNode(parameter_overrides=[
             Parameter('scenario', value='teleop'), Parameter('results_dir', value=str(tmp_path)),
             Parameter('show', value=False), Parameter('lockstep', value=False)])
         for k in range(20):
-            plotter._on_odom(make_odometry(stamp(0.02 * k), sim_pose(0.02 * k)))
+            plotter._on_odom(make_odometry(stamp(0.02 * k), sim_pose(0.02 * k)), None)
         signal.raise_signal(signal.SIGINT)  # the first Ctrl-C: the run ends and is saved
         return plotter
 
