@@ -6,7 +6,7 @@ import math
 import numpy as np
 from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.apps import p3dx_replay
-from p3dx_kinematics.handin import video
+from p3dx_kinematics.handin import video, video_frames, video_readout
 from p3dx_kinematics.runs.run_folder import load_run
 from PIL import Image
 import pytest
@@ -88,7 +88,7 @@ def test_a_middle_frame_shows_the_robot_where_the_csv_says(tmp_path):
     folder = straight_run(tmp_path / 'run')
     result = video.render_run_folder(folder, size_px=SMALL)
     frames, _ = decoded_frames(result.path)
-    layout = video.ReplayFrames(load_run(folder), SMALL)
+    layout = video_frames.ReplayFrames(load_run(folder), SMALL)
     middle = frames[30]  # 1.5 s of sim time: the robot at (1.5, 0), facing +x
     here = mean_colour(middle, *layout.pixel_of(1.5, 0.0))
     blue, red = here[2], here[0]
@@ -105,17 +105,18 @@ def test_a_run_of_the_exact_model_alone_draws_the_exact_robot(tmp_path):
     folder = straight_run(tmp_path / 'motions', exact_only=True)
     result = video.render_run_folder(folder, size_px=SMALL)
     frames, _ = decoded_frames(result.path)
-    layout = video.ReplayFrames(load_run(folder), SMALL)
+    layout = video_frames.ReplayFrames(load_run(folder), SMALL)
     here = mean_colour(frames[30], *layout.pixel_of(1.5, 0.0))
     # tab:orange (255, 127, 14): red well above blue.
     assert here[0] - here[2] > 60, f'no exact robot (orange) at (1.5, 0): {here}'
-    assert 'exact model, no simulator' in video.video_title(load_run(folder))
+    assert 'exact model, no simulator' in video_readout.video_title(load_run(folder))
 
 
 def test_the_title_names_the_scenario_the_run_and_the_motor_model(tmp_path):
     run = load_run(straight_run(tmp_path / 'run'))
-    assert video.video_title(run) == ('Go to pose (polar control law): replay of run run\n'
-                                      'a straight test run, simulator motor model vrep')
+    assert video_readout.video_title(run) == (
+        'Go to pose (polar control law): replay of run run\n'
+        'a straight test run, simulator motor model vrep')
 
 
 def test_frame_times_end_on_the_last_sample():
@@ -226,18 +227,18 @@ def teleop_run(folder):
 
 
 def test_a_teleop_video_shows_the_key_in_force_and_the_speed_setting(tmp_path):
-    frames = video.ReplayFrames(load_run(teleop_run(tmp_path / 'teleop')), SMALL)
+    frames = video_frames.ReplayFrames(load_run(teleop_run(tmp_path / 'teleop')), SMALL)
     assert frames.current_event(1.0) == 'key w: forward'
     assert frames.current_event(3.0) == 'key released: stopped'
     assert frames.current_event(7.5) == 'key Up: forward'  # a speed setting is no key
-    assert frames.speed_setting(3.9) == 0.5 and frames.speed_setting(4.0) == 0.8
+    assert frames.readout.speed_setting(3.9) == 0.5 and frames.readout.speed_setting(4.0) == 0.8
     frames.frame_rgba(5.0)
     assert frames.values_text.get_text().splitlines()[-1] == '0.80'
 
 
 def test_a_rest_longer_than_2_s_is_compressed_and_said_so(tmp_path):
     run = load_run(teleop_run(tmp_path / 'teleop'))
-    frames = video.ReplayFrames(run, SMALL)
+    frames = video_frames.ReplayFrames(run, SMALL)
     # the robot last moves at the sample of 1.98 s, again from 7.0 s on
     assert frames.rests == [pytest.approx((1.98, 7.0))]
     times = video.frame_times_s(0.0, 8.0, fps=10.0, speed=1.0, rests=frames.rests)
@@ -256,7 +257,7 @@ def test_a_short_stop_is_not_compressed():
     times = np.arange(0.0, 3.01, 0.02)
     poses = np.zeros((len(times), 3))
     poses[:, 0] = np.where(times < 1.0, times, 1.0) + np.where(times > 2.5, times - 2.5, 0.0)
-    assert video.rest_stretches(times, poses) == []  # 1.5 s at rest
+    assert video_frames.rest_stretches(times, poses) == []  # 1.5 s at rest
 
 
 def extents(frames):
@@ -275,7 +276,7 @@ def test_no_text_of_a_go_to_pose_frame_overlaps_another_even_at_the_end(tmp_path
         'at the goal position: turn in place to the goal heading, a long event label '
         'that a narrow panel cannot hold on one line')}]
     (folder / 'go_to_pose_metrics.json').write_text(json.dumps(metrics))
-    frames = video.ReplayFrames(load_run(folder), video.VIDEO_SIZE_PX)
+    frames = video_frames.ReplayFrames(load_run(folder), video.VIDEO_SIZE_PX)
     frames.frame_rgba(3.0)  # the final frame, the one held for 2 s
     event = frames.current_event(3.0)
     assert '\n' not in event and event.endswith('…')

@@ -10,7 +10,7 @@ import json
 import math
 
 import imageio_ffmpeg
-from p3dx_kinematics.handin import video
+from p3dx_kinematics.handin import video, video_frames
 from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 
@@ -52,7 +52,7 @@ def readout(t):
 
 @pytest.fixture
 def frames(tmp_path):
-    return video.ReplayFrames(load_run(late_run(tmp_path / 'run')), SMALL)
+    return video_frames.ReplayFrames(load_run(late_run(tmp_path / 'run')), SMALL)
 
 
 @pytest.mark.parametrize('time_s, shown_s', [
@@ -75,7 +75,7 @@ def test_the_last_frame_reads_the_end_of_the_run_off_the_grid(frames):
 
 
 def test_the_time_label_gives_the_run_duration_not_its_end_time(frames):
-    labels = [text.get_text() for text in frames.info.texts]
+    labels = [text.get_text() for text in frames.figure.texts]
     assert any(label.startswith('s of 2.98 s sim time') for label in labels), labels
 
 
