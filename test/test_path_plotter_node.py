@@ -16,6 +16,7 @@ from p3dx_kinematics.nodes import path_plotter
 from p3dx_kinematics.nodes.path_plotter import LATCHED_QOS, main, PathPlotterNode
 from p3dx_kinematics.ros.messages import IDEAL_ODOM_QOS, make_odometry, yaw_to_quaternion
 from p3dx_kinematics.ros.process import run_node
+from p3dx_kinematics.runs import run_keeper
 from p3dx_kinematics.runs.run_folder import CSV_COLUMNS
 import pytest
 from rclpy.node import Node
@@ -382,7 +383,7 @@ def test_a_word_from_after_a_reset_not_seen_yet_waits_for_that_run(rig):
     publish_run(executor, fake, first, [])
     assert spin_until(executor, lambda: received(plotter, len(first), 0))
     # teleop saw the clock go back (Stop, Start) before path_plotter saw the new run.
-    publish_word(executor, fake, plotter, lambda: plotter._pending_info, scenario='teleop',
+    publish_word(executor, fake, plotter, lambda: plotter.runs.pending_info, scenario='teleop',
                  title='speed 1.00 m/s', metrics={'min_speed_m_s': 1.0}, t_s=0.0)
     assert plotter.recording_snapshot().title == 'speed 0.50-1.00 m/s'
     publish_run(executor, fake, [0.0, 0.05, 0.1], [])
@@ -492,7 +493,7 @@ def test_a_third_signal_while_the_data_are_written_aborts_the_figures_never_the_
     The first Ctrl-C once the run has samples; the second and third while its CSV and JSON
     are being written: those are finished, the figures are not drawn, the exit code is 130.
     """
-    write_data = path_plotter.write_run_data
+    write_data = run_keeper.write_run_data
 
     def write_data_then_two_more_ctrl_c(folder, recording, metrics):
         paths = write_data(folder, recording, metrics)
@@ -500,7 +501,7 @@ def test_a_third_signal_while_the_data_are_written_aborts_the_figures_never_the_
         signal.raise_signal(signal.SIGINT)  # the third: abort once the data are written
         return paths
 
-    monkeypatch.setattr(path_plotter, 'write_run_data', write_data_then_two_more_ctrl_c)
+    monkeypatch.setattr(run_keeper, 'write_run_data', write_data_then_two_more_ctrl_c)
 
     def plotter_with_a_run(_args):
         plotter = PathPlotterNode(parameter_overrides=[

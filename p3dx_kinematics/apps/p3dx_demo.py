@@ -449,7 +449,7 @@ class _ScenarioSpinner(threading.Thread):
 
 def run_scenario(name, options, context, latch, key_source=None, screen=None):
     """
-    Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
+    Run one scenario to its end; return ``(exit code, its last RunSave or None)``.
 
     One executor (``make_executor``) spins the scenario's nodes in a worker thread; the main
     thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).

@@ -35,9 +35,14 @@ metrics (``gaps``: ``from_s``, ``to_s``, ``missing_samples``; ``missing_samples`
 
 With ``show`` true, the main thread runs the Qt event loop of the live windows and rclpy
 spins in a background thread; data cross over under a lock, as a copied snapshot.
+
+The bookkeeping of the runs (which run a sample belongs to, the run held after a reset,
+whether a run is worth saving, the save and its abort points) is ROS-free, in
+``runs.run_keeper``; this node has the subscriptions, the timers that decide when to save,
+and the logging. (About 530 lines: the parameters, eight subscriptions, the bag's topics,
+the save timers and the live window's thread, each short.)
 """
 
-from dataclasses import dataclass, field
 import json
 import math
 import threading
@@ -62,10 +67,7 @@ from p3dx_kinematics.ros.signal_latch import abort_deferred, abort_if_requested,
     abort_requested, abortable
 from p3dx_kinematics.ros.sim_identity import SimulatorIdentity
 from p3dx_kinematics.runs.folders import RunFolders
-from p3dx_kinematics.runs.recording import RunRecording, sample_gap
-from p3dx_kinematics.runs.run_folder import write_run_data
-from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
-    run_spoken_of
+from p3dx_kinematics.runs.run_keeper import AbortPoints, RunKeeper
 from p3dx_kinematics.runs.writer import ResultsWriter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -80,10 +82,6 @@ SCENARIOS = ('teleop', 'profile', 'go_to_pose')
 COMPLETE_WAIT_LIMIT_S = 5.0
 # Wall-clock period [s] of the check for a complete run after ``stopped``.
 COMPLETE_CHECK_PERIOD_S = 0.05
-# ideal_odom samples older than the run's last one, held for the run after a reset.
-MAX_PENDING_EXACT = 10000
-# The saves that end a run, and so complete its bag.
-RUN_ENDING_SAVES = ('stopped', 'reset', 'shutdown')
 
 # Reliable, with a deep queue that keeps every sample when the executor is briefly busy
 # (e.g. while saving); ideal_odom is transient local, so a late match loses nothing.
@@ -93,25 +91,15 @@ IDEAL_QOS = reliable_qos(5000, latched=True)
 BAG_STREAM_QOS = reliable_qos(100)
 
 
-@dataclass
-class SavedRun:
-    """One save of a run: its index (0, 1, ... per reset), why, its folder, files, figures."""
-
-    run_index: int
-    reason: str
-    folder: object = None
-    paths: dict = field(default_factory=dict)
-    metrics: dict = field(default_factory=dict)
-
-
 class PathPlotterNode(Node):
     """
     Record the simulated and exact paths of a run, plot them, save the results.
 
-    ``saved_runs`` (a list of SavedRun) and ``failed_saves`` (error messages) grow with
-    every save, so an in-process caller can wait until a run was written; ``final_infos``
-    counts the scenario's final words received, and ``holding_run`` says whether a run that
-    a reset ended still waits for its own.
+    The runs and their saves are ``runs`` (a RunKeeper): ``saved_runs`` (a list of
+    RunSave) and ``failed_saves`` (error messages) grow with every save, so an in-process
+    caller can wait until a run was written; ``final_infos`` counts the scenario's final
+    words received, and ``holding_run`` says whether a run that a reset ended still waits
+    for its own.
     """
 
     def __init__(self, **kwargs):
@@ -171,23 +159,8 @@ class PathPlotterNode(Node):
             # Found now, not after the whole run: nothing would be saved.
             raise InputError(problem)
 
-        self.saved_runs = []
-        self.failed_saves = []
         self.sim_state = None
-        self._lock = threading.Lock()
-        self._recording = RunRecording(self.scenario)
-        # A run ended by a sim reset before its scenario's final word: (index, recording,
-        # version), saved when the word comes (or COMPLETE_WAIT_LIMIT_S later).
-        self._held = None
-        self._held_at = None
-        self._pending_info = []
-        self._event_numbering = EventNumbering()
-        self.final_infos = 0
-        self._pending_exact = []
-        self._run_index = 0
-        self._version = 0
-        self._saved_version = 0
-        self._snapshot_key = None
+        self._timer_lock = threading.Lock()
         self._save_timer = None
         self._stopped_at = None
         self._shut_down = False
@@ -196,6 +169,15 @@ class PathPlotterNode(Node):
         # Every topic read here goes into the run's bag too (one subscription each); the
         # bag also has the robot model, TF, the clock and the commands.
         self.bag_recorder = BagRecorder(self, self.run_folders.folder, enabled=bag)
+        # The runs and their saves (ROS-free); the figures, the video and the bag are
+        # this node's, and so are the signal latch's abort points.
+        self.runs = RunKeeper(
+            self.scenario, self.run_folders, self.get_logger(),
+            write_figures=self._write_figures,
+            write_video=self._write_video if self.video else None,
+            close_bag=self.bag_recorder.close_run,
+            abort=AbortPoints(deferred=abort_deferred, abortable=abortable,
+                              check=abort_if_requested))
         subscribe = self.bag_recorder.subscribe
         subscribe(Odometry, 'odom', self._on_odom, ODOM_QOS, run_sample=True)
         subscribe(Odometry, 'ideal_odom', self._on_ideal_odom, IDEAL_QOS)
@@ -224,30 +206,40 @@ class PathPlotterNode(Node):
     @property
     def run_index(self):
         """Return the index of the current run (0 for the first, +1 per reset)."""
-        return self._run_index
+        return self.runs.run_index
 
     @property
     def has_unsaved_data(self):
         """Return whether the current run has samples or info not yet saved."""
-        with self._lock:
-            return self._dirty_locked()
+        return self.runs.has_unsaved_data
+
+    @property
+    def holding_run(self):
+        """Return whether a run ended by a sim reset waits for its scenario's final word."""
+        return self.runs.holding_run
+
+    @property
+    def saved_runs(self):
+        """Return the saves so far, a list of RunSave."""
+        return self.runs.saved_runs
+
+    @property
+    def failed_saves(self):
+        """Return the error messages of the failed saves so far."""
+        return self.runs.failed_saves
+
+    @property
+    def final_infos(self):
+        """Return the number of the scenario's final words received."""
+        return self.runs.final_infos
 
     def recording_snapshot(self):
         """Return a copy of the current run (a RunRecording) that the caller may keep."""
-        with self._lock:
-            return self._recording.copy()
+        return self.runs.recording_snapshot()
 
     def snapshot_if_changed(self):
         """Return a copy of the current run if it changed since the last call, else None."""
-        with self._lock:
-            key = (self._run_index, self._version)
-            if key == self._snapshot_key:
-                return None
-            self._snapshot_key = key
-            return self._recording.copy()
-
-    def _dirty_locked(self):
-        return self._recording.has_data and self._version != self._saved_version
+        return self.runs.snapshot_if_changed()
 
     # ---- subscriptions ------------------------------------------------------------------
 
@@ -255,8 +247,7 @@ class PathPlotterNode(Node):
         if not self.sim_identity.accepts_samples:
             return
         self._record_odom(msg)
-        with self._lock:
-            run_index, samples = self._run_index, len(self._recording.sim)
+        run_index, samples = self.runs.run_size()
         # In the bag of the run that holds it, before the answer lets the simulator go on.
         self.bag_recorder.write_sample('odom', data, run_index, samples)
         self.lockstep.answer(msg.header.stamp)
@@ -271,88 +262,37 @@ class PathPlotterNode(Node):
             # Not finite, or too far for the figures (their extent would overflow).
             self.get_logger().warning(f'{problem}; ignored', throttle_duration_sec=5.0)
             return
-        ended_run = gap = None
-        with self._lock:
-            last = self._recording.sim.last_time_s
-            period_s = self._odom_period_s()
-            if last is not None and time_s < last:
-                ended_run = self._start_next_run_locked(last, time_s)
-            elif last is not None and period_s is not None:
-                gap = sample_gap(last, time_s, period_s)
-            if self._recording.add_sim_pose(time_s, pose):
-                twist = msg.twist.twist
-                self._recording.sim_twists.add(time_s, twist.linear.x, twist.angular.z)
-                self._version += 1
+        twist = msg.twist.twist
+        result = self.runs.record_odom(time_s, pose, twist.linear.x, twist.angular.z)
+        if result.reset_from_s is not None:
+            with self._timer_lock:
+                self._cancel_save_timer()
+            self._stopped_at = None
+            self.get_logger().info(
+                f'odom time went back from {result.reset_from_s:.3f} s to {time_s:.3f} s '
+                f'(sim reset): run {self.runs.run_index} starts')
+        gap = result.gap
         if gap is not None:
             self.get_logger().warning(
                 f'odom samples lost: none between t={gap["from_s"]:.3f} s and '
                 f't={gap["to_s"]:.3f} s ({gap["missing_samples"]} missing): the record of '
-                f'run {self._run_index} has a gap (metrics "gaps")')
-        if ended_run is not None:
-            self._end_run(ended_run)
-
-    def _odom_period_s(self):
-        """Return the simulator's odom period [s] (its p3dx_sim/config), or None."""
-        rate = (self._recording.simulator or {}).get('publish_rate_hz')
-        return 1.0 / rate if isinstance(rate, (int, float)) and rate > 0 else None
-
-    def _start_next_run_locked(self, last_s, time_s):
-        """Begin the run after a sim reset; return the run that ended, if it has unsaved data."""
-        ended = (self._run_index, self._recording, self._version) if self._dirty_locked() \
-            else None
-        self._recording = self._recording.new_run()
-        self._run_index += 1
-        self._version = self._saved_version = 0
-        for pending_time_s, pending_pose in self._pending_exact:
-            self._recording.add_exact_pose(pending_time_s, pending_pose)
-        self._pending_exact = []
-        for word in self._pending_info:
-            file_word(self._recording, *word)
-            self._version += 1
-        self._pending_info = []
-        self._cancel_save_timer()
-        self._stopped_at = None
-        self.get_logger().info(
-            f'odom time went back from {last_s:.3f} s to {time_s:.3f} s (sim reset): '
-            f'run {self._run_index} starts')
-        return ended
-
-    def _end_run(self, ended):
-        """
-        Save a run that a sim reset ended, or hold it until its scenario's final word.
-
-        A scenario node that gives a final word (``final`` false until then) sees the
-        reset too and says how its run ended; that word may come just after the reset.
-        """
-        if ended[1].final is not False:
-            self._save_if_worth(*ended, reason='reset')
-            if self._held is not None:
+                f'run {self.runs.run_index} has a gap (metrics "gaps")')
+        if result.ended is not None:
+            # Saved now, or held until its scenario's final word (RunKeeper.end_run).
+            for run in self.runs.end_run(result.ended, self._steady_clock.now()):
+                self.runs.save_if_worth(run, 'reset')
+            if self.runs.holding_run:
                 self._schedule_save()
-            return
-        with self._lock:
-            older, self._held = self._held, ended
-            self._held_at = self._steady_clock.now()
-        if older is not None:
-            self._save_if_worth(*older, reason='reset')
-        self._schedule_save()
-
-    @property
-    def holding_run(self):
-        """Return whether a run ended by a sim reset waits for its scenario's final word."""
-        return self._held is not None
 
     def _on_joint_states(self, msg):
         speeds = dict(zip(msg.name, msg.velocity))
         if all(name in speeds for name in WHEEL_JOINTS):
-            with self._lock:
-                self._recording.wheel_speeds.add(stamp_to_seconds(msg.header.stamp),
-                                                 *(speeds[name] for name in WHEEL_JOINTS))
+            self.runs.record_wheel_speeds(stamp_to_seconds(msg.header.stamp),
+                                          *(speeds[name] for name in WHEEL_JOINTS))
 
     def _on_lockstep_answer(self, msg):
         if list(msg.name) == list(WHEEL_JOINTS) and len(msg.velocity) == 2:
-            with self._lock:
-                self._recording.wheel_commands.add(stamp_to_seconds(msg.header.stamp),
-                                                   *msg.velocity)
+            self.runs.record_wheel_command(stamp_to_seconds(msg.header.stamp), *msg.velocity)
 
     def _on_ideal_odom(self, msg):
         time_s = stamp_to_seconds(msg.header.stamp)
@@ -360,16 +300,7 @@ class PathPlotterNode(Node):
         if not all(math.isfinite(v) for v in pose) or not self.sim_identity.accepts_samples:
             return
         self._receipt.note_sample('ideal_odom', time_s)
-        with self._lock:
-            last = self._recording.exact.last_time_s
-            if last is not None and time_s < last:
-                # Time went back on ideal_odom: the sim was reset and this message came in
-                # before the first odom of the new run. Keep it for that run.
-                if len(self._pending_exact) < MAX_PENDING_EXACT:
-                    self._pending_exact.append((time_s, pose))
-                return
-            if self._recording.add_exact_pose(time_s, pose):
-                self._version += 1
+        self.runs.record_exact(time_s, pose)
         self._save_if_complete()
 
     def _on_state(self, msg):
@@ -389,28 +320,13 @@ class PathPlotterNode(Node):
             self.get_logger().warning(
                 f'scenario_info is about {info.scenario!r} but parameter scenario is '
                 f'{self.scenario!r}; files keep the prefix {self.scenario!r}')
-        held_complete = None
-        with self._lock:
-            events, missing = self._event_numbering.fresh(info)
-            run = run_spoken_of(info.t_s, self._recording.sim.last_time_s,
-                                None if self._held is None else self._held[1].sim.last_time_s)
-            if run == NEXT:
-                self._pending_info.append((info, events, missing))
-            elif run == ENDED:
-                file_word(self._held[1], info, events, missing)
-                if self._held[1].final:
-                    held_complete, self._held = self._held, None
-            else:
-                file_word(self._recording, info, events, missing)
-                self._version += 1
-            if info.final:
-                self.final_infos += 1
+        completed, missing = self.runs.file_info(info)
         if missing:
             self.get_logger().warning(
                 f'{missing} scenario event(s) lost before this scenario_info (metrics '
                 '"missing_events")')
-        if held_complete is not None:
-            self._save_if_worth(*held_complete, reason='reset')
+        if completed is not None:
+            self.runs.save_if_worth(completed, 'reset')
         self._receipt.note_info(info)
         self._save_if_complete()
 
@@ -422,10 +338,7 @@ class PathPlotterNode(Node):
         except ValueError as error:
             self.get_logger().warning(f'p3dx_sim/config ignored ({error}): {msg.data[:200]!r}')
             return
-        with self._lock:
-            if config != self._recording.simulator:
-                self._recording.set_simulator(config)
-                self._version += 1
+        self.runs.set_simulator(config)
         # The commands of the type the simulator takes (DDS keeps one type per topic in a
         # process: a Twist subscription here would keep p3dx_demo's stamped simulator out).
         self.bag_recorder.record(TwistStamped if config.get('cmd_vel_stamped') else Twist,
@@ -438,39 +351,21 @@ class PathPlotterNode(Node):
         if problem is not None:
             self.get_logger().warning(f'{problem}: not recorded', throttle_duration_sec=5.0)
             return
-        with self._lock:
-            if self._recording.goal != list(goal):
-                self._recording.set_goal(goal)
-                self._version += 1
+        self.runs.set_goal(goal)
 
-    # ---- saving -------------------------------------------------------------------------
-
-    def _missing_for_save(self):
-        """Return what the stopped run still waits for (empty: complete), under the lock."""
-        recording = self._recording
-        missing = []
-        if recording.has_exact and recording.exact.last_time_s < recording.sim.last_time_s:
-            missing.append(f'ideal_odom up to {recording.sim.last_time_s:.3f} s (has '
-                           f'{recording.exact.last_time_s:.3f} s)')
-        if recording.final is False:
-            missing.append('the final scenario_info')
-        return missing
+    # ---- saving: when (the runs and the saves themselves are RunKeeper's) ---------------
 
     def _save_if_complete(self):
-        if self._stopped_at is None:
-            return
-        with self._lock:
-            missing = self._missing_for_save()
-        if missing:
+        if self._stopped_at is None or self.runs.missing_for_save():
             return
         self._stopped_at = None
-        with self._lock:
-            if self._held is None:
+        with self._timer_lock:
+            if not self.runs.holding_run:
                 self._cancel_save_timer()
         self.save_current_run(reason='stopped')
 
     def _schedule_save(self):
-        with self._lock:
+        with self._timer_lock:
             if self._save_timer is not None:
                 return
             self._save_timer = self.create_timer(COMPLETE_CHECK_PERIOD_S, self._on_save_timer,
@@ -483,25 +378,24 @@ class PathPlotterNode(Node):
             self._save_timer = None
 
     def _on_save_timer(self):
-        held = None
-        with self._lock:
-            if self._held is not None and self._waited_s(self._held_at) >= COMPLETE_WAIT_LIMIT_S:
-                held, self._held = self._held, None
-            if self._stopped_at is None and self._held is None:
+        held = self.runs.take_held(
+            expired=lambda since: self._waited_s(since) >= COMPLETE_WAIT_LIMIT_S)
+        with self._timer_lock:
+            if self._stopped_at is None and not self.runs.holding_run:
                 self._cancel_save_timer()
         if held is not None:
             self.get_logger().warning(
-                f'run {held[0]} was ended by a sim reset and its scenario gave no final word '
-                f'within {COMPLETE_WAIT_LIMIT_S:g} s: saving it as it is')
-            self._save_if_worth(*held, reason='reset')
+                f'run {held.run_index} was ended by a sim reset and its scenario gave no '
+                f'final word within {COMPLETE_WAIT_LIMIT_S:g} s: saving it as it is')
+            self.runs.save_if_worth(held, 'reset')
         if self._stopped_at is None:
             return
         if self._waited_s(self._stopped_at) < COMPLETE_WAIT_LIMIT_S:
             self._save_if_complete()
             return
-        with self._lock:
-            missing = self._missing_for_save()
-            if self._held is None:
+        missing = self.runs.missing_for_save()
+        with self._timer_lock:
+            if not self.runs.holding_run:
                 self._cancel_save_timer()
         self._stopped_at = None
         self.get_logger().warning(
@@ -515,90 +409,20 @@ class PathPlotterNode(Node):
 
     def save_current_run(self, reason='request'):
         """
-        Save the current run if it has unsaved data; return the SavedRun or None.
+        Save the current run if it has unsaved data; return the RunSave or None.
 
         A run of a single sample is saved only when its scenario's final word says it is
-        the whole run (a goal reached where the robot starts); otherwise it is a sample
-        after a reset, and its files would replace those of the run before it.
+        the whole run (``RunKeeper.save_if_worth``).
         """
-        with self._lock:
-            if not self._dirty_locked():
-                return None
-            if reason == 'stopped':
-                self._recording.note_simulation_stopped()
-            run = (self._run_index, self._recording.copy(), self._version)
-        return self._save_if_worth(*run, reason=reason)
+        return self.runs.save_current(reason)
 
-    def _save_if_worth(self, run_index, recording, version, reason):
-        """Save a run (``_save``) unless it is a lone sample without a final word."""
-        if len(recording.sim) < 2 and not recording.final:
-            kept = f' (the files keep run {run_index - 1})' if run_index else ''
-            self.get_logger().info(
-                f'run {run_index} has a single sample and no final word of its scenario: '
-                f'not saved{kept}')
-            return None
-        return self._save(run_index, recording, version, reason)
+    def _write_figures(self, folder, recording):
+        """Write the PNG figures of ``recording`` into ``folder``; return their paths."""
+        # matplotlib is imported here, after the data: it takes about a second.
+        from p3dx_kinematics.plots.run_figures import write_run_figures
 
-    def _save(self, run_index, recording, version, reason):
-        try:
-            # The data first, whatever signals come meanwhile; the figures may be aborted.
-            with abort_deferred():
-                metrics = recording.metrics()
-                folder = self.run_folders.folder(run_index)
-                writer = ResultsWriter(folder)
-                paths = write_run_data(folder, recording, metrics)
-                paths.update(self._complete_bag(run_index, reason))
-                self.run_folders.point_latest(folder)
-                # The data are on disk: a shutdown after a third signal, which ends the
-                # figures or the video below, must not save the run all over again.
-                with self._lock:
-                    if run_index == self._run_index:
-                        self._saved_version = max(self._saved_version, version)
-            abort_if_requested()
-            with abortable():  # matplotlib only: a third signal may end it at once
-                # matplotlib is imported here, after the data: it takes about a second.
-                from p3dx_kinematics.plots.run_figures import write_run_figures
-                paths.update(write_run_figures(writer, recording,
-                                               error_plot=self.scenario != 'teleop'))
-            if self.video:
-                abort_if_requested()
-                paths.update(self._write_video(folder))
-        except Exception as error:  # noqa: B902 - a failed save must not end the recording
-            detail = str(error) if isinstance(error, InputError) else repr(error)
-            message = f'results of run {run_index} not (all) saved: {detail}'
-            self.get_logger().error(message)
-            self.failed_saves.append(message)
-            return None
-        saved = SavedRun(run_index=run_index, reason=reason, folder=folder, paths=paths,
-                         metrics=metrics)
-        self.saved_runs.append(saved)
-        error_m = metrics.get('final_position_error_m')
-        self.get_logger().info(
-            f'run {run_index} saved ({reason}): {metrics["samples"]} samples, '
-            f'{metrics["sim_duration_s"]:.2f} s'
-            + ('' if error_m is None else f', final position error {error_m:.4f} m')
-            + f', into {folder}')
-        if metrics['gaps']:
-            self.get_logger().warning(
-                f'run {run_index} has {len(metrics["gaps"])} gap(s) in its record: '
-                f'{metrics["missing_samples"]} odom sample(s) missing (metrics "gaps")')
-        return saved
-
-    def _complete_bag(self, run_index, reason):
-        """
-        Complete the bag of run ``run_index`` when a save ends the run; return ``{'bag': path}``.
-
-        A failed bag is a failed save (``failed_saves``), but the other files are written.
-        """
-        if reason not in RUN_ENDING_SAVES:
-            return {}
-        try:
-            folder = self.bag_recorder.close_run(run_index)
-        except InputError as error:
-            message = f'results of run {run_index} not (all) saved: {error}'
-            self.failed_saves.append(message)
-            return {}
-        return {} if folder is None else {'bag': folder}
+        return write_run_figures(ResultsWriter(folder), recording,
+                                 error_plot=self.scenario != 'teleop')
 
     def _write_video(self, folder):
         """Render ``folder/run.mp4`` from the files just written; return ``{'video': path}``."""
@@ -639,31 +463,21 @@ class PathPlotterNode(Node):
             spinner.join()
 
     def interrupt(self, signal_name):
-        """
-        Mark the current run, if unsaved, as ended by a signal: metrics ``interrupted``.
-
-        Not a run whose scenario node has sent its final record: that run ended before the
-        signal came (under launch, the scenario node's exit brings the signal).
-        """
-        with self._lock:
-            if self._dirty_locked() and not self._recording.final \
-                    and 'interrupted' not in self._recording.scenario_metrics:
-                self._recording.set_info(metrics={**self._recording.scenario_metrics,
-                                                  'interrupted': signal_name})
-                self._version += 1
+        """Mark the current run, if unsaved, as ended by a signal (``RunKeeper``)."""
+        self.runs.mark_interrupted(signal_name)
 
     def shutdown(self):
         """Save the current run if it has unsaved data (Ctrl-C, SIGTERM, window closed)."""
         if self._shut_down:
             return
         self._shut_down = True
-        with self._lock:
+        with self._timer_lock:
             self._cancel_save_timer()
-            held, self._held = self._held, None
+        held = self.runs.take_held()
         if self.context.ok():
             self.lockstep.leave()
         if held is not None:
-            self._save_if_worth(*held, reason='reset')
+            self.runs.save_if_worth(held, 'reset')
         self.save_current_run(reason='shutdown')
         try:
             self.bag_recorder.close()
