@@ -39,7 +39,7 @@ spins in a background thread; data cross over under a lock, as a copied snapshot
 The bookkeeping of the runs (which run a sample belongs to, the run held after a reset,
 whether a run is worth saving, the save and its abort points) is ROS-free, in
 ``runs.run_keeper``; this node has the subscriptions, the timers that decide when to save,
-and the logging. (About 530 lines: the parameters, eight subscriptions, the bag's topics,
+and the logging. (About 540 lines: the parameters, eight subscriptions, the bag's topics,
 the save timers and the live window's thread, each short.)
 """
 
