@@ -6,9 +6,10 @@ saving, and the save with its abort points. A recorder records one run at a time
 (``RunRecording``). An odom stamp older than the run's last one (a sim reset) starts the
 next run: the run that ended, if it has unsaved data, is saved at once, or held until its
 scenario node's final word says how the reset ended it (``end_run``, ``file_info``; the
-recorder saves it as it is when the word does not come, ``take_held``). ideal_odom samples and scenario_info words of the next run that come before
-its first odom sample are kept for it. Two neighbouring odom stamps more than 1.5 periods
-apart are a gap (``runs.recording.sample_gap``).
+recorder saves it as it is when the word does not come, ``take_held``). ideal_odom
+samples and scenario_info words of the next run that come before its first odom sample are
+kept for it. Two neighbouring odom stamps more than 1.5 periods apart are a gap
+(``runs.recording.sample_gap``).
 
 A run of a single sample is saved only when the scenario's final word came with it (a goal
 reached where the robot stands): it is then the whole run; otherwise it is a sample after a
