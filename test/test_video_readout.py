@@ -9,7 +9,7 @@ Every expected line is written out from the run's own formula, not read from the
 import json
 import math
 
-import imageio_ffmpeg
+from optional_imports import imageio_ffmpeg
 from p3dx_kinematics.handin import video, video_frames
 from p3dx_kinematics.runs.run_folder import load_run
 import pytest
@@ -82,7 +82,7 @@ def test_the_time_label_gives_the_run_duration_not_its_end_time(frames):
 def test_a_late_run_gives_the_frames_of_its_own_duration(tmp_path):
     """Frames at 5.00, 5.05, ... 7.95 s and the end 7.98 s, then the 2 s hold: 61 + 40."""
     result = video.render_run_folder(late_run(tmp_path / 'run'), size_px=SMALL)
-    frames = list(imageio_ffmpeg.read_frames(str(result.path)))
+    frames = list(imageio_ffmpeg().read_frames(str(result.path)))
     meta = frames[0]
     assert len(frames) - 1 == 61 + 40
     assert meta['duration'] == pytest.approx((61 + 40) / 20.0, abs=0.01)
