@@ -22,7 +22,7 @@ from p3dx_kinematics.nodes.path_plotter import PathPlotterNode
 from p3dx_kinematics.ros.messages import make_odometry, yaw_to_quaternion
 from p3dx_kinematics.ros.qos import IDEAL_ODOM_QOS, LATCHED_QOS, reliable_qos
 from p3dx_kinematics.runs.bag_writer import is_bag_folder
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter

@@ -10,8 +10,8 @@ import json
 import math
 
 from optional_imports import imageio_ffmpeg
-from p3dx_kinematics.handin import video
-from p3dx_kinematics.runs.saved_run import load_run
+from p3dx_kinematics.handin import video, video_frames
+from p3dx_kinematics.runs.run_folder import load_run
 import pytest
 
 START_S = 5.0
@@ -52,7 +52,7 @@ def readout(t):
 
 @pytest.fixture
 def frames(tmp_path):
-    return video.ReplayFrames(load_run(late_run(tmp_path / 'run')), SMALL)
+    return video_frames.ReplayFrames(load_run(late_run(tmp_path / 'run')), SMALL)
 
 
 @pytest.mark.parametrize('time_s, shown_s', [

@@ -226,7 +226,7 @@ class _ScenarioWatch:
 
 def run_scenario(name, options, context, latch, key_source=None, screen=None):
     """
-    Run one scenario to its end; return ``(exit code, its last SavedRun or None)``.
+    Run one scenario to its end; return ``(exit code, its last RunSave or None)``.
 
     One executor (``make_executor``) spins the scenario's nodes in a ``SpinThread``; the main
     thread keeps the live plot window (Qt wants it) and watches ``latch`` (a SignalLatch).
