@@ -6,7 +6,10 @@ Every node is built in this process with its default parameters and asked, as
 description. The tables must list exactly the declared parameters (rclpy's own
 ``use_sim_time`` and ``start_type_description_service`` aside), each with that default
 and that range, and say in their ``at runtime`` column what a ``ros2 param set`` of the
-parameter's own value does: ``changeable`` (accepted) or ``read-only`` (refused).
+parameter's own value does: ``changeable`` (accepted) or ``read-only`` (refused). The
+shorter tables of the component pages (docs/simulator.md, teleop.md, profile_follower.md,
+path_plotter.md) may leave parameters out, but those they show are declared and their
+leading default is the declared one.
 
 How a table cell is read:
 
@@ -354,6 +357,53 @@ def row_problems(executable, name, row, preset, descriptor, actual, node):
     if descriptor.read_only and runtime != 'read-only':
         problems.append(f'declared read_only, documented {runtime!r}')
     return problems
+
+
+COMPONENT_PAGES = {
+    'simulator.md': 'simulator', 'teleop.md': 'teleop_keyboard',
+    'profile_follower.md': 'profile_follower', 'path_plotter.md': 'path_plotter',
+}
+"""The pages whose own parameter tables (a shorter form of reference.md's) show a node's."""
+LEADING_VALUE = re.compile(rf"\s*(true|false|''|`[^`]*`|\[[^\]]*\]|{NUMBER})(?=$|[\s,;(])")
+
+
+def page_tables(text):
+    """Return ``[(line number, {column: cell})]`` of every parameter table of a page."""
+    rows, header = [], None
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.startswith('|'):
+            header = None
+        elif header is None:
+            header = table_cells(line) if table_cells(line)[0] == 'parameter' else []
+        elif header and not re.fullmatch(r'[|:\- ]+', line):
+            rows.append((number, dict(zip(header, table_cells(line)))))
+    return rows
+
+
+@pytest.mark.parametrize('page', sorted(COMPONENT_PAGES))
+def test_the_component_pages_show_declared_parameters_with_their_defaults(ros_context, page):
+    """A component page's parameter rows name declared parameters, with their defaults."""
+    executable = COMPONENT_PAGES[page]
+    node = BUILDERS[executable](ros_context)
+    parameters = declared(node)
+    rows = page_tables((ROOT / 'docs' / page).read_text(encoding='utf-8'))
+    assert rows, f'docs/{page}: no parameter table'
+    problems = []
+    for line, row in rows:
+        for name in documented_parameters(row):
+            here = f'docs/{page}:{line}: {executable} {name}'
+            if name in RCLPY_PARAMETERS:
+                continue
+            if name not in parameters:
+                problems.append(f'{here}: documented but not declared')
+                continue
+            leading = LEADING_VALUE.match(row['default'])
+            if leading is None or re.search(r'\bwhen\b', row['default']):
+                continue  # a default in words or by condition: reference.md's are checked
+            mismatch = value_mismatch(*documented_value(leading.group(1)), *parameters[name])
+            if mismatch:
+                problems.append(f'{here}: {mismatch}')
+    assert not problems, '\n'.join(problems)
 
 
 def test_the_reader_takes_the_forms_the_tables_use():
