@@ -194,7 +194,7 @@ def test_the_checker_tells_stale_names_from_present_ones():
     assert span_problem('p3dx_kinematics/plots/') is None
     assert span_problem('ros/process.run_node') is None
     assert span_problem('p3dx_sim.physics.pymunk_model.P3dxPhysics') is None
-    assert span_problem('ResultsWriter.write_data') is None
+    assert span_problem('RunKeeper.missing_for_save') is None
     assert span_problem('test_*.py') is None
     assert 'no such file' in span_problem('p3dx_kinematics/results_writer.py')
     assert 'no such file' in span_problem('plotting.py')
