@@ -20,7 +20,8 @@ from ros_harness import end_process, latest_run, make_executor, sim_time_overrid
 
 def run_scenario(ros_context, node_kwargs, start=(0.0, 0.0, 0.0), max_steps=3000,
                  serve_stop=True):
-    """Step the fake until the node finishes; return (node, fake).
+    """
+    Step the fake until the node finishes; return (node, fake).
 
     ``serve_stop``: True, False (no p3dx_sim/stop) or 'refuse' (it answers success false).
     """

@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 
+from console_process import ConsoleProcess
 from p3dx_kinematics.ros.lockstep import MEMBERSHIP_TOPIC
 from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_sim.ros.clock_guard import WINDOW_S
@@ -37,53 +38,6 @@ STILL_FINISHING = 'still finishing'
 """What the SignalLatch says of a second signal: the process counted it and goes on saving."""
 
 
-class Process:
-    """A console script in a process of its own; its stderr goes to a file we can read."""
-
-    def __init__(self, tmp_path, name, *arguments):
-        self.log = tmp_path / f'{name}_{time.monotonic_ns()}.err'
-        self._stream = open(self.log, 'w')
-        self.popen = subprocess.Popen([str(BIN / name), *arguments], stdin=subprocess.DEVNULL,
-                                      stdout=subprocess.DEVNULL, stderr=self._stream)
-
-    @property
-    def stderr(self):
-        return self.log.read_text(errors='replace')
-
-    def wait_for(self, text, limit_s=START_LIMIT_S):
-        """Wait until ``text`` is in stderr; fail if the process ends first."""
-        deadline = time.monotonic() + limit_s
-        while text not in self.stderr:
-            assert self.popen.poll() is None, f'ended with {self.popen.returncode}:\n{self.stderr}'
-            assert time.monotonic() < deadline, f'no {text!r} in:\n{self.stderr}'
-            time.sleep(0.01)
-
-    def signal(self, number):
-        """Send signal ``number`` to the process."""
-        self.popen.send_signal(number)
-
-    def ended_or(self, condition, limit_s=END_LIMIT_S):
-        """Wait until the process has ended or ``condition()``; return whether it runs."""
-        deadline = time.monotonic() + limit_s
-        while self.popen.poll() is None and not condition():
-            assert time.monotonic() < deadline, f'neither ended nor ready:\n{self.stderr}'
-            time.sleep(0.01)
-        return self.popen.poll() is None
-
-    def end(self, limit_s=END_LIMIT_S):
-        """Wait for the process to end; return its exit code."""
-        try:
-            return self.popen.wait(timeout=limit_s)
-        finally:
-            self.close()
-
-    def close(self):
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait()
-        self._stream.close()
-
-
 @pytest.fixture
 def processes():
     """Collect Process objects; kill whatever a failed test left running."""
@@ -94,7 +48,7 @@ def processes():
 
 
 def start(processes, tmp_path, name, *arguments):
-    process = Process(tmp_path, name, *arguments)
+    process = ConsoleProcess(tmp_path, name, *arguments)
     processes.append(process)
     return process
 

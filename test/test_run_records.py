@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 
+from console_process import ConsoleProcess
 import numpy as np
 import pytest
 from ros_harness import latest_run
@@ -29,48 +30,13 @@ LIMIT_S = 90.0
 ODOM_LINE = re.compile(r'^t\s+(-?[\d.]+) s')
 
 
-class Process:
-    """A console script in a process of its own; its stderr goes to a file we can read."""
-
-    def __init__(self, tmp_path, name, *arguments):
-        self.log = tmp_path / f'{name}_{time.monotonic_ns()}.err'
-        self._stream = open(self.log, 'w')
-        self.popen = subprocess.Popen([str(BIN / name), *arguments], stdin=subprocess.DEVNULL,
-                                      stdout=subprocess.DEVNULL, stderr=self._stream)
-
-    @property
-    def stderr(self):
-        return self.log.read_text(errors='replace')
-
-    def wait_for(self, text, limit_s=LIMIT_S):
-        """Wait until ``text`` is in stderr; fail if the process ends first."""
-        deadline = time.monotonic() + limit_s
-        while text not in self.stderr:
-            assert self.popen.poll() is None, f'ended with {self.popen.returncode}:\n{self.stderr}'
-            assert time.monotonic() < deadline, f'no {text!r} in:\n{self.stderr}'
-            time.sleep(0.05)
-
-    def end(self, limit_s=LIMIT_S):
-        """Wait for the process to end; return its exit code."""
-        try:
-            return self.popen.wait(timeout=limit_s)
-        finally:
-            self.close()
-
-    def close(self):
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait()
-        self._stream.close()
-
-
 @pytest.fixture
 def start(tmp_path):
     """Return a function that starts a Process; kill whatever a failed test left running."""
     started = []
 
     def start_process(name, *arguments):
-        started.append(Process(tmp_path, name, *arguments))
+        started.append(ConsoleProcess(tmp_path, name, *arguments))
         return started[-1]
     yield start_process
     for process in reversed(started):

@@ -20,13 +20,15 @@ No rclpy.
 from collections import OrderedDict
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.handin import compare
+from p3dx_kinematics.handin import compare, report_point1, report_point2, report_point3, \
+    report_point4
 from p3dx_kinematics.handin.cover import cover_fields, note_blocks, ReportConfig
 from p3dx_kinematics.handin.language import _, DEFAULT_LANGUAGE, use_language
 from p3dx_kinematics.handin.report_blocks import Cover, Heading, Paragraph, Table, to_markdown
 from p3dx_kinematics.handin.report_point4 import sweep_source_path
-from p3dx_kinematics.handin.report_sections import (outcome_text, point_title, ReportContext,
-                                                    run_blocks, run_date, run_label,
+from p3dx_kinematics.handin.report_sections import (events_table, figure_blocks, metrics_table,
+                                                    outcome_text, point_title, ReportContext,
+                                                    run_date, run_header, run_label,
                                                     scenario_sort_key, task_blocks)
 from p3dx_kinematics.handin.report_tasks import TASKS
 from p3dx_kinematics.runs.writer import ResultsWriter
@@ -161,3 +163,23 @@ def write_report(runs, out_dir, sweep_path=None, lang=DEFAULT_LANGUAGE, config=N
     return {'pdf': writer.write_bytes(PDF_NAME, pdf),
             'markdown': writer.write_text(MARKDOWN_NAME, markdown),
             'figures': written}
+
+
+def run_blocks(run, context):
+    """Return the blocks of one run's section (without its heading)."""
+    bodies = {'pose_calculator': report_point1.pose_calculator_blocks,
+              'teleop': report_point2.teleop_blocks,
+              'profile': report_point3.profile_blocks,
+              'go_to_pose': report_point4.go_to_pose_blocks}
+    blocks = [run_header(run, context)]
+    if run.scenario in bodies:
+        blocks += bodies[run.scenario](run, context)
+    if run.scenario != 'pose_calculator':
+        blocks += [Heading(3, _('Metrics')), metrics_table(run.metrics)]
+        events = run.metrics.get('events') or []
+        if events and run.scenario != 'teleop':  # teleop's keys have a section of their own
+            blocks.append(events_table(events))
+    figures = figure_blocks(run)
+    if figures:
+        blocks += [Heading(3, _('Figures')), *figures]
+    return blocks

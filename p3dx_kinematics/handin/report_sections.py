@@ -1,5 +1,5 @@
 """
-What the report says about each saved run: the parts every point shares, and the dispatch.
+What the report says about each saved run: the parts every point shares.
 
 Every number comes from the run folder (the metrics JSON and the trajectory CSV that the
 run wrote) or from the library that computed it. The points have a module each
@@ -318,26 +318,3 @@ def events_table(events):
     return Table((_('t [s]'), _('event (as the run recorded it)')),
                  tuple((f'{e.get("t_s", math.nan):.2f}', str(e.get('label', '')))
                        for e in events))
-
-
-def run_blocks(run, context):
-    """Return the blocks of one run's section (without its heading)."""
-    from p3dx_kinematics.handin import (report_point1, report_point2, report_point3,
-                                        report_point4)
-
-    bodies = {'pose_calculator': report_point1.pose_calculator_blocks,
-              'teleop': report_point2.teleop_blocks,
-              'profile': report_point3.profile_blocks,
-              'go_to_pose': report_point4.go_to_pose_blocks}
-    blocks = [run_header(run, context)]
-    if run.scenario in bodies:
-        blocks += bodies[run.scenario](run, context)
-    if run.scenario != 'pose_calculator':
-        blocks += [Heading(3, _('Metrics')), metrics_table(run.metrics)]
-        events = run.metrics.get('events') or []
-        if events and run.scenario != 'teleop':  # teleop's keys have a section of their own
-            blocks.append(events_table(events))
-    figures = figure_blocks(run)
-    if figures:
-        blocks += [Heading(3, _('Figures')), *figures]
-    return blocks
