@@ -56,6 +56,7 @@
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pytest-timeout</test_depend>
   <!-- The launch test (test/launch_tests) and the tests of the ros2 command line verbs. -->
   <test_depend>launch_testing</test_depend>
   <test_depend>ros2launch</test_depend>

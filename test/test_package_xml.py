@@ -38,6 +38,7 @@ NOT_IMPORTED = {
     'ros2param': 'ros2 param, in the tests', 'ros2pkg': 'ros2 pkg, in the tests',
     'python3-colcon-common-extensions': 'colcon, in test_colcon.py',
     'ament_flake8': 'python -m ament_flake8.main, in test_flake8.py',
+    'python3-pytest-timeout': "pytest's plugin for pytest.ini's timeout",
 }
 
 

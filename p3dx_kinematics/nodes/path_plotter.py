@@ -452,7 +452,8 @@ class PathPlotterNode(ProcessNode):
         if not self.show:
             spin_in_slices(executor, should_stop)
             return
-        with SpinThread(executor) as spinner:
+        # Both loops ask should_stop (run_node's latch): either one sees a signal.
+        with SpinThread(executor, should_stop) as spinner:
             run_live_window(self, lambda: should_stop() or not spinner.running)
 
     def interrupt(self, signal_name):
