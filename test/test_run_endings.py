@@ -534,7 +534,10 @@ def test_go_to_pose_exits_only_once_path_plotter_holds_its_final_record(processe
     assert plotter.end() == 0
     saved = metrics(results, 'go_to_pose')
     assert saved['goal_reached'] is True and saved['outcome'] == 'completed'
-    assert 'interrupted' not in saved and saved['samples'] > 100
+    assert 'interrupted' not in saved and saved['samples'] > 1
+    # Frozen, it may lose odom samples that the simulator's writer queue could not keep
+    # (ideal_odom is transient local and has them all): then the record says so.
+    assert saved['samples'] == saved['exact_samples'] or saved['gaps'], saved
 
 
 def test_across_hosts_the_younger_simulator_stops_and_the_running_one_goes_on(
