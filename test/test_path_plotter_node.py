@@ -394,6 +394,28 @@ def test_a_word_from_after_a_reset_not_seen_yet_waits_for_that_run(rig):
     assert plotter.recording_snapshot().scenario_metrics == {'min_speed_m_s': 1.0}
 
 
+def test_a_counted_word_held_up_for_seconds_of_sim_time_goes_to_its_own_run(rig):
+    executor, fake, add_plotter = rig
+    plotter = add_plotter(scenario='profile')
+    publish_word(executor, fake, plotter, lambda: plotter.recording_snapshot().title,
+                 scenario='profile', title='profile t.txt', t_s=None, events_from=0,
+                 events_of='follower', clock_resets=0)
+    samples = np.round(np.arange(0.0, 5.0, 0.05), 6)
+    publish_run(executor, fake, samples, [])
+    assert spin_until(executor, lambda: received(plotter, len(samples), 0))
+    # The first segment's event at t = 0, delivered 5 s of sim time late (a loaded machine
+    # at real_time_factor 0): the same clock resets as the word before, so the same run.
+    publish_word(executor, fake, plotter, lambda: event_list(plotter), scenario='profile',
+                 title='profile t.txt', t_s=0.0, events_from=0, events_of='follower',
+                 clock_resets=0, events=[{'t_s': 0.0, 'label': 'line 2'}])
+    assert event_list(plotter) == [(0.0, 'line 2')] and not plotter.runs.pending_info
+    # teleop-like: a word with one more reset is the next run's, before its first sample.
+    publish_word(executor, fake, plotter, lambda: plotter.runs.pending_info, scenario='profile',
+                 title='after the reset', t_s=0.0, events_from=1, events_of='follower',
+                 clock_resets=1)
+    assert plotter.recording_snapshot().title == 'profile t.txt'
+
+
 def test_a_single_sample_with_its_final_word_is_a_run_of_its_own(rig, tmp_path):
     executor, fake, add_plotter = rig
     plotter = add_plotter()

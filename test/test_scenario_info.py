@@ -4,14 +4,14 @@ import json
 
 from p3dx_kinematics.ros.scenario_info import decode, encode, ScenarioInfo
 from p3dx_kinematics.runs.scenario_words import CURRENT, ENDED, EventNumbering, NEXT, \
-    run_spoken_of
+    run_spoken_of, WordRuns
 import pytest
 
 
 def test_a_message_goes_there_and_back_unchanged():
     info = ScenarioInfo(scenario='profile', title='profile t.txt', metrics={'segments': 4},
                         final=False, exact_label=None, t_s=8.0, events=[(8.0, 'line 3')],
-                        events_from=1, events_of='a1b2')
+                        events_from=1, events_of='a1b2', clock_resets=2)
     assert decode(encode(info)) == info
 
 
@@ -35,6 +35,7 @@ def test_a_message_of_the_whole_list_has_no_events_from():
     ('{"t_s": Infinity}', '"t_s" must be a finite number'),
     ('{"events_from": -1}', '"events_from" must be a count >= 0'),
     ('{"events_from": true}', '"events_from" must be a count >= 0'),
+    ('{"clock_resets": 1.5}', '"clock_resets" must be a count >= 0'),
     ('not json', 'Expecting value'),
 ])
 def test_a_malformed_message_is_a_value_error_that_says_what_is_wrong(text, fragment):
@@ -53,6 +54,28 @@ def test_a_malformed_message_is_a_value_error_that_says_what_is_wrong(text, frag
 ])
 def test_a_word_goes_to_the_run_it_speaks_of(t_s, last_s, ended_last_s, run):
     assert run_spoken_of(t_s, last_s, ended_last_s) == run
+
+
+def counted(t_s, clock_resets, source='a'):
+    return ScenarioInfo(t_s=t_s, events_of=source, clock_resets=clock_resets)
+
+
+def test_a_counted_word_goes_to_its_run_by_the_resets_not_by_its_time():
+    runs = WordRuns()
+    assert runs.spoken_of(counted(None, 0), 0, None) == CURRENT
+    # 0 s against samples at 5 s: by time the next run's, by the count this one's.
+    assert run_spoken_of(0.0, 5.0) == NEXT
+    assert runs.spoken_of(counted(0.0, 0), 0, 5.0) == CURRENT
+    assert runs.spoken_of(counted(0.0, 1), 0, 5.0) == NEXT      # teleop saw time go back
+    assert runs.spoken_of(counted(0.1, 1), 0, 5.0) == NEXT      # still before that run
+    assert runs.spoken_of(counted(0.2, 1), 1, 0.1) == CURRENT   # the recorder is there now
+    # A word of the run a reset ended, which is held for it, comes after the reset.
+    ending = WordRuns()
+    assert ending.spoken_of(counted(6.0, 0, 'b'), 0, 6.0) == CURRENT
+    assert ending.spoken_of(counted(0.0, 0, 'b'), 1, 0.02, held=0, held_last_s=6.48) == ENDED
+    # Without the count (a hand-written publisher), or a publisher's first word: by time.
+    assert ending.spoken_of(ScenarioInfo(t_s=0.0), 0, 5.0) == NEXT
+    assert WordRuns().spoken_of(counted(0.0, 0, 'c'), 0, 5.0) == NEXT
 
 
 def test_events_are_numbered_per_publisher_repeats_add_nothing_losses_are_counted():

@@ -390,6 +390,7 @@ class TeleopKeyboardNode(ScenarioNode):
         now_s = self._now_s()
         if self._clock_s is not None and now_s < self._clock_s:
             self._clock_s = now_s
+            self.scenario_info.note_clock_reset()
             self._start_new_run()
         elif now_s > 0.0 or self._clock_s is not None:
             self._clock_s = now_s

@@ -9,8 +9,11 @@ One ``std_msgs/String`` holding a JSON object:
   ``exact_label`` (optional): what the node's ``ideal_odom`` is.
 - ``t_s`` (a number, or null before the node has handled any sample): the sim time [s] the
   message speaks at, the stamp of the last odom sample the node had handled (or its clock).
-  A message may reach the recorder after a sim reset that it knows nothing of, and ``t_s``
-  says which run it is about (``path_plotter``).
+  A message may reach the recorder after a sim reset that it knows nothing of.
+- ``clock_resets`` (an integer): how many times the node has seen sim time go back (a sim
+  reset: a new run). The messages of one run share it, so the recorder gives a message held
+  up on the way (a loaded machine, a simulation many times faster than real time) to the
+  run it is about, whatever its ``t_s`` (``runs.scenario_words``).
 - ``record`` (a string) names the node's record; ``end_s`` (a number, final messages
   only): the sim time [s] of the last ``ideal_odom`` sample the node published. The
   recorder acknowledges a final record once it holds every sample up to ``end_s``
@@ -51,6 +54,7 @@ class ScenarioInfo:
     events: list = field(default_factory=list)
     events_from: int = None
     events_of: str = None
+    clock_resets: int = None
     record: str = None
     end_s: float = None
 
@@ -61,7 +65,7 @@ def encode(info):
             'final': info.final, 'exact_label': info.exact_label, 't_s': info.t_s,
             'events': [{'t_s': time_s, 'label': label} for time_s, label in info.events],
             'events_from': info.events_from, 'events_of': info.events_of,
-            'record': info.record, 'end_s': info.end_s}
+            'clock_resets': info.clock_resets, 'record': info.record, 'end_s': info.end_s}
     return json.dumps({key: value for key, value in data.items()
                        if value is not None or key == 't_s'})
 
@@ -78,23 +82,27 @@ def decode(text):
         events = [(_finite(event['t_s'], 'an event t_s'), str(event['label']))
                   for event in data.get('events') or []]
         t_s = data.get('t_s')
-        events_from = data.get('events_from')
-        if events_from is not None and (isinstance(events_from, bool)
-                                        or not isinstance(events_from, int)
-                                        or events_from < 0):
-            raise ValueError(f'"events_from" must be a count >= 0, got {events_from!r}')
+        events_from = _count(data.get('events_from'), '"events_from"')
+        clock_resets = _count(data.get('clock_resets'), '"clock_resets"')
         final = data.get('final')
         end_s = data.get('end_s')
         return ScenarioInfo(
             scenario=data.get('scenario'), title=data.get('title'), metrics=metrics,
             final=None if final is None else bool(final), exact_label=data.get('exact_label'),
             t_s=None if t_s is None else _finite(t_s, '"t_s"'), events=events,
-            events_from=events_from,
+            events_from=events_from, clock_resets=clock_resets,
             events_of=None if data.get('events_of') is None else str(data['events_of']),
             record=None if data.get('record') is None else str(data['record']),
             end_s=None if end_s is None else _finite(end_s, '"end_s"'))
     except (TypeError, KeyError) as error:
         raise ValueError(f'malformed ({error!r})') from None
+
+
+def _count(value, what):
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                              or value < 0):
+        raise ValueError(f'{what} must be a count >= 0, got {value!r}')
+    return value
 
 
 def _finite(value, what):
@@ -111,8 +119,9 @@ class ScenarioInfoPublisher:
     ``publish()`` sends the node's current word (with ``end_s`` in the final one);
     ``add_event(t_s, label)`` sends one event (with the last title and metrics), the way a
     node marks a moment of its run: a segment starts, the controller turns in place, a key
-    is pressed. ``publisher`` is the rclpy
-    Publisher (e.g. to wait until the final word is acknowledged before the node ends).
+    is pressed; ``note_clock_reset()`` when the node sees sim time go back and goes on with
+    the next run (teleop). ``publisher`` is the rclpy Publisher (e.g. to wait until the
+    final word is acknowledged before the node ends).
     """
 
     def __init__(self, node, scenario, exact_label=None, record=None):
@@ -120,7 +129,7 @@ class ScenarioInfoPublisher:
         self.publisher = node.create_publisher(String, TOPIC, SCENARIO_INFO_QOS)
         self._info = ScenarioInfo(scenario=scenario, title='', exact_label=exact_label,
                                   events_from=0, events_of=uuid.uuid4().hex[:12],
-                                  record=record)
+                                  clock_resets=0, record=record)
 
     def publish(self, title=None, metrics=None, final=None, t_s=None, end_s=None):
         """
@@ -139,6 +148,10 @@ class ScenarioInfoPublisher:
             info.final = bool(final)
         info.end_s = None if end_s is None else float(end_s)
         self._send(t_s, [])
+
+    def note_clock_reset(self):
+        """Say from the next message on that sim time went back: the words of a new run."""
+        self._info.clock_resets += 1
 
     def add_event(self, t_s, label, title=None, metrics=None):
         """Send one event at sim time ``t_s`` [s] with ``title``, ``metrics`` (None: the last)."""

@@ -33,7 +33,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.runs.recording import RunRecording, sample_gap
 from p3dx_kinematics.runs.run_folder import write_run_data
 from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
-    run_spoken_of
+    WordRuns
 
 # ideal_odom samples older than the run's last one, held for the run after a reset.
 MAX_PENDING_EXACT = 10000
@@ -132,6 +132,7 @@ class RunKeeper:
         self._pending_exact = []
         self.pending_info = []
         self._event_numbering = EventNumbering()
+        self._word_runs = WordRuns()
 
     # ---- state --------------------------------------------------------------------------
 
@@ -304,7 +305,7 @@ class RunKeeper:
 
     def file_info(self, info):
         """
-        File a scenario_info word (a ScenarioInfo) with the run it speaks of (its ``t_s``).
+        File a scenario_info word (a ScenarioInfo) with the run it speaks of (WordRuns).
 
         Only the events since the word before are added. Returns ``(completed, missing)``:
         the held run its final word completed (an EndedRun, to save now) or None, and the
@@ -313,8 +314,11 @@ class RunKeeper:
         completed = None
         with self._lock:
             events, missing = self._event_numbering.fresh(info)
-            held_last_s = None if self._held is None else self._held.recording.sim.last_time_s
-            run = run_spoken_of(info.t_s, self._recording.sim.last_time_s, held_last_s)
+            held = self._held
+            run = self._word_runs.spoken_of(
+                info, self._run_index, self._recording.sim.last_time_s,
+                None if held is None else held.run_index,
+                None if held is None else held.recording.sim.last_time_s)
             if run == NEXT:
                 self.pending_info.append((info, events, missing))
             elif run == ENDED:

@@ -2,12 +2,14 @@
 A scenario node's words as a recorder files them: which run each is about, which events are new.
 
 A word is one decoded ``scenario_info`` (``p3dx_kinematics.ros.scenario_info.ScenarioInfo``:
-title, metrics, final, ``t_s``, events with ``events_from`` and ``events_of``). It may cross
-a sim reset on its way: the scenario node's word about the run that the reset ended can come
-after the first sample of the next run, and a word about the next run (teleop saw the clock
-go back) before it. ``run_spoken_of`` tells them apart by ``t_s``, the sim time the word
-speaks at. Each event travels once; ``EventNumbering`` keeps a repeated message from adding
-it twice and counts those lost on the way. No rclpy here.
+title, metrics, final, ``t_s``, ``clock_resets``, events with ``events_from`` and
+``events_of``). It may cross a sim reset on its way: the scenario node's word about the run
+that the reset ended can come after the first sample of the next run, and a word about the
+next run (teleop saw the clock go back) before it. ``WordRuns`` tells them apart by the
+clock resets the publisher counts, the same in every word of one run; a publisher's first
+word, and a word that does not count them, go by ``t_s``, the sim time the word speaks at
+(``run_spoken_of``). Each event travels once; ``EventNumbering`` keeps a repeated message
+from adding it twice and counts those lost on the way. No rclpy here.
 """
 
 CURRENT, ENDED, NEXT = 'current', 'ended', 'next'
@@ -35,6 +37,42 @@ def run_spoken_of(t_s, last_s, ended_last_s=None):
     if t_s < last_s - NEXT_RUN_MARGIN_S:
         return NEXT
     return CURRENT
+
+
+class WordRuns:
+    """
+    The recorder run each publisher (``events_of``) spoke of last, with its clock resets.
+
+    A word with as many resets as its publisher's word before is about that word's run,
+    and one with more is about a run that many later: a word held up on the way (a loaded
+    machine, a simulation many times faster than real time) still goes to its run, however
+    far the samples are ahead of its ``t_s``.
+    """
+
+    def __init__(self):
+        """Start having heard no one."""
+        self._last = {}
+
+    def spoken_of(self, word, current, last_s, held=None, held_last_s=None):
+        """
+        Return which run ``word`` is about: CURRENT, ENDED or NEXT; remember it.
+
+        ``current`` is the recorder's run index, ``last_s`` [s] its last sample (None: none
+        yet), ``held`` the index of a run a reset ended that waits for its word (None: none)
+        and ``held_last_s`` [s] that run's last sample.
+        """
+        counted = word.clock_resets is not None and word.events_of is not None
+        known = self._last.get(word.events_of) if counted else None
+        if known is None:
+            run = run_spoken_of(word.t_s, last_s, held_last_s)
+        else:
+            resets, index = known
+            spoken = index + max(0, word.clock_resets - resets)
+            run = NEXT if spoken > current else ENDED if spoken == held else CURRENT
+        if counted:
+            filed = current + 1 if run == NEXT else held if run == ENDED else current
+            self._last[word.events_of] = (word.clock_resets, filed)
+        return run
 
 
 class EventNumbering:
