@@ -32,6 +32,7 @@ from p3dx_kinematics.ros.parameters import declare_parameter
 from p3dx_kinematics.ros.qos import LATCHED_QOS, TF_QOS
 from p3dx_sim.physics.robot_description import p3dx_urdf, RobotFrames
 from p3dx_sim.ros.quiet_publisher import create_quiet_publisher
+from p3dx_sim.ros.tf_wire import TfWire
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import String
 
@@ -56,11 +57,11 @@ def declare_frame_parameters(node):
                                        'namespaced robot; empty for none', read_only=True))
 
 
-def _axis_angle_quaternion(quaternion, axis, angle_rad):
+def axis_angle_quaternion(axis, angle_rad):
+    """Return the unit quaternion ``(x, y, z, w)`` of a turn of ``angle_rad`` about ``axis``."""
     half = angle_rad / 2.0
     sine = math.sin(half)
-    quaternion.x, quaternion.y, quaternion.z = axis[0] * sine, axis[1] * sine, axis[2] * sine
-    quaternion.w = math.cos(half)
+    return axis[0] * sine, axis[1] * sine, axis[2] * sine, math.cos(half)
 
 
 class RobotStatePublisher:
@@ -110,8 +111,12 @@ class RobotStatePublisher:
         static_pub = create_quiet_publisher(node, TFMessage, '/tf_static', LATCHED_QOS)
         static_pub.publish(TFMessage(transforms=[
             transform(joint.parent, joint.child, joint.xyz) for joint in static]))
-        self._tf_msg = TFMessage(transforms=[transform(frames.odom_frame, frames.base_frame)] + [
-            transform(joint.parent, joint.child, joint.xyz) for joint in self._wheels])
+        # The wheels' translations are fixed: only the rotations change from sample to sample.
+        self._wheel_offsets = [tuple(float(value) for value in joint.xyz)
+                               for joint in self._wheels]
+        self._tf_wire = TfWire(TFMessage(
+            transforms=[transform(frames.odom_frame, frames.base_frame)]
+            + [transform(joint.parent, joint.child, joint.xyz) for joint in self._wheels]))
 
     def _watch_tf(self, node):
         """Warn once, and stop looking, when someone subscribes to the TF that is not there."""
@@ -127,18 +132,15 @@ class RobotStatePublisher:
         ``wheel_angles_rad`` is (left, right) [rad], the joint_states positions. Every
         transform carries the odom's stamp; odom -> base is the odom pose itself. Nothing
         is sent while nobody subscribes (/tf is volatile: nobody misses anything), which
-        keeps a lockstep run without a TF listener as fast as without TF (the message costs
-        about 30 us per sample, a subscriber count about 1 us).
+        keeps a lockstep run without a TF listener as fast as without TF (a subscriber count
+        costs about 1 us). The message goes as CDR bytes patched in place (``tf_wire``).
         """
         if not self.enabled or self._tf_pub.get_subscription_count() == 0:
             return
-        base, left, right = self._tf_msg.transforms
-        pose = odom.pose.pose
-        base.header.stamp = left.header.stamp = right.header.stamp = odom.header.stamp
-        translation = base.transform.translation
-        translation.x, translation.y, translation.z = (pose.position.x, pose.position.y,
-                                                       pose.position.z)
-        base.transform.rotation = pose.orientation
-        for message, joint, angle in zip((left, right), self._wheels, wheel_angles_rad):
-            _axis_angle_quaternion(message.transform.rotation, joint.axis, angle)
-        self._tf_pub.publish(self._tf_msg)
+        pose, stamp = odom.pose.pose, odom.header.stamp
+        position, orientation = pose.position, pose.orientation
+        transforms = [(position.x, position.y, position.z,
+                       orientation.x, orientation.y, orientation.z, orientation.w)]
+        for joint, offset, angle in zip(self._wheels, self._wheel_offsets, wheel_angles_rad):
+            transforms.append(offset + axis_angle_quaternion(joint.axis, angle))
+        self._tf_pub.publish(self._tf_wire.encode(stamp.sec, stamp.nanosec, transforms))
