@@ -12,8 +12,9 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.ros.messages import make_odometry
-from p3dx_kinematics.runs.bag_writer import BagWriter, BagWriterThread, INFINITE_NS, \
+from p3dx_kinematics.runs.bag_writer import BagWriter, INFINITE_NS, \
     is_bag_folder, OfferedQos
+from p3dx_kinematics.runs.bag_writer_process import BagWriterProcess
 import pytest
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
@@ -162,35 +163,47 @@ def test_an_odometry_bag_decodes_to_the_same_values_as_rclpy_sent(tmp_path):
     assert decoded.twist.twist.linear.x == sent.twist.twist.linear.x
 
 
-def test_the_bag_thread_writes_in_order_and_drain_waits_for_it(tmp_path):
+def test_the_bag_process_writes_in_order_and_drain_waits_for_it(tmp_path):
     errors = []
-    thread = BagWriterThread(errors.append)
+    writer = BagWriterProcess(errors.append)
     data = serialize_message(odometry(0.5))
-    thread.start_bag(tmp_path / 'first', 0)
-    for index in range(1200):  # more than a batch: the thread wakes for it
-        thread.write('/odom', ODOM, [OfferedQos()] if index == 0 else None, data, index)
-    thread.close()
-    thread.start_bag(tmp_path / 'second', 1)
-    thread.write('/odom', ODOM, [], data, 7)
-    thread.drain()
-    assert thread.completed[0] == (tmp_path / 'first', {'/odom': 1200})
-    assert 1 not in thread.completed  # still open
-    thread.stop()
-    assert thread.completed[1] == (tmp_path / 'second', {'/odom': 1})
+    writer.start_bag(tmp_path / 'first', 0)
+    for index in range(1200):  # more than a buffer's worth: some go down the pipe at once
+        writer.write('/odom', ODOM, [OfferedQos()] if index == 0 else None, data, index)
+    writer.close()
+    writer.start_bag(tmp_path / 'second', 1)
+    writer.write('/odom', ODOM, [], data, 7)
+    writer.drain()
+    assert writer.completed[0] == (tmp_path / 'first', {'/odom': 1200})
+    assert 1 not in writer.completed  # still open
+    writer.stop()
+    assert writer.completed[1] == (tmp_path / 'second', {'/odom': 1})
     assert metadata(tmp_path / 'first')['message_count'] == 1200
     assert [m.log_time_ns for m in read_bag(tmp_path / 'first')[2]] == list(range(1200))
     assert errors == []
 
 
-def test_a_bag_the_thread_cannot_write_is_reported_once_and_the_next_one_works(tmp_path):
+def test_a_bag_the_process_cannot_write_is_reported_once_and_the_next_one_works(tmp_path):
     errors = []
-    thread = BagWriterThread(errors.append)
+    writer = BagWriterProcess(errors.append)
     (tmp_path / 'taken').mkdir()
-    thread.start_bag(tmp_path / 'taken', 0)
-    thread.write('/odom', ODOM, [], serialize_message(odometry(0.0)), 0)
-    thread.start_bag(tmp_path / 'free', 1)
-    thread.write('/odom', ODOM, [], serialize_message(odometry(0.0)), 0)
-    thread.stop()
-    assert list(thread.failures) == [0] and 'exists' in thread.failures[0]
-    assert len(errors) == 1 and errors[0] == thread.failures[0]
-    assert thread.completed == {1: (tmp_path / 'free', {'/odom': 1})}
+    writer.start_bag(tmp_path / 'taken', 0)
+    writer.write('/odom', ODOM, [], serialize_message(odometry(0.0)), 0)
+    writer.start_bag(tmp_path / 'free', 1)
+    writer.write('/odom', ODOM, [], serialize_message(odometry(0.0)), 0)
+    writer.stop()
+    assert list(writer.failures) == [0] and 'exists' in writer.failures[0]
+    assert len(errors) == 1 and errors[0] == writer.failures[0]
+    assert writer.completed == {1: (tmp_path / 'free', {'/odom': 1})}
+
+
+def test_a_recorder_that_dies_leaves_the_bag_complete_with_what_it_handed_over(tmp_path):
+    writer = BagWriterProcess(lambda line: None)
+    writer.start_bag(tmp_path / 'bag', 0)
+    for index in range(10):
+        writer.write('/odom', ODOM, [], serialize_message(odometry(0.1 * index)), index)
+    writer.drain()
+    # The recorder's end without stop (a SIGKILL): the pipe closes, nothing more comes.
+    writer._child.stdin.close()
+    assert writer._child.wait(timeout=60) == 0
+    assert metadata(tmp_path / 'bag')['message_count'] == 10

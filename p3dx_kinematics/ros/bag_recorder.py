@@ -26,7 +26,8 @@ import threading
 import time
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.runs.bag_writer import bag_folder, BagWriterThread, OfferedQos
+from p3dx_kinematics.runs.bag_writer import bag_folder, OfferedQos
+from p3dx_kinematics.runs.bag_writer_process import BagWriterProcess
 from rclpy.serialization import deserialize_message
 
 PENDING_LIMIT = 10000
@@ -79,9 +80,9 @@ class BagRecorder:
 
     ``run_folder(run_index)`` returns (creating it) the folder of a run. With ``enabled``
     false nothing is recorded and ``subscribe`` makes ordinary subscriptions. The bags are
-    written in a thread of their own (``runs.bag_writer.BagWriterThread``): a callback here
-    only stamps and queues its message. A bag that cannot be written is logged as an error
-    once and abandoned; the recording goes on, and ``close_run`` says so.
+    written by a process of their own (``runs.bag_writer_process.BagWriterProcess``): a
+    callback here only stamps and buffers its message. A bag that cannot be written is
+    logged as an error once and abandoned; the recording goes on, and ``close_run`` says so.
     """
 
     def __init__(self, node, run_folder, enabled=True):
@@ -113,7 +114,7 @@ class BagRecorder:
         self._worker = None
         self._worker_completed = self._worker_failures = {}
         if self.enabled:
-            self._worker = BagWriterThread(self._on_worker_error)
+            self._worker = BagWriterProcess(self._on_worker_error)
             self._worker_completed = self._worker.completed
             self._worker_failures = self._worker.failures
 
@@ -267,7 +268,7 @@ class BagRecorder:
         self._failed_runs.setdefault(run_index, message)
 
     def _on_worker_error(self, detail):
-        """Say at once that a bag failed (called in the bag thread)."""
+        """Say at once that a bag failed (called in the thread that hears the bag writer)."""
         self._node.get_logger().error(f'a bag could not be written: {detail}')
 
     def _close_bag(self):
@@ -310,7 +311,7 @@ class BagRecorder:
 
     def close(self):
         """
-        Complete the open bag, drop what is held and end the bag thread (shutdown).
+        Complete the open bag, drop what is held and end the bag writer (shutdown).
 
         Raises InputError if the bag could not be completed.
         """
