@@ -423,6 +423,7 @@ def _top_table():
 SIM = 'docs/simulator.md'
 REPLAY = ('--ros-args', '-p', 'ideal_model:=replay')
 GOAL = 'docs/go_to_pose.md'
+PROFILE_PAGE = 'docs/profile_follower.md'
 TELEOP = 'docs/teleop.md'
 README = 'README.md'
 
@@ -551,6 +552,36 @@ QUOTES = [
     Quote(GOAL, sentence('`final_heading_error_to_goal_deg`, θ − θ_g, is ', '°'),
           lambda: demo_metrics()['final_heading_error_to_goal_deg'], tier='ros'),
 ]
+
+
+@functools.lru_cache(maxsize=None)
+def sample_period_row(profile, rate_hz):
+    """
+    Return docs/profile_follower.md's row of ``profile`` ('Table 1', 'off-grid') at ``rate_hz``.
+
+    ``(final error [m], max error [m], final heading error [rad], max switch delay [s],
+    samples)``, from ``bench_profile_error.ros_errors`` (simulator and profile_follower in
+    one process, lockstep: the same on every machine).
+    """
+    from bench_profile_error import OFF_GRID_PROFILE, PROFILES, ros_errors
+
+    if profile == 'Table 1':
+        return ros_errors(PROFILES[0], rate_hz)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / 'off_grid_profile.txt'
+        path.write_text(OFF_GRID_PROFILE)
+        return ros_errors(str(path), rate_hz)
+
+
+SAMPLE_PERIOD_ROWS = [('Table 1', '1 Hz (1 s)', 1.0), ('Table 1', '10 Hz (0.1 s)', 10.0),
+                      ('Table 1', '50 Hz (0.02 s)', 50.0), ('off-grid', '1 Hz', 1.0),
+                      ('off-grid', '10 Hz', 10.0), ('off-grid', '50 Hz', 50.0)]
+QUOTES += [
+    Quote(PROFILE_PAGE, cell(f'{profile} | {rate}', column),
+          lambda profile=profile, rate_hz=rate_hz, column=column:
+          sample_period_row(profile, rate_hz)[column - 1], tier='ros')
+    for profile, rate, rate_hz in SAMPLE_PERIOD_ROWS for column in range(1, 6)]
+"""The sample-period table of docs/profile_follower.md (section 3), every cell."""
 
 
 def main(argv):
