@@ -11,11 +11,11 @@ the environment a launch file would see.
 import json
 
 from p3dx_kinematics.ros.final_record import ACK_TOPIC, FinalRecord, FinalRecordReceipt
-from p3dx_kinematics.ros.launch_support import teleop_terminal_problem
 from p3dx_kinematics.ros.lockstep import LockstepClient, MEMBERSHIP_TOPIC
 from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfo
 from p3dx_kinematics.ros.sim_identity import CONFIG_TOPIC, SimulatorIdentity
+from p3dx_kinematics.ros.teleop_terminal import teleop_terminal_problem
 from p3dx_sim.ros.domain_lock import DomainLock
 from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest

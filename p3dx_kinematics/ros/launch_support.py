@@ -9,7 +9,6 @@ needs no ``launch`` package: only a launch file imports this module.
 
 import os
 import secrets
-import shutil
 from typing import List
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
@@ -26,6 +25,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LAUNCH_PID_VARIABLE
+from p3dx_kinematics.ros.teleop_terminal import teleop_terminal_problem
 
 
 REAL_TIME_FACTOR_DESCRIPTION = 'simulation speed: 1.0 real time, 0 as fast as possible'
@@ -181,35 +181,6 @@ def end_launch_with_simulator(simulator_node):
                                'error line is above): ending the launch')
         return [EmitEvent(event=Shutdown(reason='the simulator ended'))]
     return RegisterEventHandler(OnProcessExit(target_action=simulator_node, on_exit=on_exit))
-
-
-X_TERMINALS = ('xterm', 'gnome-terminal', 'konsole', 'x-terminal-emulator', 'xfce4-terminal',
-               'terminator', 'urxvt', 'kitty', 'alacritty')
-"""Terminal programs that open a window, so that they need a display."""
-
-
-def teleop_terminal_problem(prefix, environ=None):
-    """
-    Return why ``prefix`` cannot give teleop_keyboard a terminal here, or None if it can.
-
-    The program it names must be installed, and a terminal that opens a window needs a
-    display (``DISPLAY`` or ``WAYLAND_DISPLAY`` in ``environ``, default ``os.environ``).
-    """
-    environ = os.environ if environ is None else environ
-    words = prefix.split()
-    if not words:
-        return None
-    program = os.path.basename(words[0])
-    instead = ('; or launch with teleop:=false and drive from a second terminal: ros2 run '
-               'p3dx_kinematics teleop_keyboard')
-    if shutil.which(words[0], path=environ.get('PATH')) is None:
-        hint = ' (on Ubuntu: sudo apt install xterm)' if program == 'xterm' else ''
-        return (f"prefix:='{prefix}': {words[0]} is not installed{hint}, so teleop_keyboard "
-                f'would have no terminal{instead}')
-    if program in X_TERMINALS and not display_available(environ):
-        return (f"prefix:='{prefix}': {program} opens a window, and there is no display "
-                f'(DISPLAY and WAYLAND_DISPLAY are not set){instead}')
-    return None
 
 
 def teleop_terminal_check():
