@@ -129,10 +129,12 @@ def new_sim_id():
     Return a fresh ``sim_id`` for the simulator of one launch and for its clients.
 
     A client given it records and drives that simulator only (``ros.sim_identity``), never
-    another one that runs on the same ROS domain. A string parameter value: launch would
-    pass an id of digits alone (``26879800``) on as a number.
+    another one that runs on the same ROS domain. A string parameter value that starts with
+    letters: launch writes it unquoted into the node's parameter file, where rcl reads a hex
+    id of digits alone (``26879800``) or of digits and an ``e`` (``58826e43``, 5.8826e+43:
+    once in CI) as a number, and the node refused it.
     """
-    return ParameterValue(secrets.token_hex(4), value_type=str)
+    return ParameterValue(f'sim-{secrets.token_hex(4)}', value_type=str)
 
 
 def end_launch_with(scenario_node):
