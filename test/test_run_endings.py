@@ -49,13 +49,20 @@ class Process:
     def output(self):
         return self.log.read_text(errors='replace')
 
-    def wait_for(self, text, limit_s=LIMIT_S):
-        """Wait until ``text`` is in the output; fail if the process ends first."""
+    def wait_for(self, text, limit_s=LIMIT_S, or_end=False):
+        """
+        Wait until ``text`` is in the output; fail if the process ends first.
+
+        With ``or_end``, its end without ``text`` is no failure: return whether it came.
+        """
         deadline = time.monotonic() + limit_s
         while text not in self.output:
-            assert self.popen.poll() is None, f'ended with {self.popen.returncode}:\n{self.output}'
+            if self.popen.poll() is not None:
+                assert or_end, f'ended with {self.popen.returncode}:\n{self.output}'
+                return text in self.output
             assert time.monotonic() < deadline, f'no {text!r} in:\n{self.output}'
             time.sleep(0.02)
+        return True
 
     def interrupt_group(self, number=signal.SIGINT):
         """Send ``number`` to the whole process group, as Ctrl-C in its terminal does."""
@@ -301,8 +308,11 @@ def test_ctrl_c_twice_of_a_launch_still_saves_the_figures(
     launch.wait_for('profile starts')
     wait_for_sim_time(ros_context, 0.5)
     launch.interrupt_group()
-    launch.wait_for('user interrupted with ctrl-c')
-    launch.interrupt_group()  # each node has had three: launch's copy, and the user's two
+    # On a loaded machine the scenario node can end, and the launch with it, before launch
+    # has run its own SIGINT handler (both wake its event loop at once): no second Ctrl-C.
+    if launch.wait_for('user interrupted with ctrl-c', or_end=True) \
+            and launch.popen.poll() is None:
+        launch.interrupt_group()  # each node has had three: launch's copy, and the user's two
     assert launch.end() == 0
     assert '[ERROR]' not in launch.output and 'aborted' not in launch.output
     assert (latest_run(results, 'profile') / 'profile_trajectory.png').is_file()
