@@ -13,7 +13,7 @@ by the ``rosbags`` library, which needs no ROS install. Two things differ from a
 Messages go to disk as they come, one MCAP chunk (1 MiB) at a time, so a long run never
 holds its bag in memory (path_plotter's bags are written by a process of their own,
 ``runs.bag_writer_process``). ``close`` writes the MCAP summary and then ``metadata.yaml``
-(atomically): a folder without ``metadata.yaml`` is a bag cut short (a killed process).
+(atomically): a folder without ``metadata.yaml`` is a bag cut short (its writer killed).
 A message is given as its CDR bytes, as a ROS subscription receives them, and its receive
 time [ns] (path_plotter: simulation time), which becomes the MCAP log and publish time.
 No rclpy.
