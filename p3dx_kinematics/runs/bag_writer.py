@@ -23,7 +23,6 @@ import contextlib
 from dataclasses import dataclass
 import functools
 from pathlib import Path
-import threading
 
 from p3dx_kinematics.errors import InputError
 
@@ -67,9 +66,6 @@ def is_bag_folder(path):
     return (Path(path) / METADATA_FILE).is_file()
 
 
-_TYPESTORE_LOCK = threading.Lock()
-
-
 @functools.lru_cache(maxsize=None)
 def _typestore():
     from rosbags.typesys import get_typestore, Stores
@@ -78,9 +74,8 @@ def _typestore():
 
 
 def preload_message_definitions():
-    """Load the message definitions of Jazzy now (a few tenths of a second), e.g. in a thread."""
-    with _TYPESTORE_LOCK:
-        _typestore()
+    """Load the message definitions of Jazzy now (a few tenths of a second), before a bag."""
+    _typestore()
 
 
 @functools.lru_cache(maxsize=None)
@@ -91,8 +86,7 @@ def message_definition(type_name):
     ``type_name`` is written ``package/msg/Type``, e.g. ``nav_msgs/msg/Odometry``. Raises
     KeyError for a type that Jazzy's standard interfaces do not have.
     """
-    with _TYPESTORE_LOCK:
-        store = _typestore()
+    store = _typestore()
     if type_name not in store.types:
         raise KeyError(f'{type_name}: not a message type of ROS 2 Jazzy')
     text, _ = store.generate_msgdef(type_name, ros_version=2)
