@@ -149,26 +149,33 @@ def _user_command(command, results):
     return argv + extra
 
 
+def _home(tmp_path):
+    """Return the environment of a user whose home is ``tmp_path`` (the README writes to ~)."""
+    return {**os.environ, 'HOME': str(tmp_path)}
+
+
 def test_the_shell_commands_run(tmp_path):
     for command in commands_of('shell'):
         done = subprocess.run(command.replace('.venv/bin/', f'{BIN}/'), shell=True,
-                              cwd=tmp_path, capture_output=True, text=True, timeout=60)
+                              cwd=tmp_path, env=_home(tmp_path), capture_output=True,
+                              text=True, timeout=60)
         assert done.returncode == 0, (command, done.stderr)
-    assert Path('/tmp/my_profile.txt').exists()  # for the profile command below
+    assert (tmp_path / 'my_profile.txt').exists()  # for the profile command below
 
 
 @pytest.mark.e2e
 def test_the_demo_commands_run_and_write_their_results(tmp_path):
-    # The profile command reads the file the README's printf line wrote.
+    # The profile command reads the file the README's printf line wrote into ~.
     for command in commands_of('shell'):
         if command.startswith('printf '):
-            subprocess.run(command, shell=True, cwd=tmp_path, check=True)
+            subprocess.run(command, shell=True, cwd=tmp_path, env=_home(tmp_path), check=True)
     commands = commands_of('demo')
     assert len(commands) >= 4, commands
     for index, command in enumerate(commands):
         results = tmp_path / f'results{index}'
         done = subprocess.run(_user_command(command, results), cwd=tmp_path,
-                              capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
+                              env=_home(tmp_path), capture_output=True, text=True,
+                              timeout=RUN_TIMEOUT_S)
         assert done.returncode == 0, (command, done.stderr[-2000:])
         scenario = shlex.split(command)[1]
         assert (latest_run(results, scenario) / f'{scenario}_metrics.json').exists(), command
