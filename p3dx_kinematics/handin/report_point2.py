@@ -169,7 +169,8 @@ def teleop_blocks(run, context):
                     '0.8; the turning rate follows it (ω_s = v_s / R).').format(
                         top=f'{top_speed_m_s(geometry):.2f}')),
         Paragraph(_('This run started at {initial} m/s and ended at {final} m/s; its setting '
-                    'went from {low} to {high} m/s; speed changes: {changes} (listed below).').format(
+                    'went from {low} to {high} m/s; speed changes: {changes} '
+                    '(listed below).').format(
                         initial=f'{speed:.2f}', final=f'{final_speed:.2f}', low=f'{low:.2f}',
                         high=f'{high:.2f}', changes=speed_changes)),
         *window_blocks(final_speed, context),
