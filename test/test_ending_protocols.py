@@ -9,6 +9,12 @@ the environment a launch file would see.
 """
 
 import json
+import os
+from pathlib import Path
+import stat
+import subprocess
+import tempfile
+import time
 
 from p3dx_kinematics.ros.final_record import ACK_TOPIC, FinalRecord, FinalRecordReceipt
 from p3dx_kinematics.ros.lockstep import LockstepClient, MEMBERSHIP_TOPIC
@@ -16,7 +22,8 @@ from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfo
 from p3dx_kinematics.ros.sim_identity import CONFIG_TOPIC, SimulatorIdentity
 from p3dx_kinematics.ros.teleop_terminal import teleop_terminal_problem
-from p3dx_sim.ros.domain_lock import DomainLock
+from p3dx_sim.ros.clock_guard import holder_description
+from p3dx_sim.ros.domain_lock import DomainLock, record_is_current
 from p3dx_sim.ros.simulator_node import SimulatorNode
 import pytest
 from rclpy.node import Node
@@ -113,16 +120,49 @@ def test_a_simulator_waits_only_for_clients_that_name_it(ros_context):
     assert json.loads(json.dumps(sim.config()))['sim_id'] == 'abc123'
 
 
-def test_the_domain_lock_is_held_by_one_simulator_and_names_it(tmp_path):
+def test_the_domain_lock_is_held_by_one_simulator_and_names_it(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, 'tempdir', str(tmp_path))
     first, second = DomainLock(250), DomainLock(250)
-    assert first.acquire({'node': '/robot1/p3dx_sim', 'pid': 1234}) is None
+    record = {'node': '/robot1/p3dx_sim', 'pid': os.getpid(), 'started_unix_s': time.time()}
+    assert first.acquire(record) is None
     try:
-        holder = second.acquire({'node': '/robot2/p3dx_sim'})
-        assert holder == {'node': '/robot1/p3dx_sim', 'pid': 1234}
+        assert second.acquire({'node': '/robot2/p3dx_sim'}) == record
     finally:
         first.release()
     assert second.acquire({'node': '/robot2/p3dx_sim'}) is None  # released: the next one
     second.release()
+    assert stat.S_IMODE(os.stat(first.path).st_mode) == 0o666  # any user's simulator writes it
+
+
+def test_a_record_left_by_an_earlier_holder_names_nobody(tmp_path):
+    gone = subprocess.Popen(['true'])
+    gone.wait()
+    assert not record_is_current({'node': '/old/p3dx_sim', 'pid': gone.pid})
+    # a pid that a process started later reuses
+    assert not record_is_current({'pid': os.getpid(), 'started_unix_s': 1e9})
+    assert record_is_current({'pid': os.getpid(), 'started_unix_s': time.time()})
+    assert record_is_current({})  # a holder that did not name itself yet
+
+
+def test_a_holder_that_cannot_write_the_file_is_not_named_after_the_last_one(
+        tmp_path, monkeypatch):
+    """Another user's 0644 file: locked read-only, and what it says is an earlier holder's."""
+    monkeypatch.setattr(tempfile, 'tempdir', str(tmp_path))
+    first, second = DomainLock(252), DomainLock(252)
+    Path(first.path).write_text(json.dumps({'node': '/old/p3dx_sim', 'pid': 2 ** 22 + 1}))
+    real_open = os.open
+    monkeypatch.setattr(os, 'open', lambda path, flags, *mode: _refused(path) if (
+        path == first.path and flags != os.O_RDONLY) else real_open(path, flags, *mode))
+    assert first.acquire({'node': '/robot1/p3dx_sim', 'pid': os.getpid()}) is None
+    try:
+        assert second.acquire({'node': '/robot2/p3dx_sim'}) == {}
+    finally:
+        first.release()
+    assert 'did not name itself' in holder_description({})
+
+
+def _refused(path):
+    raise PermissionError(13, 'Permission denied', path)
 
 
 def test_no_lock_is_taken_where_processes_do_not_discover_each_other(monkeypatch):

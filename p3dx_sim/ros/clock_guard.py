@@ -100,7 +100,7 @@ def refusal_message(node, found):
 
 def holder_description(holder):
     """Describe the simulator that holds this machine's domain lock (what it wrote)."""
-    name = holder.get('node', 'a simulator still starting')
+    name = holder.get('node', 'a simulator that did not name itself')
     pid = f' (pid {holder["pid"]})' if 'pid' in holder else ''
     return f'{name}{pid} runs on this machine'
 

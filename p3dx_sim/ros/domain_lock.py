@@ -9,6 +9,12 @@ the newcomer, and it stops before it publishes anything, naming the holder, whic
 holder writes into the file. (Simulators on other hosts are the graph's business:
 ``clock_guard``.) With ``ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`` processes do not discover
 each other, so two simulators do not meet and no lock is taken.
+
+Users share the file: its first creator makes it writable by all (0666, whatever the
+umask), so every user's simulator can name itself in it. One that cannot write it (a
+file an older version left 0644) holds the lock all the same, unnamed; what the file
+still says is then an earlier holder's, so a record is believed only while its process
+lives and started before the record's ``started_unix_s`` (a pid can be reused).
 """
 
 import contextlib
@@ -44,10 +50,7 @@ class DomainLock:
         """
         if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').upper() == 'OFF':
             return None
-        try:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
-        except PermissionError:  # another user's file in /tmp: it can still be locked
-            fd = os.open(self.path, os.O_RDONLY)
+        fd = _open_shared(self.path)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -67,9 +70,55 @@ class DomainLock:
             self._fd = None
 
 
+def _open_shared(path):
+    """Open the lock file at ``path``, made writable by every user if this call creates it."""
+    try:
+        return os.open(path, os.O_RDWR)
+    except FileNotFoundError:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:  # another simulator made it just now
+            return _open_shared(path)
+        os.fchmod(fd, 0o666)  # the umask took the others' write bit
+        return fd
+    except PermissionError:  # another user's file that an older version left 0644
+        return os.open(path, os.O_RDONLY)
+
+
 def _read_holder(fd):
     with contextlib.suppress(OSError, ValueError):
         holder = json.loads(os.pread(fd, 4096, 0).decode() or '{}')
         if isinstance(holder, dict):
-            return holder
+            return holder if record_is_current(holder) else {}
     return {}
+
+
+def record_is_current(holder):
+    """
+    Return whether ``holder`` (a lock file's record) can be the lock's holder now.
+
+    True when it names no process (a record without ``pid``), or when its process lives and
+    started no later than the record's ``started_unix_s`` [s since 1970] (when given): a
+    record whose process is gone, or whose pid a newer process reuses, is an earlier
+    holder's, left in a file the present holder could not write.
+    """
+    pid = holder.get('pid')
+    if not isinstance(pid, int):
+        return 'pid' not in holder
+    started = _process_start_unix_s(pid)
+    if started is None:
+        return False
+    recorded = holder.get('started_unix_s')
+    return not isinstance(recorded, (int, float)) or started <= recorded + 1.0
+
+
+def _process_start_unix_s(pid):
+    """Return when process ``pid`` started [s since 1970], or None if there is none."""
+    try:
+        with open(f'/proc/{pid}/stat') as stream:
+            fields = stream.read().rsplit(')', 1)[1].split()
+        with open('/proc/stat') as stream:
+            boot = next(float(line.split()[1]) for line in stream if line.startswith('btime'))
+    except (OSError, IndexError, StopIteration, ValueError):
+        return None
+    return boot + int(fields[19]) / os.sysconf('SC_CLK_TCK')  # field 22 of stat(5)
