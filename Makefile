@@ -54,6 +54,9 @@ report: $(STAMP)
 # say how to get them, after one line here (a failed interfaces build gets install.sh's
 # stand-in composition_interfaces back, which launch_ros imports).
 ROS2_CLI_KIT ?= ../shared/ros2-cli-kit
+# The kit copies files with the modes they have in its (read-only) folder: a user who is not
+# root could then neither replace them (install-interfaces.sh) nor remove the venv.
+KIT_WRITABLE = chmod -R u+w $(VENV)
 # Extra pytest arguments: `make test TEST_ARGS='-k hz'`.
 TEST_ARGS ?=
 SUITE := env QT_QPA_PLATFORM=offscreen bash test/isolated.sh $(BIN)/python -m pytest -q $(TEST_ARGS)
@@ -69,19 +72,21 @@ test-kit: $(STAMP)
 	@if [ -x $(BIN)/ros2 ] && [ -f $(VENV)/.ros2-cli-kit ]; then :; \
 	elif [ ! -f $(ROS2_CLI_KIT)/install.sh ]; then \
 	  echo "make test: no $(ROS2_CLI_KIT): the ros2 launch tests will be skipped"; \
-	elif bash $(ROS2_CLI_KIT)/install.sh $(VENV) > $(VENV)/ros2-cli-kit.log 2>&1; then \
+	elif bash $(ROS2_CLI_KIT)/install.sh $(VENV) > $(VENV)/ros2-cli-kit.log 2>&1 \
+	    && $(KIT_WRITABLE); then \
 	  touch $(VENV)/.ros2-cli-kit; \
 	else echo "make test: $(ROS2_CLI_KIT)/install.sh failed$$(tail -n 1 $(VENV)/ros2-cli-kit.log | sed 's/.\+/ (&)/'):" \
 	  "the ros2 launch tests will be skipped; log: $(VENV)/ros2-cli-kit.log"; fi
 	@if [ -f $(VENV)/.ros2-interfaces ]; then :; \
 	elif [ ! -f $(ROS2_CLI_KIT)/install-interfaces.sh ]; then \
 	  echo "make test: no $(ROS2_CLI_KIT): the /tf tests will be skipped"; \
-	elif bash $(ROS2_CLI_KIT)/install-interfaces.sh $(VENV) > $(VENV)/ros2-interfaces.log 2>&1; then \
+	elif bash $(ROS2_CLI_KIT)/install-interfaces.sh $(VENV) > $(VENV)/ros2-interfaces.log 2>&1 \
+	    && $(KIT_WRITABLE); then \
 	  touch $(VENV)/.ros2-interfaces; \
 	else echo "make test: $(ROS2_CLI_KIT)/install-interfaces.sh failed$$(tail -n 1 $(VENV)/ros2-interfaces.log | sed 's/.\+/ (&)/'):" \
 	  "the /tf tests will be skipped; log: $(VENV)/ros2-interfaces.log"; \
-	  if [ -f $(VENV)/.ros2-cli-kit ] && ! bash $(ROS2_CLI_KIT)/install.sh $(VENV) \
-	    >> $(VENV)/ros2-cli-kit.log 2>&1; then rm -f $(VENV)/.ros2-cli-kit; \
+	  if [ -f $(VENV)/.ros2-cli-kit ] && ! { bash $(ROS2_CLI_KIT)/install.sh $(VENV) \
+	    >> $(VENV)/ros2-cli-kit.log 2>&1 && $(KIT_WRITABLE); }; then rm -f $(VENV)/.ros2-cli-kit; \
 	    echo "make test: install.sh, run again for its composition_interfaces stand-in," \
 	      "failed too: launch_ros may not import; log: $(VENV)/ros2-cli-kit.log"; fi; fi
 

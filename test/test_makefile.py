@@ -69,6 +69,21 @@ def test_a_kit_that_installs_is_marked_and_not_installed_again(tmp_path):
     assert (venv / '.ros2-interfaces').exists()
 
 
+def test_a_kit_that_copies_read_only_files_leaves_the_venv_writable(tmp_path):
+    """The kit's folder is read-only where CI reads it; its copies must not stay so."""
+    venv = tmp_path / 'venv'
+    venv.mkdir()
+    (venv / 'bin').mkdir()
+    kit = fake_kit(tmp_path / 'kit', interfaces_exit=0)
+    (kit / 'install.sh').write_text(  # a stand-in package copied with its read-only modes
+        'mkdir -p "$1/stand_in" && echo x > "$1/stand_in/srv.py"\n'
+        'chmod 0444 "$1/stand_in/srv.py" && chmod 0555 "$1/stand_in"\n')
+    done = make('test-kit', f'ROS2_CLI_KIT={kit}', venv=venv)
+    assert done.returncode == 0 and 'make test:' not in done.stdout, done.stdout
+    for path in (venv / 'stand_in', venv / 'stand_in' / 'srv.py'):
+        assert path.stat().st_mode & 0o200, path  # the next install step and rm -rf work
+
+
 def test_without_a_kit_make_test_says_so_and_runs_the_suite(tmp_path):
     venv = tmp_path / 'venv'
     venv.mkdir()
