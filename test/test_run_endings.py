@@ -69,9 +69,14 @@ class Process:
         os.killpg(self.pid, number)
 
     def end(self, limit_s=LIMIT_S):
-        """Wait for the process to end; return its exit code."""
+        """Wait for the process to end; return its exit code (fail with what still runs)."""
         try:
             return self.popen.wait(timeout=limit_s)
+        except subprocess.TimeoutExpired:
+            tree = subprocess.run(['ps', '-o', 'pid,ppid,stat,etime,args', '-s', str(self.pid)],
+                                  capture_output=True, text=True).stdout
+            raise AssertionError(f'still running after {limit_s:g} s:\n{tree}\n'
+                                 f'its output:\n{self.output[-6000:]}') from None
         finally:
             self.close()
 
