@@ -198,14 +198,20 @@ def test_a_storm_of_signals_from_the_first_to_the_exit_never_aborts_a_node(
     assert_no_abort(node.output)
 
 
-def test_a_storm_of_signals_during_a_p3dx_demo_run_leaves_its_data_files(processes, tmp_path):
+def test_a_storm_of_signals_during_a_p3dx_demo_run_leaves_its_data_files(
+        processes, tmp_path, ros_context):
     results = tmp_path / 'R'
     demo = processes(script('p3dx_demo'), 'go_to_pose', 'show:=false', f'results_dir:={results}',
                      '--ros-args', '-r', '__ns:=/endings_demo_storm')
     demo.wait_for('start [')
+    # go_to_pose says so at its first sample, which path_plotter may not hold yet: a run of
+    # one sample that a signal ends is not saved. In lockstep, the clock has passed 0.5 s
+    # once path_plotter has answered every sample before it.
+    wait_for_sim_time(ros_context, 0.5)
     storm(demo)
     assert demo.end() == 130  # a task node: interrupted, 128 + SIGINT however many came
     assert_no_abort(demo.output)
+    assert latest_run_folder(results, 'go_to_pose') is not None, demo.output
     assert metrics(results, 'go_to_pose')['interrupted'] == 'SIGINT'
     assert (latest_run(results, 'go_to_pose') / 'go_to_pose_trajectory.csv').stat().st_size > 0
 
@@ -429,7 +435,7 @@ def test_teleop_launch_ends_when_the_driver_quits_and_the_run_is_saved(
     session = tmux('teleop_launch', (
         f'ros2 launch p3dx_kinematics teleop.launch.py show:=false gui:=false '
         f'prefix:={HERE / "terminal_prefix.sh"} results_dir:={results} > {log} 2>&1; '
-        f'echo $? > {exit_file}'), env=ros2_env)
+        f'echo $? > {exit_file}.part; mv {exit_file}.part {exit_file}'), env=ros2_env)
     drive_a_tap_forward(session)
     session.keys('C-c')  # the driver quits teleop_keyboard, in its terminal
     wait_until(exit_file.exists, 'the end of the launch')
@@ -484,10 +490,16 @@ def test_one_signal_during_the_video_of_a_finished_run_lets_it_finish_and_exits_
     assert metrics(results, 'go_to_pose')['outcome'] == 'completed'
 
 
-HUP_WRAPPER = ('import signal, subprocess, sys; signal.signal(signal.SIGHUP, signal.SIG_IGN); '
+HUP_WRAPPER = ('import os, signal, subprocess, sys; '
+               'signal.signal(signal.SIGHUP, signal.SIG_IGN); '
                'log = open(sys.argv[2], "w"); code = subprocess.call(sys.argv[3:], stderr=log); '
-               'open(sys.argv[1], "w").write(str(code))')
-"""Run a command on this terminal and write its exit code to a file, outliving a hang-up."""
+               'open(sys.argv[1] + ".part", "w").write(str(code)); '
+               'os.replace(sys.argv[1] + ".part", sys.argv[1])')
+"""
+Run a command on this terminal and write its exit code to a file, outliving a hang-up.
+
+The file appears whole (renamed into place): a test that waits for it reads the code.
+"""
 
 
 @pytest.mark.parametrize('with_demo', [True, False])
