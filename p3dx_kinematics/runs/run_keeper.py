@@ -186,10 +186,10 @@ class RunKeeper:
             # scenarios always do, and it may come after the simulator's 'stopped'.
             if recording.final is False or (recording.final is None
                                             and recording.scenario != 'teleop'):
-                missing.append('the final scenario_info')
+                missing.append('final scenario_info')
             if recording.scenario == 'go_to_pose' and recording.goal is None:
                 # Latched on a topic of its own, it may come after a run of one sample.
-                missing.append('the goal_pose')
+                missing.append('goal_pose')
             return missing
 
     def over_before_its_samples(self):
