@@ -426,6 +426,15 @@ GOAL = 'docs/go_to_pose.md'
 PROFILE_PAGE = 'docs/profile_follower.md'
 TELEOP = 'docs/teleop.md'
 README = 'README.md'
+RELIABILITY = 'docs/reliability.md'
+
+
+def final_record_constant(name):
+    """Return the constant ``name`` [s] of ros/final_record.py."""
+    from p3dx_kinematics.ros import final_record
+
+    return getattr(final_record, name)
+
 
 QUOTES = [
     # README: the teleop release and point 1.
@@ -551,6 +560,11 @@ QUOTES = [
           lambda: -demo_metrics()['final_heading_error_to_goal_deg'], tier='ros'),
     Quote(GOAL, sentence('`final_heading_error_to_goal_deg`, θ − θ_g, is ', '°'),
           lambda: demo_metrics()['final_heading_error_to_goal_deg'], tier='ros'),
+    # reliability.md: how long a scenario node waits for path_plotter's acknowledgement.
+    Quote(RELIABILITY, sentence('at most ', ' s, with one warning line, when no recorder'),
+          lambda: final_record_constant('ACK_WAIT_S')),
+    Quote(RELIABILITY, sentence('looks for one until ', ' s after its own start'),
+          lambda: final_record_constant('DISCOVERY_WAIT_S')),
 ]
 
 

@@ -17,6 +17,7 @@ import tempfile
 import time
 
 from p3dx_kinematics.ros.final_record import ACK_TOPIC, FinalRecord, FinalRecordReceipt
+from p3dx_kinematics.ros.launch_parent import LAUNCH_PID_VARIABLE
 from p3dx_kinematics.ros.lockstep import LockstepClient, MEMBERSHIP_TOPIC
 from p3dx_kinematics.ros.qos import LATCHED_QOS
 from p3dx_kinematics.ros.scenario_info import ScenarioInfo
@@ -34,8 +35,45 @@ from std_msgs.msg import String
 
 def test_a_final_record_needs_no_acknowledgement_when_no_recorder_is_there(ros_context):
     scenario = Node('scenario', context=ros_context)
-    record = FinalRecord(scenario)
+    record = FinalRecord(scenario, discovery_wait_s=0.0)  # it has looked long enough
     assert record.acknowledgement().done()
+
+
+def test_a_young_node_waits_for_a_recorder_that_discovery_shows_it_late(ros_context):
+    # Separate terminals on a loaded machine: a signal within the node's first seconds,
+    # before discovery has shown it path_plotter, must not end it without the receipt.
+    scenario = Node('scenario', context=ros_context)
+    record = FinalRecord(scenario)
+    executor = make_executor(ros_context, scenario)
+    acknowledged = record.acknowledgement(after_signal=True)
+    assert not acknowledged.done()
+    recorder = Node('recorder', context=ros_context)
+    receipt = FinalRecordReceipt(recorder)
+    executor.add_node(recorder)
+    receipt.note_info(ScenarioInfo(final=True, record=record.record_id))
+    assert spin_until(executor, acknowledged.done) and acknowledged.result() is True
+
+
+def test_the_wait_ends_without_a_warning_when_the_recorder_leaves(ros_context, capfd):
+    scenario = Node('scenario', context=ros_context)
+    recorder = Node('recorder', context=ros_context)
+    FinalRecordReceipt(recorder)
+    record = FinalRecord(scenario)
+    executor = make_executor(ros_context, scenario, recorder)
+    assert spin_until(executor, lambda: scenario.count_publishers(ACK_TOPIC) == 1)
+    acknowledged = record.acknowledgement()  # it sees the recorder
+    executor.remove_node(recorder)
+    recorder.destroy_node()  # path_plotter ended (its own Ctrl-C) before it had the record
+    assert spin_until(executor, acknowledged.done) and acknowledged.result() is False
+    assert 'no recorder acknowledged' not in capfd.readouterr().err  # not ACK_WAIT_S's end
+
+
+def test_under_launch_a_signal_needs_no_acknowledgement(ros_context, monkeypatch):
+    # launch signals path_plotter too: it records the interruption itself.
+    monkeypatch.setenv(LAUNCH_PID_VARIABLE, str(os.getpid()))
+    scenario = Node('scenario', context=ros_context)
+    record = FinalRecord(scenario)
+    assert record.acknowledgement(after_signal=True).done()
 
 
 def test_a_final_record_is_acknowledged_once_every_sample_it_covers_is_in(ros_context):

@@ -6,12 +6,15 @@ The node protocol (ros.node_protocol) and the scenario nodes' one rule for p3dx_
 ``STOP_WAIT_S`` passes without an answer, on a clock the test drives; never twice.
 """
 
+import signal
+
 from p3dx_kinematics.ros.node_protocol import ProcessNode
 from p3dx_kinematics.ros.process import run_node
 from p3dx_kinematics.ros.scenario_node import ScenarioNode, STOP_SERVICE, STOP_WAIT_S
 import pytest
 from rclpy.clock import ClockType, ROSClock
 from rclpy.node import Node
+from rclpy.task import Future
 from rclpy.time import Time
 from ros_harness import make_executor, spin_until
 from std_srvs.srv import Trigger
@@ -158,3 +161,45 @@ def test_the_defaults_are_those_of_a_node_that_serves_until_a_signal(ros_context
 def test_run_node_refuses_a_node_outside_the_protocol():
     with pytest.raises(TypeError, match='run_node needs a ProcessNode .* got Node'):
         run_node(lambda _args: Node('plain'), 'plain', ['plain'])
+
+
+class InterruptedRun(ScenarioNode):
+    """A run that a Ctrl-C ends as soon as it is built; it notes the steps of its ending."""
+
+    def __init__(self, steps):
+        """Start a scenario, then raise SIGINT in this process."""
+        super().__init__('interrupted_run')
+        self.start_scenario('teleop', answers_samples=False)
+        self.steps = steps
+        self.final_record = RecordSpy(steps)
+        signal.raise_signal(signal.SIGINT)
+
+    def interrupt(self, signal_name):
+        """Note the interruption (a real node publishes its final record here)."""
+        self.steps.append(f'interrupt {signal_name}')
+
+    def shutdown(self):
+        """Note the step; a real node stops its robot here."""
+        self.steps.append('shutdown')
+
+
+class RecordSpy:
+    """A FinalRecord whose acknowledgement is there at once, and notes that it was asked."""
+
+    def __init__(self, steps):
+        """Note into ``steps``."""
+        self.steps = steps
+
+    def acknowledgement(self, after_signal=False):
+        """Note the call; return a done Future."""
+        self.steps.append(f'acknowledgement after_signal={after_signal}')
+        future = Future()
+        future.set_result(True)
+        return future
+
+
+def test_a_run_a_signal_ends_waits_for_its_record_once_the_robot_is_stopped():
+    steps = []
+    assert run_node(lambda _args: InterruptedRun(steps), 'interrupted_run',
+                    ['interrupted_run']) == 130
+    assert steps == ['interrupt SIGINT', 'shutdown', 'acknowledgement after_signal=True']

@@ -195,8 +195,8 @@ def test_an_interrupted_scenario_node_exits_128_plus_the_signal_and_the_metrics_
     node = start(processes, tmp_path, *command, *ros)
     node.wait_for(started)
     wait_for_sim_time(ros_context, UNDER_WAY_S)
-    # Its record is out on the graph (latched): path_plotter, subscribed since long before,
-    # has been offered it as this listener has.
+    # Its record is out on the graph (latched). path_plotter may not have discovered the
+    # node yet (discovery takes seconds on a loaded machine): the node then waits for it.
     record = Listener(ros_context, String, f'{namespace}/scenario_info', LATCHED_QOS)
     assert record.wait_for(lambda infos: infos), 'no scenario_info from the scenario node'
     node.signal(number)

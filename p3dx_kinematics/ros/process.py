@@ -112,10 +112,12 @@ def run_node(node_factory, program, args=None, executor_factory=make_executor):
     simulator). So is the end of the launch that started the node (``launch_parent``): as
     SIGHUP. The node's ``interrupt(signal_name)`` then ``shutdown()`` run with the ROS
     context still alive (to publish a zero command, leave lockstep, save results) before the
-    node is destroyed. A node with a ``finished`` future that a signal interrupts exits 128
-    + the signal's number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), or 0 under the
-    package's launch files, where its log line says it was interrupted; one whose
-    ``shutdown()`` a third signal aborts exits 128 + the first signal's number.
+    node is destroyed; a scenario node whose run the signal ended is spun, after
+    ``shutdown()``, until its final record is acknowledged (``ros.final_record``). A node
+    with a ``finished`` future that a signal interrupts exits 128 + the signal's number (130
+    for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), or 0 under the package's launch files,
+    where its log line says it was interrupted; one whose ``shutdown()`` a third signal
+    aborts exits 128 + the first signal's number.
     Once built, the node warns about every parameter it was given but does not declare.
     """
     latch, made = SignalLatch.obtain()
@@ -130,7 +132,7 @@ def _run_node(node_factory, program, args, executor_factory, latch):
     if not init_rclpy(args, program, signal_handler_options=SignalHandlerOptions.NO):
         return EXIT_USAGE
     launch = LaunchParentWatch()
-    node = executor = None
+    node = executor = interrupted_record = None
     code = EXIT_OK
     try:
         node = node_factory(args)
@@ -166,13 +168,14 @@ def _run_node(node_factory, program, args, executor_factory, latch):
             node.get_logger().warning(
                 f'{INTERRUPTED_LINE} {signal.Signals(latch.received).name}: robot stopped')
             code = EXIT_OK if launch.active else latch.exit_code
+            interrupted_record = node.final_record
     except InputError as error:
         print_error(program, error)
         code = EXIT_USAGE
     except (KeyboardInterrupt, ExternalShutdownException):
         code = latch.exit_code if latch.stop_requested else EXIT_INTERRUPTED
     finally:
-        code = _shut_down_node(node, executor, latch, code)
+        code = _shut_down_node(node, executor, latch, code, interrupted_record)
     if latch.abort_requested:
         code = latch.exit_code  # the rest aborted (a video stopped between two frames)
     return code
@@ -183,12 +186,20 @@ def interrupt_node(node, signal_number):
     node.interrupt(signal.Signals(signal_number).name)
 
 
-def _shut_down_node(node, executor, latch, code):
-    """Run ``node.shutdown()``, destroy the node and shut rclpy down; return the exit code."""
+def _shut_down_node(node, executor, latch, code, interrupted_record=None):
+    """
+    Run ``node.shutdown()``, destroy the node and shut rclpy down; return the exit code.
+
+    ``interrupted_record``: the FinalRecord of a run a signal ended, whose acknowledgement
+    the node, its robot stopped by ``shutdown()``, is spun for until the third signal.
+    """
     try:
         if node is not None:
             node.shutdown()  # a third signal may end it only in its abortable() figures
             code = node.exit_code if code == EXIT_OK else code
+        if interrupted_record is not None:
+            spin_in_slices(executor, lambda: latch.abort_requested,
+                           interrupted_record.acknowledgement(after_signal=True))
     except KeyboardInterrupt:
         say(f'{signal.Signals(latch.received).name} x{latch.count}: aborted (the data files '
             'of a run being saved are written; its figures may be missing)')
