@@ -334,6 +334,30 @@ def children(pid):
             Path(f'/proc/{pid}/task/{pid}/children').read_text().split()]
 
 
+def test_ctrl_c_hammered_on_a_launch_never_leaves_it_waiting_once_its_nodes_have_ended(
+        processes, tmp_path, ros2_env):
+    """
+    SIGINT to ``ros2 launch`` every 2 ms until its nodes are gone: it still returns 0.
+
+    Each one raised Python's KeyboardInterrupt somewhere in launch's event loop, which once
+    dropped a callback there and left a launch waiting after its nodes had ended (CI, one
+    Ctrl-C); this storm did it to 8 launches of 10 (ros.launch_sigint). The signals go to
+    the launch alone: its nodes get its one SIGINT, not the storm.
+    """
+    launch = processes('ros2', 'launch', 'p3dx_kinematics', 'teleop.launch.py',
+                       'teleop:=false', 'gui:=false', 'show:=false',
+                       f'results_dir:={tmp_path / "R"}', env=ros2_env)
+    launch.wait_for('running')
+    nodes = children(launch.pid)
+    assert len(nodes) == 2, nodes  # the simulator and path_plotter
+    while launch.popen.poll() is None and any(Path(f'/proc/{pid}').exists() for pid in nodes):
+        os.kill(launch.pid, signal.SIGINT)
+        time.sleep(0.002)
+    assert launch.end() == 0, launch.output[-3000:]
+    assert launch.output.count('process has finished cleanly') == 2, launch.output[-3000:]
+    assert_no_abort(launch.output)
+
+
 def test_nodes_whose_launch_is_killed_end_by_themselves_and_save(
         processes, tmp_path, ros2_env, ros_context):
     results = tmp_path / 'R'

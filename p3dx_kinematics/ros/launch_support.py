@@ -25,6 +25,7 @@ from p3dx_kinematics.errors import InputError
 from p3dx_kinematics.gui.qt_display import display_available
 from p3dx_kinematics.number_expressions import parse_number
 from p3dx_kinematics.ros.launch_parent import INTERRUPTED_LINE, LAUNCH_PID_VARIABLE
+from p3dx_kinematics.ros.launch_sigint import guard_sigint_in_event_loop
 from p3dx_kinematics.ros.teleop_terminal import teleop_terminal_problem
 
 
@@ -71,6 +72,7 @@ def scenario_launch(scenario, scenario_node, *, sim_id, start_default, arguments
         sigterm_timeout=PLOTTER_SIGTERM_TIMEOUT)
     return LaunchDescription([
         process_environment(),
+        sigint_guard(),
         *arguments,
         start_pose_argument(start_default),
         DeclareLaunchArgument('real_time_factor', default_value='1.0',
@@ -99,6 +101,19 @@ def scenario_launch(scenario, scenario_node, *, sim_id, start_default, arguments
         *end_launch_with(scenario_node),
         end_launch_with_simulator(simulator),
     ])
+
+
+def sigint_guard():
+    """
+    Return the action that keeps one Ctrl-C from leaving ``ros2 launch`` waiting for ever.
+
+    Run in the launch process, first: Python's KeyboardInterrupt no longer strikes inside
+    launch's event loop, which reads SIGINT by itself (``ros.launch_sigint``).
+    """
+    def guard(context):
+        guard_sigint_in_event_loop()
+        return []
+    return OpaqueFunction(function=guard)
 
 
 def launch_parameter(name, value_type):
