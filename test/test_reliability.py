@@ -204,9 +204,11 @@ def test_an_interrupted_scenario_node_exits_128_plus_the_signal_and_the_metrics_
     assert 'interrupted' in node.stderr
     assert_no_traceback(node)
     # The user then stops the simulation (p3dx_ctl stop): path_plotter saves the run once
-    # the scenario's final record is in, which it waits for.
+    # the scenario's final record is in, which it waits for, at once: the record's end_s
+    # says where ideal_odom ended, while odom went on until the stop.
     stop_simulation(ros_context, namespace)
     plotter.wait_for(' saved (stopped)', END_LIMIT_S)
+    assert 'saving the run as it is' not in plotter.stderr, plotter.stderr
     plotter.signal(signal.SIGINT)
     assert plotter.end() == 0
     simulator.signal(signal.SIGINT)

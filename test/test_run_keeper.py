@@ -115,6 +115,33 @@ def test_exact_poses_from_before_the_reset_are_kept_for_the_next_run(tmp_path):
     assert keeper.recording_snapshot().exact.poses.tolist() == [[0.0, 1.0, 0.0]]
 
 
+def test_the_exact_stream_is_complete_at_the_end_s_of_the_final_word(tmp_path):
+    """A scenario node that has gone while the simulation ran on: odom goes on, ideal_odom not."""
+    keeper = keeper_in(tmp_path)
+    keeper.file_info(ScenarioInfo(final=False, t_s=0.0))
+    for k in range(10):
+        keeper.record_exact(k * PERIOD_S, (0.1 * k, 0.0, 0.0))
+    drive(keeper, 0, 25)  # odom up to 0.48 s, ideal_odom up to 0.18 s
+    assert keeper.missing_for_save() == ['ideal_odom up to 0.480 s (has 0.180 s)',
+                                         'final scenario_info']
+    keeper.file_info(ScenarioInfo(final=True, t_s=9 * PERIOD_S, end_s=10 * PERIOD_S))
+    assert keeper.missing_for_save() == ['ideal_odom up to 0.200 s (has 0.180 s)']
+    keeper.record_exact(10 * PERIOD_S, (1.0, 0.0, 0.0))
+    assert keeper.missing_for_save() == []
+    assert keeper.recording_snapshot().exact_end_s == pytest.approx(10 * PERIOD_S)
+
+
+def test_a_final_word_without_end_s_leaves_the_exact_stream_to_the_simulated_one(tmp_path):
+    keeper = keeper_in(tmp_path)
+    for k in range(10):
+        keeper.record_exact(k * PERIOD_S, (0.1 * k, 0.0, 0.0))
+    drive(keeper, 0, 25)
+    keeper.file_info(ScenarioInfo(final=True, t_s=9 * PERIOD_S))
+    assert keeper.missing_for_save() == ['ideal_odom up to 0.480 s (has 0.180 s)']
+    drive(keeper, 0, 1)  # a reset: the next run knows nothing of the last one's end
+    assert keeper.recording_snapshot().exact_end_s is None
+
+
 def test_a_third_signal_after_the_data_leaves_the_data_and_skips_the_figures(tmp_path):
     figures = []
 

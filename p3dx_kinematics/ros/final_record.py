@@ -35,6 +35,7 @@ import secrets
 
 from p3dx_kinematics.ros.launch_parent import LAUNCH_PID_VARIABLE
 from p3dx_kinematics.ros.qos import LATCHED_QOS
+from p3dx_kinematics.runs.recording import STAMP_TOLERANCE_S
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.task import Future
@@ -47,8 +48,6 @@ DISCOVERY_WAIT_S = 5.0
 """How long [s, wall clock] from its start a node started by hand looks for a recorder."""
 POLL_PERIOD_S = 0.1
 """Period [s, wall clock] of the look at the graph while the node waits."""
-STAMP_TOLERANCE_S = 1e-9
-"""Stamps are whole nanoseconds: a sample within this of ``end_s`` is the one at ``end_s``."""
 
 
 class FinalRecord:

@@ -35,6 +35,8 @@ ENDED_BY_USER_REASONS = (SIMULATION_STOPPED, DRIVER_QUIT)
 # What the exact pose stream is when the scenario node does not say.
 DEFAULT_EXACT_LABEL = 'exact model (ideal_odom)'
 GAP_FACTOR = 1.5
+STAMP_TOLERANCE_S = 1e-9
+"""Stamps are whole nanoseconds: a sample within this of a stamp [s] is the one at it."""
 """Two odom stamps more than this many sample periods apart have samples missing between."""
 
 
@@ -198,7 +200,9 @@ class RunRecording:
     stream is (the scenario node's ``exact_label``: an ideal twin, an open-loop replay);
     ``events`` are the scenario's moments worth marking, ``(sim time [s], label)`` in time
     order (a profile segment starts, the controller turns in place); ``missing_events``
-    counts the scenario's events that never reached the recorder.
+    counts the scenario's events that never reached the recorder; ``exact_end_s`` is the
+    stamp [s, sim time] of the scenario's last exact pose, from its final word
+    (``end_s``), or None while the exact stream may go on with the simulated one.
     """
 
     def __init__(self, scenario, title='', goal=None, simulator=None,
@@ -213,6 +217,7 @@ class RunRecording:
         self.final = None
         self.events = []
         self.missing_events = 0
+        self.exact_end_s = None
         self.sim = PoseSeries()
         self.exact = PoseSeries()
         self.sim_twists = StampedPairs()
@@ -285,6 +290,7 @@ class RunRecording:
         duplicate.final = self.final
         duplicate.events = list(self.events)
         duplicate.missing_events = self.missing_events
+        duplicate.exact_end_s = self.exact_end_s
         duplicate.sim = self.sim.copy()
         duplicate.exact = self.exact.copy()
         duplicate.sim_twists = self.sim_twists.copy()

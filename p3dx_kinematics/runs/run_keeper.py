@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import threading
 
 from p3dx_kinematics.errors import InputError
-from p3dx_kinematics.runs.recording import RunRecording, sample_gap
+from p3dx_kinematics.runs.recording import RunRecording, sample_gap, STAMP_TOLERANCE_S
 from p3dx_kinematics.runs.run_folder import write_run_data
 from p3dx_kinematics.runs.scenario_words import ENDED, EventNumbering, file_word, NEXT, \
     WordRuns
@@ -179,8 +179,14 @@ class RunKeeper:
         with self._lock:
             recording = self._recording
             missing = []
-            if recording.has_exact and recording.exact.last_time_s < recording.sim.last_time_s:
-                missing.append(f'ideal_odom up to {recording.sim.last_time_s:.3f} s (has '
+            # The exact stream goes with the simulated one, up to where the final word says
+            # it ended (a scenario node that has gone while the simulation runs on).
+            exact_until_s = recording.sim.last_time_s
+            if recording.exact_end_s is not None:
+                exact_until_s = min(exact_until_s, recording.exact_end_s)
+            if recording.has_exact \
+                    and recording.exact.last_time_s < exact_until_s - STAMP_TOLERANCE_S:
+                missing.append(f'ideal_odom up to {exact_until_s:.3f} s (has '
                                f'{recording.exact.last_time_s:.3f} s)')
             # teleop gives no final word when the speed window stops the run; the other
             # scenarios always do, and it may come after the simulator's 'stopped'.

@@ -109,3 +109,5 @@ def file_word(recording, word, events, missing):
     if not whole_list:
         recording.add_events(events)
     recording.missing_events += missing
+    if word.final and word.end_s is not None:
+        recording.exact_end_s = float(word.end_s)
