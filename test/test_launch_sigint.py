@@ -22,8 +22,9 @@ PROGRAM = textwrap.dedent("""
         return result[0]
 
     print('thread', in_a_thread())
-    if os.environ.get('IGNORED'):
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # What Python has in a terminal's process; one started in the background inherits SIG_IGN.
+    signal.signal(signal.SIGINT, signal.SIG_IGN if os.environ.get('IGNORED')
+                  else signal.default_int_handler)
     print('installed', guard_sigint_in_event_loop(), guard_sigint_in_event_loop())
     print('ignored', signal.getsignal(signal.SIGINT) is signal.SIG_IGN)
 
