@@ -2,6 +2,7 @@
 
 import contextlib
 import os
+import signal
 import tempfile
 
 import pytest
@@ -21,6 +22,11 @@ os.environ['MPLBACKEND'] = 'Agg'
 os.environ.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='p3dx_test_ros_log_'))
 os.environ.pop('DISPLAY', None)
 os.environ.pop('WAYLAND_DISPLAY', None)
+# A suite started in the background (`make test &`, nohup) inherits SIGINT ignored, and so
+# would every process it starts: the Ctrl-C tests would then test nothing of ros2 launch's.
+# A Python handler here is reset to the default in each child, as from a terminal.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def pytest_sessionstart(session):
