@@ -1,8 +1,11 @@
 """Specification of the path_plotter node, driven by synthetic streams through an executor."""
 
+import contextlib
 import csv
 import json
 import math
+import os
+from pathlib import Path
 import signal
 import threading
 
@@ -471,6 +474,30 @@ def test_show_without_a_usable_display_records_headless(ros_context, tmp_path, m
         Parameter('show', value=True), Parameter('results_dir', value=str(tmp_path))])
     assert plotter.show is False
     plotter.destroy_node()
+
+
+def bag_writer_children():
+    """Return the pids of this process's bag writer children (ones still running)."""
+    main = os.getpid()
+    pids = Path(f'/proc/{main}/task/{main}/children').read_text().split()
+    running = []
+    for pid in pids:
+        with contextlib.suppress(OSError):
+            if b'bag_writer_process' in Path(f'/proc/{pid}/cmdline').read_bytes() \
+                    and Path(f'/proc/{pid}/stat').read_text().split()[2] != 'Z':
+                running.append(int(pid))
+    return set(running)
+
+
+def test_a_node_destroyed_without_shutdown_ends_its_bag_writer_process(ros_context, tmp_path):
+    """An embedding process that destroys the node keeps no bag writer child running."""
+    before = bag_writer_children()
+    plotter = PathPlotterNode(context=ros_context, parameter_overrides=[
+        Parameter('results_dir', value=str(tmp_path))])
+    started = bag_writer_children() - before
+    assert len(started) == 1, started
+    plotter.destroy_node()
+    assert not started & bag_writer_children()
 
 
 def test_unknown_scenario_is_an_input_error(ros_context, tmp_path):

@@ -478,6 +478,14 @@ class PathPlotterNode(ProcessNode):
         except InputError as error:
             self.failed_saves.append(str(error))
 
+    def destroy_node(self):
+        """Destroy the node; its bag writer process ends too, even without ``shutdown``."""
+        try:
+            self.bag_recorder.close()
+        except InputError as error:
+            self.get_logger().error(str(error))
+        super().destroy_node()
+
 
 def _record_bag_only_topics(recorder):
     """
