@@ -350,7 +350,9 @@ def test_ctrl_c_hammered_on_a_launch_never_leaves_it_waiting_once_its_nodes_have
     launch.wait_for('running')
     nodes = children(launch.pid)
     assert len(nodes) == 2, nodes  # the simulator and path_plotter
+    deadline = time.monotonic() + LIMIT_S
     while launch.popen.poll() is None and any(Path(f'/proc/{pid}').exists() for pid in nodes):
+        assert time.monotonic() < deadline, f'nodes still running:\n{launch.output[-3000:]}'
         os.kill(launch.pid, signal.SIGINT)
         time.sleep(0.002)
     assert launch.end() == 0, launch.output[-3000:]
