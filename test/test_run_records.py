@@ -204,8 +204,15 @@ def test_a_run_the_user_stops_or_resets_is_saved_as_aborted_with_the_reason(
 
 # ---- case 9: a record with a gap says so ------------------------------------------------
 
-def test_a_path_plotter_paused_by_sigstop_lists_the_gap_in_its_record_and_log(start, tmp_path):
+def test_a_path_plotter_paused_by_sigstop_lists_the_gap_in_its_record_and_log(
+        start, tmp_path, monkeypatch):
     results = tmp_path / 'R'
+    # UDP only between these processes: on Fast DDS's shared-memory transport a writer that
+    # opens the port of a frozen reader meanwhile finds it failing its health check, and
+    # makes it anew; the reader, resumed, never reads the new one, and that writer's streams
+    # (here profile_follower's ideal_odom and final word) are lost for good (1 run of 6;
+    # docs/path_plotter.md, "Gaps in the record"). The gap in the record is this test's.
+    monkeypatch.setenv('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
     # Long enough after the pause for the scenario node's reliable streams (ideal_odom, its
     # final word) to be repaired before it ends: a node that exits at once takes what the
     # stopped reader has not acknowledged with it (issue 27's race, not this one).
