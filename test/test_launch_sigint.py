@@ -6,6 +6,7 @@ handlers); the loop side checks what launch relies on: the signal still reaches 
 file descriptor that launch's event loop reads.
 """
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -51,7 +52,6 @@ PROGRAM = textwrap.dedent("""
 
 
 def run(**environment):
-    import os
     done = subprocess.run([sys.executable, '-c', PROGRAM], capture_output=True, text=True,
                           env=dict(os.environ, **environment), timeout=60)
     assert done.returncode == 0, done.stderr

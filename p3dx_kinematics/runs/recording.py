@@ -35,9 +35,9 @@ ENDED_BY_USER_REASONS = (SIMULATION_STOPPED, DRIVER_QUIT)
 # What the exact pose stream is when the scenario node does not say.
 DEFAULT_EXACT_LABEL = 'exact model (ideal_odom)'
 GAP_FACTOR = 1.5
+"""Two odom stamps more than this many sample periods apart have samples missing between."""
 STAMP_TOLERANCE_S = 1e-9
 """Stamps are whole nanoseconds: a sample within this of a stamp [s] is the one at it."""
-"""Two odom stamps more than this many sample periods apart have samples missing between."""
 
 
 class PoseSeries:
