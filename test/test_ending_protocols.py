@@ -258,3 +258,21 @@ def test_the_latch_counts_every_signal_even_three_that_python_handles_at_once():
         assert latch.received == signal.SIGINT and latch.exit_code == 130
     finally:
         latch.uninstall()
+
+
+def test_calls_held_until_the_simulator_is_known_are_made_then_in_their_order(ros_context):
+    client = Node('client', context=ros_context, parameter_overrides=[
+        Parameter('sim_id', value='mine')])
+    identity = SimulatorIdentity(client)
+    calls = []
+    file_sample = identity.held(lambda *args: calls.append(args))
+    file_sample(0.0, 'first')
+    file_sample(0.1, 'second')
+    assert calls == []
+    own = Node('own_simulator', context=ros_context)
+    executor = make_executor(ros_context, client, own)
+    publish_config(own, 'mine')
+    assert spin_until(executor, lambda: identity.accepts_samples)
+    assert calls == [(0.0, 'first'), (0.1, 'second')]
+    file_sample(0.2, 'third')  # known: at once
+    assert calls[-1] == (0.2, 'third') and len(calls) == 3

@@ -78,12 +78,13 @@ class FakeScenario(Node):
         self.goal.publish(msg)
 
 
-def make_plotter(context, results_dir, scenario='go_to_pose'):
+def make_plotter(context, results_dir, scenario='go_to_pose', overrides=()):
     return PathPlotterNode(context=context, parameter_overrides=[
         sim_time_override(),
         Parameter('scenario', Parameter.Type.STRING, scenario),
         Parameter('results_dir', Parameter.Type.STRING, str(results_dir)),
         Parameter('show', Parameter.Type.BOOL, False),
+        *overrides,
     ])
 
 
@@ -105,8 +106,8 @@ def rig(ros_context, tmp_path):
     executor = make_executor(ros_context, fake)
     nodes = []
 
-    def add_plotter(results_dir=tmp_path / 'results', scenario='go_to_pose'):
-        plotter = make_plotter(ros_context, results_dir, scenario)
+    def add_plotter(results_dir=tmp_path / 'results', scenario='go_to_pose', overrides=()):
+        plotter = make_plotter(ros_context, results_dir, scenario, overrides)
         executor.add_node(plotter)
         nodes.append(plotter)
         assert spin_until(executor, fake.publishers_matched, 5.0)
@@ -459,6 +460,20 @@ def test_odom_stamps_further_apart_than_the_period_are_a_gap_in_the_record(rig):
         {'from_s': 1.0, 'to_s': 1.5, 'missing_samples': 24},
         {'from_s': 2.0, 'to_s': 2.1, 'missing_samples': 4}]
     assert metrics['missing_samples'] == 28
+
+
+def test_ideal_odom_from_before_the_simulator_is_known_is_kept_for_the_run(rig):
+    """A scenario node that knew the simulator first sends ideal_odom at t = 0 only once."""
+    executor, fake, add_plotter = rig
+    plotter = add_plotter(overrides=[Parameter('sim_id', value='mine')])
+    assert not plotter.sim_identity.accepts_samples
+    plotter._on_ideal_odom(make_odometry(stamp(0.0), exact_pose(0.0)))  # its config not in
+    config = fake.create_publisher(String, 'p3dx_sim/config', LATCHED_QOS)
+    config.publish(String(data=json.dumps({'sim_id': 'mine', 'publish_rate_hz': 25.0})))
+    assert spin_until(executor, lambda: plotter.sim_identity.accepts_samples)
+    publish_run(executor, fake, [0.0, 0.04], [0.04])
+    assert spin_until(executor, lambda: received(plotter, 2, 2))
+    assert list(plotter.recording_snapshot().exact.times_s) == [0.0, 0.04]
 
 
 @pytest.mark.parametrize('name, value', [('show', 1), ('scenario', 1), ('results_dir', 5)])

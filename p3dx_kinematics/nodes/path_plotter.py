@@ -25,8 +25,10 @@ if it has unsaved data, is saved first (once the final word of its scenario node
 says how the reset ended it, is in: at most ``COMPLETE_WAIT_LIMIT_S`` later); the new run
 gets a folder of its own. ideal_odom samples that go back in time before that first odom
 of the new run are held and handed to the new run; stamps repeated within a stream are
-ignored. Each ``scenario_info`` (``p3dx_kinematics.ros.scenario_info``) goes to the run it
-speaks of (its ``t_s``), and brings only the events since the one before.
+ignored. ideal_odom that comes before this node's simulator is known (``sim_id`` set, its
+config not yet in) is kept until it is. Each ``scenario_info``
+(``p3dx_kinematics.ros.scenario_info``) goes to the run it speaks of (its ``t_s``), and
+brings only the events since the one before.
 
 The odom stamps come at the simulator's fixed period: a step of more than 1.5 periods
 between two of them is a gap in the record (samples lost on the way, e.g. while this node
@@ -39,7 +41,7 @@ spins in a background thread; data cross over under a lock, as a copied snapshot
 The bookkeeping of the runs (which run a sample belongs to, the run held after a reset,
 whether a run is worth saving, the save and its abort points) is ROS-free, in
 ``runs.run_keeper``; this node has the subscriptions, the timers that decide when to save,
-and the logging. (About 540 lines: the parameters, eight subscriptions, the bag's topics,
+and the logging. (About 550 lines: the parameters, eight subscriptions, the bag's topics,
 the save timers and the live window's thread, each short.)
 """
 
@@ -190,6 +192,7 @@ class PathPlotterNode(ProcessNode):
         _record_bag_only_topics(self.bag_recorder)
         # The simulator of this launch only (ros.sim_identity), when it says which.
         self.sim_identity = SimulatorIdentity(self)
+        self._file_exact = self.sim_identity.held(self._file_exact_now)
         self.lockstep = LockstepClient(self, enabled=lockstep, identity=self.sim_identity)
         # A scenario node exits once this node holds its final record (ros.final_record).
         self._receipt = FinalRecordReceipt(self)
@@ -291,10 +294,12 @@ class PathPlotterNode(ProcessNode):
             self.runs.record_wheel_command(stamp_to_seconds(msg.header.stamp), *msg.velocity)
 
     def _on_ideal_odom(self, msg):
-        time_s = stamp_to_seconds(msg.header.stamp)
         pose = pose_from_odometry(msg)
-        if not all(math.isfinite(v) for v in pose) or not self.sim_identity.accepts_samples:
-            return
+        if all(math.isfinite(v) for v in pose):
+            # Kept until this node's simulator is known (the scenario node knew it first).
+            self._file_exact(stamp_to_seconds(msg.header.stamp), pose)
+
+    def _file_exact_now(self, time_s, pose):
         self._receipt.note_sample('ideal_odom', time_s)
         self.runs.record_exact(time_s, pose)
         self._save_if_complete()

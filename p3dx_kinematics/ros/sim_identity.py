@@ -17,6 +17,8 @@ from p3dx_kinematics.ros.qos import LATCHED_QOS
 from std_msgs.msg import String
 
 CONFIG_TOPIC = 'p3dx_sim/config'
+# Calls a ``held`` function keeps while its simulator is unknown; later ones are dropped.
+MAX_HELD_CALLS = 10000
 
 
 class SimulatorIdentity:
@@ -51,6 +53,32 @@ class SimulatorIdentity:
             callback(self.sim_id)
         else:
             self._waiting.append(callback)
+
+    def held(self, callback):
+        """
+        Return a function that calls ``callback(*args)`` once samples may be taken.
+
+        While they may not (this node's simulator not yet known), the calls are kept, at most
+        ``MAX_HELD_CALLS``, and made in their order when it is: a stream that another node
+        publishes once, as soon as it knows the simulator (a scenario node's ideal_odom at
+        t = 0), is not lost to a node whose config came later.
+        """
+        kept = []
+
+        def call_kept(_sim_id):
+            for args in kept:
+                callback(*args)
+            kept.clear()
+
+        def call_or_keep(*args):
+            if self.accepts_samples:
+                callback(*args)
+                return
+            if not kept:
+                self.when_known(call_kept)
+            if len(kept) < MAX_HELD_CALLS:
+                kept.append(args)
+        return call_or_keep
 
     def _on_config(self, msg):
         try:
